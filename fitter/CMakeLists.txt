@@ -1,0 +1,24 @@
+# fitter: measurements, I/O, synthetic data, least squares (library
+# hshfit_core) and the command-line tool hshfit.
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Ceres REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 CONFIG QUIET)
+
+# One concept per file in src/; new files are picked up on the next cmake run.
+file(GLOB HSHFIT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(hshfit_core ${HSHFIT_CORE_SOURCES})
+add_library(hsh::fitter ALIAS hshfit_core)
+target_include_directories(hshfit_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE src ${HDF5_INCLUDE_DIRS})
+target_link_libraries(hshfit_core
+  PUBLIC hsh::hsh Threads::Threads
+  PRIVATE ${HDF5_C_LIBRARIES} Ceres::ceres OpenSSL::Crypto)
+target_compile_definitions(hshfit_core PRIVATE HSHFIT_VERSION="${PROJECT_VERSION}")
+
+file(GLOB HSHFIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(hshfit ${HSHFIT_CLI_SOURCES})
+target_link_libraries(hshfit PRIVATE hsh::fitter nlohmann_json::nlohmann_json)
+target_compile_definitions(hshfit PRIVATE HSHFIT_VERSION="${PROJECT_VERSION}")

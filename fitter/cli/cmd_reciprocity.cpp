@@ -1,0 +1,5 @@
+// PLACEHOLDER: replaced by the real subcommand.
+#include "cli.h"
+namespace hshfit::cli {
+void RegisterReciprocity(CLI::App&, Runner*) {}
+}  // namespace hshfit::cli

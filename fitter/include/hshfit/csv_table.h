@@ -1,0 +1,40 @@
+// A numeric CSV table with a header row: the common ground of every text
+// importer. Comma-separated (spaces around fields allowed), '#' lines and
+// blank lines skipped, every data field a finite or non-finite number
+// ("nan", "inf" parse; importers decide whether they are allowed).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace hshfit {
+
+struct CsvTable {
+  std::string path;
+  std::vector<std::string> header;  // trimmed column names
+  Eigen::MatrixXd data;             // rows x columns
+  std::vector<int> line;            // 1-based source line of each row
+
+  // Column index by name; throws hsh::Error naming the file and the missing
+  // column, listing the header.
+  int Column(const std::string& name) const;
+  bool HasColumn(const std::string& name) const;
+};
+
+// Reads `path`; throws hsh::Error "<path>:<line>: ..." on a field that is not
+// a number, a row with the wrong number of fields, or an empty file.
+CsvTable ReadCsvTable(const std::string& path);
+// Same from text already in memory (`path` only names it in messages).
+CsvTable ParseCsvTable(const std::string& text, const std::string& path);
+
+// Writes header + rows with 17 significant digits, atomically (temporary
+// file, rename on success).
+void WriteCsvTable(const std::string& path, const std::vector<std::string>& header,
+                   const Eigen::MatrixXd& data);
+
+// Writes `contents` to `path` through a temporary file in the same directory
+// and a rename, so `path` is either untouched or complete.
+void WriteFileAtomically(const std::string& path, const std::string& contents);
+
+}  // namespace hshfit

@@ -1,0 +1,29 @@
+# One test binary per layer (libhsh, fitter, cli), each test file mirroring
+# a source file. Tests reading ../shared/data skip cleanly when it is absent.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+find_package(Boost 1.74 REQUIRED)  # Boost.Math, header-only, as a test oracle
+
+set(HSH_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Shared measurement data (read-only)")
+
+function(hsh_test_binary name dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main Boost::boost)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    HSH_SHARED_DATA="${HSH_SHARED_DATA}"
+    HSHFIT_BINARY="$<TARGET_FILE:hshfit>"
+    HSH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+hsh_test_binary(hsh_tests libhsh hsh::hsh)
+hsh_test_binary(fitter_tests fitter hsh::fitter)
+hsh_test_binary(cli_tests cli hsh::fitter)
+if(TARGET cli_tests)
+  add_dependencies(cli_tests hshfit)
+endif()

@@ -1,5 +1,170 @@
-// PLACEHOLDER: replaced by the real subcommand.
+// hshfit eval MODEL.h5 MEASUREMENTS [-o PRED.csv|PRED.h5] [--channel NAME] [--json]
+// hshfit eval MODEL.h5 --grid N -o PRED.csv   (isotropic: theta_i x theta_o x dphi grid)
+// Predictions (always BRDF values) with standard errors where the model has
+// a covariance, and the CONVENTIONS 5 errors per channel (and their mean).
+#include <sstream>
+
 #include "cli.h"
+#include "cli_data.h"
+#include "hsh/error.h"
+#include "hshfit/csv_table.h"
+#include "hshfit/error_measures.h"
+#include "hshfit/measurement_file.h"
+#include "hshfit/model_evaluation.h"
+#include "hshfit/model_file.h"
+
 namespace hshfit::cli {
-void RegisterEval(CLI::App&, Runner*) {}
+namespace {
+
+struct EvalOptions {
+  std::string model, input, output, channel, format = "auto";
+  int grid = 0;
+  bool json = false;
+};
+
+bool EndsWith(const std::string& s, const std::string& e) {
+  return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
+}
+
+hsh::DirectionPairs Grid(int n, bool isotropic) {
+  hsh::DirectionPairs x;
+  const double d = hsh::kPi / 2 / n;
+  std::vector<std::pair<hsh::Direction, hsh::Direction>> g;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      for (int c = 0; c < (isotropic ? n + 1 : 4 * n); ++c) {
+        const double dphi = isotropic ? hsh::kPi * c / n : 2 * hsh::kPi * c / (4 * n);
+        g.push_back({{(a + 0.5) * d, 0.0}, {(b + 0.5) * d, dphi}});
+      }
+  x.resize(static_cast<Eigen::Index>(g.size()));
+  for (size_t k = 0; k < g.size(); ++k) x.set(k, g[k].first, g[k].second);
+  return x;
+}
+
+int RunEval(const EvalOptions& o) {
+  Model model = ReadModel(o.model);
+  if (!o.channel.empty()) {
+    int c = -1;
+    for (int k = 0; k < model.n_channels(); ++k)
+      if (model.channels[k] == o.channel) c = k;
+    if (c < 0) throw hsh::Error(o.model + ": the model has no channel '" + o.channel + "'");
+    model.coefficients = Eigen::MatrixXd(model.coefficients.col(c));
+    model.channels = {o.channel};
+    if (model.sigma2.size()) model.sigma2 = Eigen::VectorXd::Constant(1, model.sigma2[c]);
+  }
+  const int C = model.n_channels();
+  Measurements data;
+  const bool on_grid = o.input.empty();
+  if (on_grid) {
+    if (o.grid <= 0) throw CLI::ValidationError("eval needs a measurement file or --grid N");
+    if (o.output.empty()) throw CLI::ValidationError("eval --grid needs -o OUTPUT");
+    data.x = Grid(o.grid, hsh::IsIsotropic(model.family));
+  } else {
+    data = LoadMeasurements(o.input, o.format);
+  }
+  const Eigen::MatrixXd pred = PredictBrdf(model, data.x);
+  const Eigen::MatrixXd se = PredictionStandardError(model, data.x);
+
+  // Model channel c is compared with the data channel of the same name (or
+  // the only one).
+  std::vector<int> data_col(C, -1);
+  Eigen::MatrixXd truth;
+  if (!on_grid) {
+    truth = data.BrdfValues();
+    for (int c = 0; c < C; ++c) {
+      if (C == 1 && data.n_channels() == 1) {
+        data_col[c] = 0;
+        continue;
+      }
+      for (int k = 0; k < data.n_channels(); ++k)
+        if (data.channels[k] == model.channels[c]) data_col[c] = k;
+      if (data_col[c] < 0)
+        throw hsh::Error(o.input + ": no channel '" + model.channels[c] + "' to compare with the model's");
+    }
+  }
+
+  nlohmann::json j;
+  j["n_samples"] = data.size();
+  std::ostringstream h;
+  h.precision(4);
+  h << "model " << o.model << " (" << ToString(model.family) << " order " << model.order << ") at "
+    << data.size() << " samples\n";
+  if (!on_grid) {
+    ErrorMeasures mean;
+    for (int c = 0; c < C; ++c) {
+      const ErrorMeasures e = MeasureErrors(pred.col(c), truth.col(data_col[c]));
+      j["channels"][model.channels[c]] = {{"n_samples", e.n}, {"rms", e.rms}, {"nrmse", e.nrmse},
+                                          {"rel_rms", e.rel_rms}, {"max_rel", e.max_rel}};
+      if (se.size()) j["channels"][model.channels[c]]["mean_standard_error"] = se.col(c).mean();
+      mean.rms += e.rms / C;
+      mean.nrmse += e.nrmse / C;
+      mean.rel_rms += e.rel_rms / C;
+      mean.max_rel = std::max(mean.max_rel, e.max_rel);
+      h << "  " << model.channels[c] << ": rms " << e.rms << ", nrmse " << e.nrmse << ", rel_rms " << e.rel_rms
+        << ", max_rel " << e.max_rel;
+      if (se.size()) h << ", mean prediction s.e. " << se.col(c).mean();
+      h << "\n";
+    }
+    j["rms"] = mean.rms;
+    j["nrmse"] = mean.nrmse;
+    j["rel_rms"] = mean.rel_rms;
+    j["max_rel"] = mean.max_rel;
+  }
+
+  if (!o.output.empty()) {
+    if (o.output == o.model || o.output == o.input) throw hsh::Error(o.output + ": refusing to overwrite an input file");
+    if (EndsWith(o.output, ".h5") || EndsWith(o.output, ".hdf5")) {
+      Measurements out;
+      out.x = data.x;
+      out.value = pred;
+      out.channels = model.channels;
+      if (se.size() && (se.array() > 0).all()) out.sigma = se;
+      out.source = "hshfit eval of " + o.model;
+      WriteMeasurements(o.output, out);
+    } else {
+      std::vector<std::string> header = {"theta_i", "phi_i", "theta_o", "phi_o"};
+      const Eigen::Index S = data.size();
+      const int per = 1 + (se.size() ? 1 : 0) + (on_grid ? 0 : 1);
+      Eigen::MatrixXd table(S, 4 + per * C);
+      table.col(0) = data.x.theta_i;
+      table.col(1) = data.x.phi_i;
+      table.col(2) = data.x.theta_o;
+      table.col(3) = data.x.phi_o;
+      int col = 4;
+      for (int c = 0; c < C; ++c) {
+        header.push_back(model.channels[c] + "_pred");
+        table.col(col++) = pred.col(c);
+        if (se.size()) {
+          header.push_back(model.channels[c] + "_se");
+          table.col(col++) = se.col(c);
+        }
+        if (!on_grid) {
+          header.push_back(model.channels[c] + "_measured");
+          table.col(col++) = truth.col(data_col[c]);
+        }
+      }
+      WriteCsvTable(o.output, header, table);
+    }
+    j["output"] = o.output;
+    h << "  predictions -> " << o.output << "\n";
+  }
+  Emit(o.json, j, h.str());
+  return 0;
+}
+
+}  // namespace
+
+void RegisterEval(CLI::App& app, Runner* run) {
+  auto o = std::make_shared<EvalOptions>();
+  auto* sub = app.add_subcommand("eval", "evaluate a model at measurements (errors) or on a grid");
+  sub->add_option("model", o->model, "model file (HDF5)")->required();
+  sub->add_option("input", o->input, "measurement file to evaluate at");
+  sub->add_option("-o,--output", o->output, "predictions: .csv or .h5");
+  sub->add_option("--format", o->format, "input format (auto, hdf5, csv, ptfe, alta, merl)")->capture_default_str();
+  sub->add_option("--grid", o->grid, "evaluate on an N-per-angle grid instead of samples")->check(CLI::Range(1, 1000));
+  sub->add_option("--channel", o->channel, "evaluate only this channel");
+  AddJsonFlag(sub, &o->json);
+  sub->callback([o, run] { *run = [o] { return RunEval(*o); }; });
+}
+
 }  // namespace hshfit::cli

@@ -1,5 +1,163 @@
-// PLACEHOLDER: replaced by the real subcommand.
+// hshfit fit MEASUREMENTS.h5 -o MODEL.h5 [--basis F] [--order N] [--solver S]
+//   [--lambda L | --lambda-rule gcv|cv] [--regulariser ridge|smoothness]
+//   [--folds K] [--fold-kind random|incidence] [--target brdf|brdf-coscos]
+//   [--loss none|huber|cauchy] [--loss-scale X] [--rcond R] [--no-sigma]
+//   [--channel NAME] [--seed S] [--no-checks] [--quiet] [--json]
+// CONVENTIONS 7: JSON keys basis, order, n_coefficients, lambda, solver,
+// train.{rms,nrmse,rel_rms}, time_s (mean over channels) and per channel.
+#include <cstdio>
+#include <sstream>
+
 #include "cli.h"
+#include "cli_data.h"
+#include "hsh/error.h"
+#include "hshfit/fit.h"
+#include "hshfit/model_file.h"
+#include "progress_bar.h"
+
 namespace hshfit::cli {
-void RegisterFit(CLI::App&, Runner*) {}
+namespace {
+
+struct FitCliOptions {
+  std::string input, output, basis = "isotropic-hsh", solver = "qr", lambda_rule = "fixed",
+                             regulariser = "ridge", fold_kind = "random", target = "brdf", loss = "none",
+                             channel, format = "auto";
+  int order = 4, folds = 5;
+  double lambda = 0, loss_scale = 0, rcond = 1e-12;
+  std::uint64_t seed = 1;
+  bool no_sigma = false, no_checks = false, quiet = false, json = false;
+};
+
+nlohmann::json ErrorsJson(const ErrorMeasures& e) {
+  return {{"rms", e.rms}, {"nrmse", e.nrmse}, {"rel_rms", e.rel_rms}, {"max_rel", e.max_rel}};
+}
+
+int RunFit(const FitCliOptions& o) {
+  if (o.output.empty()) throw CLI::RequiredError("-o MODEL.h5");
+  if (o.output == o.input) throw hsh::Error(o.output + ": refusing to overwrite the input file");
+  FitOptions f;
+  f.family = hsh::FamilyFromString(o.basis);
+  f.order = o.order;
+  f.target = TargetFromString(o.target);
+  f.solver.solver = SolverFromString(o.solver);
+  f.solver.loss = LossFromString(o.loss);
+  f.solver.loss_scale = o.loss_scale;
+  f.solver.rcond = o.rcond;
+  f.regulariser = RegulariserFromString(o.regulariser);
+  f.lambda_rule = LambdaRuleFromString(o.lambda_rule);
+  f.lambda = o.lambda;
+  f.folds = o.folds;
+  f.fold_kind = FoldKindFromString(o.fold_kind);
+  f.seed = o.seed;
+  f.use_sigma = !o.no_sigma;
+  f.physical_checks = !o.no_checks;
+  if (const std::string why = f.Invalid(); !why.empty()) throw hsh::Error(why);
+
+  Measurements data = LoadMeasurements(o.input, o.format);
+  if (!o.channel.empty()) data = data.Channel(data.ChannelIndex(o.channel));
+  ProgressBar bar(o.quiet || o.json);
+  f.progress = [&bar](const std::string& stage, double x) { bar.Update(stage, x); };
+  FitReport r = Fit(data, f);
+
+  Model& m = r.model;
+  m.strings["software_version"] = "hshfit " HSHFIT_VERSION;
+  m.strings["command_line"] = CommandLine();
+  m.strings["input_file"] = o.input;
+  m.strings["input_sha256"] = Sha256File(o.input);
+  WriteModel(o.output, m);
+
+  nlohmann::json j;
+  j["basis"] = o.basis;
+  j["order"] = o.order;
+  j["n_coefficients"] = m.n_coefficients();
+  j["n_samples"] = r.n_samples;
+  j["lambda"] = r.lambda;
+  j["lambda_rule"] = r.lambda_rule;
+  j["regulariser"] = o.regulariser;
+  j["solver"] = o.solver;
+  j["target"] = o.target;
+  j["condition"] = r.condition;
+  j["rank"] = r.rank;
+  if (r.solver_rank >= 0) j["solver_rank"] = r.solver_rank;
+  j["dof"] = r.dof;
+  j["residual_energy_fraction"] = r.residual_energy_fraction;
+  if (r.nonreciprocal_energy_fraction >= 0) j["nonreciprocal_energy_fraction"] = r.nonreciprocal_energy_fraction;
+  ErrorMeasures mean;
+  for (const auto& ch : r.channels) {
+    j["channels"][ch.name] = {{"train", ErrorsJson(ch.train)}, {"sigma2", ch.sigma2}};
+    mean.rms += ch.train.rms / r.channels.size();
+    mean.nrmse += ch.train.nrmse / r.channels.size();
+    mean.rel_rms += ch.train.rel_rms / r.channels.size();
+    mean.max_rel = std::max(mean.max_rel, ch.train.max_rel);
+  }
+  j["train"] = ErrorsJson(mean);
+  if (r.physics_checked) {
+    j["checks"] = {{"min_value", r.physics.min_value},
+                   {"negative_fraction", r.physics.negative_fraction},
+                   {"albedo_max", r.physics.albedo_max},
+                   {"albedo_max_theta_i", r.physics.albedo_max_theta_i},
+                   {"far_fraction", r.physics.far_fraction},
+                   {"far_max_ratio", r.physics.far_max_ratio},
+                   {"far_angle_deg", r.physics.far_angle}};
+  }
+  j["warnings"] = r.warnings;
+  j["time_s"] = r.time_total_s;
+  j["time_build_s"] = r.time_build_s;
+  j["time_solve_s"] = r.time_solve_s;
+  j["output"] = o.output;
+
+  std::ostringstream h;
+  h.precision(4);
+  h << o.basis << " order " << o.order << ": " << m.n_coefficients() << " coefficients x " << r.channels.size()
+    << " channel(s) from " << r.n_samples << " samples, solver " << o.solver << ", lambda " << r.lambda << " ("
+    << r.lambda_rule << ", " << o.regulariser << ")\n";
+  h << "  condition " << r.condition << ", rank " << r.rank << " of " << m.n_coefficients() << ", dof " << r.dof
+    << "\n";
+  for (const auto& ch : r.channels)
+    h << "  " << ch.name << ": train rms " << ch.train.rms << ", nrmse " << ch.train.nrmse << ", rel_rms "
+      << ch.train.rel_rms << ", max_rel " << ch.train.max_rel << "\n";
+  h << "  residual energy " << 100 * r.residual_energy_fraction << " %";
+  if (r.nonreciprocal_energy_fraction >= 0)
+    h << ", of which non-reciprocal (removed by the projection) " << 100 * r.nonreciprocal_energy_fraction << " %";
+  h << "\n";
+  if (r.physics_checked)
+    h << "  checks: min f " << r.physics.min_value << ", albedo max " << r.physics.albedo_max << ", "
+      << 100 * r.physics.far_fraction << " % of the domain farther than " << r.physics.far_angle
+      << " deg from any sample (max |f| there " << r.physics.far_max_ratio << " x data max)\n";
+  h << "  time " << r.time_total_s << " s -> " << o.output << "\n";
+  Emit(o.json, j, h.str());
+  if (!o.quiet)
+    for (const auto& w : r.warnings) std::fprintf(stderr, "hshfit: warning: %s\n", w.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void RegisterFit(CLI::App& app, Runner* run) {
+  auto o = std::make_shared<FitCliOptions>();
+  auto* sub = app.add_subcommand("fit", "fit a reciprocal basis to a measurement file");
+  sub->add_option("input", o->input, "measurement file (HDF5, or any importable format)")->required();
+  sub->add_option("-o,--output", o->output, "model file to write (HDF5)")->required();
+  sub->add_option("--format", o->format, "input format (auto, hdf5, csv, ptfe, alta, merl)")->capture_default_str();
+  sub->add_option("--basis", o->basis, "basis family")->capture_default_str();
+  sub->add_option("--order", o->order, "basis order N")->capture_default_str()->check(CLI::Range(0, hsh::kMaxOrder));
+  sub->add_option("--solver", o->solver, "least-squares solver")->capture_default_str();
+  sub->add_option("--lambda", o->lambda, "Tikhonov weight (0 = none) with --lambda-rule fixed")->capture_default_str();
+  sub->add_option("--lambda-rule", o->lambda_rule, "fixed, gcv or cv")->capture_default_str();
+  sub->add_option("--regulariser", o->regulariser, "ridge or smoothness")->capture_default_str();
+  sub->add_option("--folds", o->folds, "cross-validation folds")->capture_default_str();
+  sub->add_option("--fold-kind", o->fold_kind, "random or incidence (group folds by incidence direction)")->capture_default_str();
+  sub->add_option("--target", o->target, "fitted quantity: brdf or brdf-coscos")->capture_default_str();
+  sub->add_option("--loss", o->loss, "robust loss for Ceres solvers: none, huber, cauchy")->capture_default_str();
+  sub->add_option("--loss-scale", o->loss_scale, "robust loss scale (0: 1.4826 MAD of LS residuals)");
+  sub->add_option("--rcond", o->rcond, "relative singular value threshold of rank-revealing solvers")->capture_default_str();
+  sub->add_option("--channel", o->channel, "fit only this channel");
+  sub->add_option("--seed", o->seed, "seed for random folds")->capture_default_str();
+  sub->add_flag("--no-sigma", o->no_sigma, "ignore /samples/sigma (unweighted fit)");
+  sub->add_flag("--no-checks", o->no_checks, "skip the physical checks");
+  sub->add_flag("-q,--quiet", o->quiet, "no progress bar or warnings");
+  AddJsonFlag(sub, &o->json);
+  sub->callback([o, run] { *run = [o] { return RunFit(*o); }; });
+}
+
 }  // namespace hshfit::cli

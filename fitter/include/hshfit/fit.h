@@ -1,0 +1,81 @@
+// Fitting a reciprocal basis to measurements: the core job of `hshfit fit`.
+//
+// min_c sum_s w_s (B(u_s) c - y_s)^2 + lambda sum_j R_j c_j^2 per channel,
+// with w_s = 1/sigma_s^2 when sigmas are given (and use_sigma), y the BRDF (or
+// f cos theta_i cos theta_o for target brdf-coscos). Fitting the reciprocal
+// basis is the least-squares projection of the data onto the reciprocal
+// subspace; the report says how much energy that removed.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hshfit/cross_validation.h"
+#include "hshfit/error_measures.h"
+#include "hshfit/measurements.h"
+#include "hshfit/model.h"
+#include "hshfit/physical_checks.h"
+#include "hshfit/regularisation.h"
+#include "hshfit/solver.h"
+
+namespace hshfit {
+
+enum class LambdaRule { kFixed, kGcv, kCv };
+std::string ToString(LambdaRule r);                       // "fixed" | "gcv" | "cv"
+LambdaRule LambdaRuleFromString(const std::string& name);
+
+struct FitOptions {
+  hsh::Family family = hsh::Family::kIsotropicHsh;
+  int order = 4;
+  Target target = Target::kBrdf;
+  SolverOptions solver;
+  Regulariser regulariser = Regulariser::kRidge;
+  LambdaRule lambda_rule = LambdaRule::kFixed;
+  double lambda = 0.0;            // used when lambda_rule == kFixed
+  int folds = 5;
+  FoldKind fold_kind = FoldKind::kRandom;
+  std::uint64_t seed = 1;
+  bool use_sigma = true;          // weight by /samples/sigma when present
+  bool covariance = true;         // compute the coefficient covariance (K <= 3000)
+  bool physical_checks = true;
+  bool nonreciprocal_check = true;  // also fit the complement to measure removed energy
+  // Called with (stage, fraction done in [0, 1]) during long fits.
+  std::function<void(const std::string&, double)> progress;
+
+  // Empty if valid, else why not.
+  std::string Invalid() const;
+};
+
+struct ChannelFit {
+  std::string name;
+  ErrorMeasures train;
+  double sigma2 = 0;  // residual variance estimate (weighted), RSS / (S - dof)
+};
+
+struct FitReport {
+  Model model;
+  std::vector<ChannelFit> channels;
+  Eigen::Index n_samples = 0;
+  double condition = 0;       // 2-norm condition of the weighted design (from Gram eigenvalues)
+  int rank = 0;               // numerical rank (singular values > 1e-7 sigma_max)
+  int solver_rank = -1;       // from the rank-revealing solver, if any
+  double dof = 0;             // trace of the hat matrix
+  double lambda = 0;
+  std::string lambda_rule;
+  std::vector<double> lambda_grid, lambda_score;  // GCV or CV curve
+  double residual_energy_fraction = 0;  // ||y - y_hat||^2 / ||y||^2 (weighted, all channels)
+  double nonreciprocal_energy_fraction = -1;  // energy the complement would add, / ||y||^2 (-1: not computed)
+  PhysicalCheck physics;
+  bool physics_checked = false;
+  std::vector<std::string> warnings;
+  double time_build_s = 0, time_solve_s = 0, time_total_s = 0;
+};
+
+FitReport Fit(const Measurements& data, const FitOptions& options);
+
+// Target values y for a fit: BRDF values of `data`, times cos cos for brdf-coscos.
+Eigen::MatrixXd TargetValues(const Measurements& data, Target target);
+
+}  // namespace hshfit

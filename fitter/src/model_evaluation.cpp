@@ -1,0 +1,59 @@
+#include "hshfit/model_evaluation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <tuple>
+
+#include "hsh/error.h"
+#include "hshfit/design_matrix.h"
+
+namespace hshfit {
+
+Eigen::VectorXd CosCos(const hsh::DirectionPairs& x) {
+  Eigen::VectorXd cc(x.size());
+  for (Eigen::Index s = 0; s < x.size(); ++s)
+    cc[s] = std::max(std::cos(x.theta_i[s]), 1e-6) * std::max(std::cos(x.theta_o[s]), 1e-6);
+  return cc;
+}
+
+Eigen::MatrixXd ModelDesignMatrix(const Model& model, const hsh::DirectionPairs& x) {
+  const auto basis = model.MakeBasis();
+  const auto& full = basis->index();
+  const int K = model.n_coefficients();
+  // Fast path: the model's functions are a prefix of the basis.
+  bool prefix = K <= basis->size();
+  for (int j = 0; prefix && j < K; ++j) prefix = full[j] == model.index[j];
+  const Eigen::MatrixXd A = BuildDesignMatrix(*basis, x);
+  if (prefix) return K == basis->size() ? A : Eigen::MatrixXd(A.leftCols(K));
+  std::map<std::tuple<int, int, int, int>, int> where;
+  for (int j = 0; j < basis->size(); ++j) where[{full[j].n, full[j].m, full[j].p, full[j].q}] = j;
+  Eigen::MatrixXd sub(x.size(), K);
+  for (int j = 0; j < K; ++j) {
+    const auto& b = model.index[j];
+    const auto it = where.find({b.n, b.m, b.p, b.q});
+    if (it == where.end()) throw hsh::Error("model function (" + std::to_string(b.n) + ", " + std::to_string(b.m) + ", " + std::to_string(b.p) + ", " + std::to_string(b.q) + ") is not in its basis");
+    sub.col(j) = A.col(it->second);
+  }
+  return sub;
+}
+
+Eigen::MatrixXd PredictBrdf(const Model& model, const hsh::DirectionPairs& x) {
+  Eigen::MatrixXd f = ModelDesignMatrix(model, x) * model.coefficients;
+  if (model.target == Target::kBrdfCosCos) f = CosCos(x).cwiseInverse().asDiagonal() * f;
+  return f;
+}
+
+Eigen::MatrixXd PredictionStandardError(const Model& model, const hsh::DirectionPairs& x) {
+  const int K = model.n_coefficients();
+  if (model.covariance.rows() != K || model.sigma2.size() != model.n_channels()) return {};
+  const Eigen::MatrixXd A = ModelDesignMatrix(model, x);
+  // a^T Cov a for every row at once: rowwise sum of (A Cov) .* A.
+  const Eigen::VectorXd q = ((A * model.covariance).cwiseProduct(A)).rowwise().sum().cwiseMax(0.0);
+  Eigen::MatrixXd se(x.size(), model.n_channels());
+  for (int c = 0; c < model.n_channels(); ++c) se.col(c) = (q * model.sigma2[c]).cwiseSqrt();
+  if (model.target == Target::kBrdfCosCos) se = CosCos(x).cwiseInverse().asDiagonal() * se;
+  return se;
+}
+
+}  // namespace hshfit

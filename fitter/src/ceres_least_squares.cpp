@@ -116,24 +116,36 @@ Solution SolveWithCeres(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y,
       x = SolveLeastSquares(A, Y.col(c), penalty, plain).coefficients;
       if (scale <= 0) scale = std::max(1.4826 * MedianAbs(A * x - Y.col(c)), 1e-300);
     }
-    ceres::Problem::Options po;
-    po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-    po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(po);
-    for (Eigen::Index s = 0; s < S; ++s) {
-      ceres::LossFunction* loss = nullptr;
-      if (options.loss == Loss::kHuber) loss = new ceres::HuberLoss(scale);
-      if (options.loss == Loss::kCauchy) loss = new ceres::CauchyLoss(scale);
-      problem.AddResidualBlock(new LinearRow(rows.row(s).data(), P, Y(s, c)), loss, x.data());
+    // With an automatic scale, alternate the robust fit with re-estimating
+    // the scale from its residuals (1.4826 MAD): the least-squares start is
+    // pulled towards the outliers, so its MAD overstates the noise.
+    const int rounds = (options.loss != Loss::kNone && options.loss_scale <= 0) ? 6 : 1;
+    for (int round = 0; round < rounds; ++round) {
+      ceres::Problem::Options po;
+      po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+      po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+      ceres::Problem problem(po);
+      for (Eigen::Index s = 0; s < S; ++s) {
+        ceres::LossFunction* loss = nullptr;
+        if (options.loss == Loss::kHuber) loss = new ceres::HuberLoss(scale);
+        if (options.loss == Loss::kCauchy) loss = new ceres::CauchyLoss(scale);
+        problem.AddResidualBlock(new LinearRow(rows.row(s).data(), P, Y(s, c)), loss, x.data());
+      }
+      if (!pen_idx.empty()) problem.AddResidualBlock(new PenaltyBlock(pen_idx, pen_w, P), nullptr, x.data());
+      ceres::Solver::Summary summary;
+      ceres::Solve(so, &problem, &summary);
+      if (!summary.IsSolutionUsable())
+        throw hsh::Error("Ceres failed: " + summary.message);
+      sol.iterations += static_cast<int>(summary.iterations.size());
+      sol.message = summary.BriefReport();
+      if (rounds > 1) {
+        const double next = std::max(1.4826 * MedianAbs(A * x - Y.col(c)), 1e-300);
+        const bool settled = std::abs(next - scale) <= 0.02 * scale;
+        scale = next;
+        if (settled) break;
+      }
     }
-    if (!pen_idx.empty()) problem.AddResidualBlock(new PenaltyBlock(pen_idx, pen_w, P), nullptr, x.data());
-    ceres::Solver::Summary summary;
-    ceres::Solve(so, &problem, &summary);
-    if (!summary.IsSolutionUsable())
-      throw hsh::Error("Ceres failed: " + summary.message);
     sol.coefficients.col(c) = x;
-    sol.iterations += static_cast<int>(summary.iterations.size());
-    sol.message = summary.BriefReport();
   }
   return sol;
 }

@@ -1,6 +1,7 @@
 #include "hsh/legendre.h"
 
 #include <cmath>
+#include <cstddef>
 #include <vector>
 
 #include "hsh/direction.h"
@@ -30,6 +31,19 @@ struct LegendreCoefficients {
   std::vector<double> a, b;
 };
 
+// s = sqrt(1 - x^2) for x = 2 cos(theta) - 1, through the exact identity
+// 1 - x^2 = (1 + x)(1 - x) = 8 cos(theta) sin^2(theta / 2). Computed from x,
+// 1 -+ x cancel next to the pole and the horizon (x -> +-1): at theta = pi/2
+// s lost 5% of its value, at theta = 1e-9 it became 0.
+template <typename Real>
+Real HemisphereSine(Real cos_theta, Real theta) {
+  using std::abs;
+  using std::sin;
+  using std::sqrt;
+  const Real c = cos_theta > 0 ? cos_theta : Real(0);  // theta <= pi/2 + tolerance
+  return 2 * sqrt(2 * c) * abs(sin(theta / 2));
+}
+
 }  // namespace
 
 void HemisphericalLegendreBatch(int order, const double* theta, int count, double* out, int ld) {
@@ -42,9 +56,9 @@ void HemisphericalLegendreBatch(int order, const double* theta, int count, doubl
   xs.resize(count);
   ss.resize(count);
   for (int s = 0; s < count; ++s) {
-    const double x = 2.0 * std::cos(theta[s]) - 1.0;
-    xs[s] = x;
-    ss[s] = std::sqrt(std::max(0.0, (1.0 - x) * (1.0 + x)));
+    const double c = std::cos(theta[s]);
+    xs[s] = 2.0 * c - 1.0;
+    ss[s] = HemisphereSine(c, theta[s]);
   }
   const double* x = xs.data();
   const double* sn = ss.data();
@@ -95,7 +109,7 @@ double HemisphericalLegendreReference(int n, int m, double theta) {
     for (int i = 2; i <= k; ++i) f *= i;
     return f;
   };
-  const LD x = 2.0L * std::cos(static_cast<LD>(theta)) - 1.0L;
+  const LD t = theta, x = 2.0L * std::cos(t) - 1.0L;
   LD dm = 0;  // d^m/dx^m P_n(x)
   for (int k = 0; 2 * k <= n; ++k) {
     const int power = n - 2 * k;
@@ -106,7 +120,7 @@ double HemisphericalLegendreReference(int n, int m, double theta) {
     dm += c * factorial(power) / factorial(power - m) * std::pow(x, static_cast<LD>(power - m));
   }
   dm /= std::pow(2.0L, static_cast<LD>(n));
-  const LD plm = std::pow(std::max(0.0L, 1.0L - x * x), static_cast<LD>(m) / 2) * dm;
+  const LD plm = std::pow(HemisphereSine(std::cos(t), t), static_cast<LD>(m)) * dm;
   const LD norm = std::sqrt((2.0L * n + 1) * factorial(n - m) / (2.0L * kPi * factorial(n + m)));
   return static_cast<double>(norm * plm);
 }

@@ -62,33 +62,36 @@ void HemisphericalLegendreBatch(int order, const double* theta, int count, doubl
   }
   const double* x = xs.data();
   const double* sn = ss.data();
-  double* p00 = out + LegendreIndex(0, 0) * ld;
+  // Row k of the output; in ptrdiff_t, since k * ld exceeds INT_MAX for
+  // order 100 (5151 rows) beyond ~417000 samples.
+  const auto row = [out, ld](int k) { return out + static_cast<std::ptrdiff_t>(k) * ld; };
+  double* p00 = row(LegendreIndex(0, 0));
   for (int s = 0; s < count; ++s) p00[s] = 1.0;
   for (int m = 0; m <= order; ++m) {
-    double* pmm = out + LegendreIndex(m, m) * ld;
+    double* pmm = row(LegendreIndex(m, m));
     if (m > 0) {
-      const double* prev = out + LegendreIndex(m - 1, m - 1) * ld;
+      const double* prev = row(LegendreIndex(m - 1, m - 1));
       const double f = std::sqrt((2.0 * m + 1.0) / (2.0 * m));
       for (int s = 0; s < count; ++s) pmm[s] = f * sn[s] * prev[s];
     }
     if (m + 1 <= order) {
-      double* p1 = out + LegendreIndex(m + 1, m) * ld;
+      double* p1 = row(LegendreIndex(m + 1, m));
       const double f = std::sqrt(2.0 * m + 3.0);
       for (int s = 0; s < count; ++s) p1[s] = f * x[s] * pmm[s];
     }
     for (int n = m + 2; n <= order; ++n) {
       const double a = coef.a[LegendreIndex(n, m)], b = coef.b[LegendreIndex(n, m)];
-      const double* q1 = out + LegendreIndex(n - 1, m) * ld;
-      const double* q2 = out + LegendreIndex(n - 2, m) * ld;
-      double* qn = out + LegendreIndex(n, m) * ld;
+      const double* q1 = row(LegendreIndex(n - 1, m));
+      const double* q2 = row(LegendreIndex(n - 2, m));
+      double* qn = row(LegendreIndex(n, m));
       for (int s = 0; s < count; ++s) qn[s] = a * (x[s] * q1[s] - b * q2[s]);
     }
   }
   // Q -> T = Q / sqrt(2 pi).
   const int total = LegendreCount(order);
   for (int k = 0; k < total; ++k) {
-    double* row = out + k * ld;
-    for (int s = 0; s < count; ++s) row[s] *= kInvSqrt2Pi;
+    double* r = row(k);
+    for (int s = 0; s < count; ++s) r[s] *= kInvSqrt2Pi;
   }
 }
 

@@ -1,6 +1,8 @@
 #include "hsh/hsh.h"
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "hsh/error.h"
@@ -20,13 +22,17 @@ void HshDegree(int k, int* n, int* m) {
 
 void HshBatch(int order, const double* theta, const double* phi, int count, double* out, int ld) {
   HSH_CHECK(order >= 0 && ld >= count, "need order >= 0 and ld >= count");
-  const auto family = internal::SingleFamily::Make(internal::SingleKind::kHsh, order);
-  internal::SingleTables t;
-  family->Tables(theta, phi, count, &t);
-  for (int j = 0; j < family->size(); ++j) {
-    const double* src = t.value.data() + static_cast<std::ptrdiff_t>(j) * count;
-    double* dst = out + static_cast<std::ptrdiff_t>(family->hsh_order_slot(j)) * ld;
-    for (int s = 0; s < count; ++s) dst[s] = src[s];
+  // The family (index tables) is kept per thread and order; HSH single j is
+  // k = n^2 + n + m, so values go straight to row j of `out`. Directions are
+  // taken in chunks whose polar and trigonometric tables stay in cache.
+  thread_local std::unique_ptr<internal::SingleFamily> family;
+  if (!family || family->order() != order) {
+    family = internal::SingleFamily::Make(internal::SingleKind::kHsh, order);
+  }
+  constexpr int kChunk = 256;
+  for (int s0 = 0; s0 < count; s0 += kChunk) {
+    const int c = std::min(kChunk, count - s0);
+    family->Values(theta + s0, phi + s0, c, out + s0, ld);
   }
 }
 

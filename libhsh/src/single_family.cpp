@@ -64,18 +64,35 @@ void SingleFamily::Tables(const double* theta, const double* phi, int count, Sin
   sn.resize(c.size());
   TrigBatch(order_, phi, count, c.data(), sn.data(), count);
   t->value.resize(static_cast<size_t>(size()) * count);
+  Combine(t->polar.data(), c.data(), sn.data(), count, t->value.data(), count);
+}
+
+void SingleFamily::Values(const double* theta, const double* phi, int count, double* out,
+                          int ld) const {
+  HSH_CHECK(ld >= count, "leading dimension must be >= count");
+  thread_local std::vector<double> polar, c, sn;
+  polar.resize(static_cast<size_t>(polar_size()) * count);
+  c.resize(static_cast<size_t>(order_ + 1) * count);
+  sn.resize(c.size());
+  Polar(theta, count, polar.data(), count);
+  TrigBatch(order_, phi, count, c.data(), sn.data(), count);
+  Combine(polar.data(), c.data(), sn.data(), count, out, ld);
+}
+
+void SingleFamily::Combine(const double* polar, const double* c, const double* sn, int count,
+                           double* out, std::ptrdiff_t ld) const {
   const double sqrt2 = std::sqrt(2.0);
   for (int j = 0; j < size(); ++j) {
     const int m = m_[j], am = m < 0 ? -m : m;
-    const double* y = t->polar.data() + static_cast<size_t>(polar_slot(n_[j], am)) * count;
-    double* v = t->value.data() + static_cast<size_t>(j) * count;
+    const double* y = polar + static_cast<size_t>(polar_slot(n_[j], am)) * count;
+    double* v = out + j * ld;
     if (m == 0) {
       for (int s = 0; s < count; ++s) v[s] = y[s];
       continue;
     }
     double f = sqrt2;
     if (m < 0 && kind_ == SingleKind::kHsh && (am % 2)) f = -sqrt2;  // (-1)^m, eq. 5
-    const double* trig = (m > 0 ? c.data() : sn.data()) + static_cast<size_t>(am) * count;
+    const double* trig = (m > 0 ? c : sn) + static_cast<size_t>(am) * count;
     for (int s = 0; s < count; ++s) v[s] = f * y[s] * trig[s];
   }
 }

@@ -3,6 +3,7 @@
 // tensor basis is built. Y is T (HSH, legendre.h) or Z (Zernike, zernike.h).
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <vector>
 
@@ -41,6 +42,9 @@ class SingleFamily {
   void Polar(const double* theta, int count, double* out, int ld) const;
   // Polar parts and full values.
   void Tables(const double* theta, const double* phi, int count, SingleTables* t) const;
+  // Full values only, written straight to out[j * ld + s] (ld >= count), from
+  // per-thread scratch tables: no allocation once warm, no copy.
+  void Values(const double* theta, const double* phi, int count, double* out, int ld) const;
   // Values only of the polar parts (for isotropic bases).
   void PolarTables(const double* theta, int count, SingleTables* t) const;
 
@@ -52,6 +56,10 @@ class SingleFamily {
 
  private:
   SingleFamily(SingleKind kind, int order);
+  // S_j = Y * Phi from a polar table (polar_slot rows, stride count) and
+  // cos/sin tables (rows m, stride count) into out[j * ld + s].
+  void Combine(const double* polar, const double* c, const double* sn, int count, double* out,
+               std::ptrdiff_t ld) const;
   SingleKind kind_;
   int order_;
   std::vector<int> n_, m_;

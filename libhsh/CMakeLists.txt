@@ -9,6 +9,7 @@ add_library(hsh
   src/basis.cpp
   src/family.cpp
   src/quadrature.cpp
+  src/scatmech.cpp
 )
 add_library(hsh::hsh ALIAS hsh)
 target_include_directories(hsh PUBLIC

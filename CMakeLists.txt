@@ -13,7 +13,9 @@ option(HSH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(HSH_BUILD_TESTS "Build the test suite" ON)
 option(HSH_BUILD_BENCHMARKS "Build the Google Benchmark programs in tools/bench" ON)
 
-add_compile_options(-Wall -Wextra)
+# GCC 12 reports false -Wmaybe-uninitialized positives inside Eigen's AVX-512
+# kernels (_mm512_undefined_pd); they would drown real warnings.
+add_compile_options(-Wall -Wextra -Wno-maybe-uninitialized)
 if(HSH_NATIVE)
   add_compile_options(-march=native)
 endif()

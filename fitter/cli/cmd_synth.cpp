@@ -1,5 +1,209 @@
-// PLACEHOLDER: replaced by the real subcommand.
+// hshfit synth -o OUT.h5 [--model M] [model parameters] [--sampling S]
+//   [--samples N] [--seed S] [--noise REL] [--with-sigma] [--outliers FRACTION]
+//   [--outlier-size FACTOR] [--nonreciprocal EPS] [--cosine-mixup] [--json]
+// Samples an analytic BRDF (analytic_brdf.h) at the direction pairs of a
+// sampler (sampling.h), corrupts the values (corruption.h) and writes a
+// measurement file with one channel "value", quantity brdf.
+//
+// Order of the steps: f = model at the pairs; non-reciprocal perturbation
+// (exact violation_l2 = EPS over the samples); cosine mix-up (f cos t_o, still
+// labelled brdf); sigma = noise * max(|v|, 1e-6 max |v|) from these values;
+// relative noise; outliers. Random streams: the sampler uses --seed, the
+// noise --seed + 1, the outliers --seed + 2.
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <sstream>
+
 #include "cli.h"
+#include "hsh/error.h"
+#include "hshfit/analytic_brdf.h"
+#include "hshfit/corruption.h"
+#include "hshfit/measurement_file.h"
+#include "hshfit/sampling.h"
+
 namespace hshfit::cli {
-void RegisterSynth(CLI::App&, Runner*) {}
+namespace {
+
+constexpr double kDegree = hsh::kPi / 180;
+// Lower bound on sigma relative to the largest value: sigma must be > 0.
+constexpr double kSigmaFloor = 1e-6;
+
+// Model parameters as options: flag -> parameter name of analytic_brdf.h.
+const std::map<std::string, std::string> kParameterFlags = {
+    {"--rho-s", "rho_s"}, {"--rho-d", "rho_d"}, {"--m", "m"},         {"--n-ior", "n_ior"},
+    {"--m-x", "m_x"},     {"--m-y", "m_y"},     {"--phi-a", "phi_a"}, {"--rho", "rho"},
+    {"--sigma", "sigma"},
+};
+
+struct SynthOptions {
+  std::string output, model = "cook-torrance", sampling = "uniform";
+  std::map<std::string, double> flag_values;  // flag -> value, only those given
+  SamplingOptions grid;                       // angles in radians once converted
+  std::vector<double> theta_i_deg;
+  double max_theta_deg = 60, hole_deg = 5, cluster_deg = 10;
+  bool samples_given = false;
+  double noise = 0, outliers = 0, outlier_size = 10, nonreciprocal = 0;
+  bool cosine_mixup = false, with_sigma = false, json = false;
+};
+
+std::string Number(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+void Require(bool ok, const std::string& what) {
+  if (!ok) throw hsh::Error("synth: " + what);
+}
+
+SamplingOptions MakeSamplingOptions(const SynthOptions& o, Sampling sampling) {
+  SamplingOptions s = o.grid;
+  if (!o.theta_i_deg.empty()) {
+    std::vector<double> rad;
+    for (double t : o.theta_i_deg) rad.push_back(t * kDegree);
+    (sampling == Sampling::kFewIncidence ? s.few_theta_i : s.theta_i) = rad;
+  }
+  s.max_theta = o.max_theta_deg * kDegree;
+  s.hole_radius = o.hole_deg * kDegree;
+  s.cluster_radius = o.cluster_deg * kDegree;
+  return s;
+}
+
+void CheckCorruptionOptions(const SynthOptions& o) {
+  Require(std::isfinite(o.noise) && o.noise >= 0, "--noise must be >= 0 (got " + Number(o.noise) + ")");
+  Require(o.outliers >= 0 && o.outliers <= 1,
+          "--outliers must be a fraction in [0, 1] (got " + Number(o.outliers) + ")");
+  Require(std::isfinite(o.outlier_size) && o.outlier_size >= 0,
+          "--outlier-size must be >= 0 (got " + Number(o.outlier_size) + ")");
+  Require(o.nonreciprocal >= 0 && o.nonreciprocal < 1,
+          "--nonreciprocal must be in [0, 1) (got " + Number(o.nonreciprocal) + ")");
+  if (o.with_sigma && !(o.noise > 0))
+    throw CLI::ValidationError("--with-sigma", "needs --noise > 0 (sigma = noise * |f|)");
+}
+
+int RunSynth(const SynthOptions& o) {
+  const Sampling sampling = SamplingFromString(o.sampling);
+  if (o.samples_given && !UsesCount(sampling))
+    throw CLI::ValidationError("--samples", "does not apply to --sampling " + o.sampling +
+                                                " (its grid is sized by --theta-i-deg, "
+                                                "--n-theta-o, --n-phi-o)");
+  CheckCorruptionOptions(o);
+  BrdfParameters parameters;
+  for (const auto& [flag, v] : o.flag_values) parameters[kParameterFlags.at(flag)] = v;
+  const auto brdf = MakeAnalyticBrdf(o.model, parameters);
+  const SamplingOptions so = MakeSamplingOptions(o, sampling);
+
+  Measurements m;
+  m.x = Sample(sampling, so);
+  Eigen::VectorXd v = brdf->Evaluate(m.x);
+  double scale = 0;
+  if (o.nonreciprocal > 0) v = AddNonReciprocity(v, m.x, o.nonreciprocal, &scale);
+  if (o.cosine_mixup) ApplyCosineMixup(&v, m.x);
+  if (o.with_sigma) {
+    const double floor = kSigmaFloor * v.cwiseAbs().maxCoeff();
+    m.sigma = (o.noise * v.cwiseAbs().cwiseMax(floor)).eval();
+  }
+  if (o.noise > 0) AddRelativeNoise(&v, o.noise, so.seed + 1);
+  const auto outlier_rows = o.outliers > 0 ? AddOutliers(&v, o.outliers, o.outlier_size, so.seed + 2)
+                                           : std::vector<Eigen::Index>{};
+  m.value = v;
+  m.channels = {"value"};
+  m.quantity = Quantity::kBrdf;
+
+  std::ostringstream src;
+  src << "hshfit synth: " << brdf->Describe() << "; sampling " << o.sampling;
+  if (UsesCount(sampling)) src << " (" << m.size() << " pairs)";
+  src << "; seed " << so.seed << "; noise " << Number(o.noise);
+  if (o.outliers > 0)
+    src << "; outliers " << outlier_rows.size() << " x" << Number(o.outlier_size);
+  if (o.nonreciprocal > 0) src << "; nonreciprocal violation_l2 " << Number(o.nonreciprocal);
+  if (o.cosine_mixup) src << "; cosine mix-up (values are f cos theta_o, labelled brdf)";
+  src << "; command: " << CommandLine();
+  m.source = src.str();
+  WriteMeasurements(o.output, m);
+
+  nlohmann::json j = {{"n_samples", m.size()},
+                      {"model", brdf->name()},
+                      {"parameters", brdf->parameters()},
+                      {"sampling", o.sampling},
+                      {"seed", so.seed},
+                      {"noise", o.noise},
+                      {"n_outliers", outlier_rows.size()},
+                      {"nonreciprocal", o.nonreciprocal},
+                      {"nonreciprocal_scale", scale},
+                      {"cosine_mixup", o.cosine_mixup},
+                      {"sigma", o.with_sigma},
+                      {"channels", m.channels},
+                      {"output", o.output}};
+  Emit(o.json, j,
+       "wrote " + std::to_string(m.size()) + " samples of " + brdf->Describe() + " (" +
+           o.sampling + " sampling, noise " + Number(o.noise) + ") to " + o.output + "\n");
+  return 0;
+}
+
+}  // namespace
+
+void RegisterSynth(CLI::App& app, Runner* run) {
+  auto o = std::make_shared<SynthOptions>();
+  auto* sub = app.add_subcommand("synth", "sample an analytic BRDF into a measurement file");
+  sub->add_option("-o,--output", o->output, "output measurement file (HDF5)")->required();
+  std::vector<std::string> models, samplings;
+  for (auto m : AllBrdfModels()) models.push_back(ToString(m));
+  for (auto s : AllSamplings()) samplings.push_back(ToString(s));
+  sub->add_option("--model", o->model, "analytic BRDF")
+      ->capture_default_str()
+      ->check(CLI::IsMember(models));
+  const char* help[][2] = {
+      {"--rho-s", "specular albedo (cook-torrance*; default 0.3753)"},
+      {"--rho-d", "diffuse albedo (cook-torrance*; default 1 - rho_s)"},
+      {"--m", "Beckmann roughness (cook-torrance; default 0.3032)"},
+      {"--n-ior", "refractive index (cook-torrance*; default 1.4433)"},
+      {"--m-x", "roughness along the tangent at phi_a (cook-torrance-aniso; default 0.2)"},
+      {"--m-y", "roughness across it (cook-torrance-aniso; default 0.4)"},
+      {"--phi-a", "anisotropy orientation, radians (cook-torrance-aniso; default 0)"},
+      {"--rho", "albedo (oren-nayar; default 1)"},
+      {"--sigma", "roughness, radians (oren-nayar; default 0.5)"},
+  };
+  for (const auto& h : help) {
+    const std::string flag = h[0];
+    sub->add_option_function<double>(
+        flag, [o, flag](const double& v) { o->flag_values[flag] = v; }, h[1]);
+  }
+  sub->add_option("--sampling", o->sampling, "direction-pair sampler")
+      ->capture_default_str()
+      ->check(CLI::IsMember(samplings));
+  sub->add_option_function<int>(
+         "--samples", [o](const int& n) { o->grid.count = n, o->samples_given = true; },
+         "number of pairs (uniform, cosine, few-incidence, scattered; default 10000)");
+  sub->add_option("--seed", o->grid.seed, "random seed")->capture_default_str();
+  sub->add_option("--theta-i-deg", o->theta_i_deg,
+                  "incidence angles in degrees (gonio, inplane, holed: default 0,15,...,75; "
+                  "few-incidence: default 15,30,60)")
+      ->delimiter(',');
+  sub->add_option("--n-theta-o", o->grid.n_theta_o, "theta_o grid size (gonio, inplane, holed)")
+      ->capture_default_str();
+  sub->add_option("--n-phi-o", o->grid.n_phi_o, "phi_o grid size (gonio, holed)")->capture_default_str();
+  sub->add_option("--max-theta-deg", o->max_theta_deg, "holed: drop theta_i or theta_o above this")
+      ->capture_default_str();
+  sub->add_option("--hole-deg", o->hole_deg, "holed: beam-hole radius around u_o = u_i")
+      ->capture_default_str();
+  sub->add_option("--clusters", o->grid.n_clusters, "scattered: number of clusters")->capture_default_str();
+  sub->add_option("--cluster-deg", o->cluster_deg, "scattered: cluster angular std, degrees")
+      ->capture_default_str();
+  sub->add_option("--noise", o->noise, "relative Gaussian noise sigma_rel")->capture_default_str();
+  sub->add_flag("--with-sigma", o->with_sigma, "write /samples/sigma = noise * |f| (needs --noise > 0)");
+  sub->add_option("--outliers", o->outliers, "fraction of samples made outliers")->capture_default_str();
+  sub->add_option("--outlier-size", o->outlier_size, "outliers are multiplied by this factor")
+      ->capture_default_str();
+  sub->add_option("--nonreciprocal", o->nonreciprocal,
+                  "inject a non-reciprocal part with violation_l2 = EPS over the samples")
+      ->capture_default_str();
+  sub->add_flag("--cosine-mixup", o->cosine_mixup, "store f cos theta_o but label it brdf");
+  AddJsonFlag(sub, &o->json);
+  sub->callback([o, run] { *run = [o] { return RunSynth(*o); }; });
+}
+
 }  // namespace hshfit::cli

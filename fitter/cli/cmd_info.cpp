@@ -1,5 +1,118 @@
-// PLACEHOLDER: replaced by the real subcommand.
+// hshfit info FILE [--json]
+// Describes a measurement file, a model file, or any importable measurement
+// input (CSV, PTFE, ALTA, MERL: described as imported). JSON keys: kind
+// ("measurements" | "model") and n_samples or n_coefficients (CONVENTIONS 7)
+// plus the extras below.
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <utility>
+
 #include "cli.h"
+#include "hsh/error.h"
+#include "hshfit/importers.h"
+#include "hshfit/measurement_file.h"
+#include "hshfit/model_file.h"
+
 namespace hshfit::cli {
-void RegisterInfo(CLI::App&, Runner*) {}
+namespace {
+
+struct InfoOptions {
+  std::string input;
+  bool json = false;
+};
+
+constexpr double kDeg = 180.0 / hsh::kPi;
+// Incidences closer than this (radians, in theta and phi) count as one.
+constexpr double kIncidenceTolerance = 1e-6;
+
+int CountIncidences(const Measurements& m) {
+  std::set<std::pair<long long, long long>> seen;
+  for (Eigen::Index s = 0; s < m.size(); ++s) {
+    // At normal incidence the azimuth is meaningless.
+    const double phi = m.x.theta_i[s] < kIncidenceTolerance ? 0.0 : m.x.phi_i[s];
+    seen.insert({std::llround(m.x.theta_i[s] / kIncidenceTolerance),
+                 std::llround(phi / kIncidenceTolerance)});
+  }
+  return static_cast<int>(seen.size());
+}
+
+nlohmann::json Range(const Eigen::VectorXd& v) { return {v.minCoeff(), v.maxCoeff()}; }
+
+int DescribeMeasurements(const InfoOptions& o, const Measurements& m, const std::string& format) {
+  const int incidences = CountIncidences(m);
+  nlohmann::json j = {{"kind", "measurements"},
+                      {"format", format},
+                      {"n_samples", m.size()},
+                      {"channels", m.channels},
+                      {"quantity", ToString(m.quantity)},
+                      {"source", m.source},
+                      {"has_sigma", m.sigma.size() > 0},
+                      {"theta_i_range", Range(m.x.theta_i)},
+                      {"theta_o_range", Range(m.x.theta_o)},
+                      {"n_incidences", incidences}};
+  nlohmann::json values = nlohmann::json::object();
+  for (int c = 0; c < m.n_channels(); ++c) values[m.channels[c]] = Range(m.value.col(c));
+  j["value_range"] = values;
+  std::ostringstream os;
+  os.precision(4);
+  os << o.input << ": measurements (" << format << "), " << m.size() << " samples, "
+     << m.n_channels() << " channels:";
+  for (const auto& c : m.channels) os << ' ' << c;
+  os << "\n  quantity " << ToString(m.quantity) << (m.sigma.size() ? ", with sigma" : "")
+     << "\n  theta_i " << m.x.theta_i.minCoeff() * kDeg << " .. " << m.x.theta_i.maxCoeff() * kDeg
+     << " deg (" << incidences << " incidences), theta_o " << m.x.theta_o.minCoeff() * kDeg
+     << " .. " << m.x.theta_o.maxCoeff() * kDeg << " deg\n";
+  if (!m.source.empty()) os << "  source: " << m.source << "\n";
+  Emit(o.json, j, os.str());
+  return 0;
+}
+
+int DescribeModel(const InfoOptions& o, const Model& m) {
+  nlohmann::json j = {{"kind", "model"},
+                      {"basis", hsh::ToString(m.family)},
+                      {"order", m.order},
+                      {"n_coefficients", m.n_coefficients()},
+                      {"channels", m.channels},
+                      {"target", ToString(m.target)},
+                      {"lambda", m.lambda},
+                      {"solver", m.solver},
+                      {"has_covariance", m.covariance.size() > 0}};
+  nlohmann::json stats = nlohmann::json::object();
+  for (const auto& [k, v] : m.numbers) stats[k] = std::isfinite(v) ? nlohmann::json(v) : nullptr;
+  j["stats"] = stats;
+  j["strings"] = m.strings;
+  std::ostringstream os;
+  os << o.input << ": model, " << hsh::ToString(m.family) << " order " << m.order << ", "
+     << m.n_coefficients() << " coefficients x " << m.n_channels() << " channels, target "
+     << ToString(m.target) << ", solver " << (m.solver.empty() ? "?" : m.solver) << ", lambda "
+     << m.lambda << "\n";
+  for (const auto& [k, v] : m.numbers) os << "  " << k << " = " << v << "\n";
+  for (const auto& [k, v] : m.strings) os << "  " << k << ": " << v << "\n";
+  Emit(o.json, j, os.str());
+  return 0;
+}
+
+int RunInfo(const InfoOptions& o) {
+  if (IsHdf5File(o.input)) {
+    const std::string format = ReadFormatAttribute(o.input);
+    if (format == "hsh-model") return DescribeModel(o, ReadModel(o.input));
+    if (format == "hsh-measurements") return DescribeMeasurements(o, ReadMeasurements(o.input), "hdf5");
+    throw hsh::Error(o.input + ": attribute format: '" + format +
+                     "' is neither hsh-measurements nor hsh-model");
+  }
+  const InputFormat format = DetectFormat(o.input);
+  return DescribeMeasurements(o, Import(o.input, format), ToString(format));
+}
+
+}  // namespace
+
+void RegisterInfo(CLI::App& app, Runner* run) {
+  auto o = std::make_shared<InfoOptions>();
+  auto* sub = app.add_subcommand("info", "describe a measurement or model file");
+  sub->add_option("input", o->input, "measurement file, model file, or importable input")->required();
+  AddJsonFlag(sub, &o->json);
+  sub->callback([o, run] { *run = [o] { return RunInfo(*o); }; });
+}
+
 }  // namespace hshfit::cli

@@ -81,4 +81,11 @@ void WriteMeasurements(const std::string& path, const Measurements& m) {
 
 bool IsHdf5File(const std::string& path) { return h5::HasHdf5Signature(path); }
 
+std::string ReadFormatAttribute(const std::string& path) {
+  const h5::File f = h5::File::OpenRead(path);
+  if (!f.HasAttribute("/", "format") || f.KindOfAttribute("/", "format") != h5::AttributeKind::kString)
+    return "";
+  return f.ReadString("/", "format");
+}
+
 }  // namespace hshfit

@@ -22,4 +22,9 @@ void WriteMeasurements(const std::string& path, const Measurements& m);
 // True if `path` is an HDF5 file (by its signature).
 bool IsHdf5File(const std::string& path);
 
+// The root attribute `format` of an HDF5 file ("hsh-measurements",
+// "hsh-model", ...), or "" when it has none; throws if the file is not
+// readable HDF5.
+std::string ReadFormatAttribute(const std::string& path);
+
 }  // namespace hshfit

@@ -69,7 +69,8 @@ std::string WhereCombined(const Pair& p, Eigen::Index j) {
 // Multiply-adds above which the full Gram (rows x P^2 / 2) is replaced by a
 // column sample: ~2 s of Eigen rank updates here (~15 GFMA/s). The full Gram
 // then runs for every family to order 6, and for isotropic families and
-// zernike-aniso to 7 (helmholtz-hsh order 8 would take ~25 s).
+// zernike-aniso to 7 (zernike-aniso order 8 took 7.5 s, helmholtz-hsh order 8
+// would need 5.6e11, ~40 s; sampled, they take ~1 and ~3 s).
 constexpr double kFullGramBudget = 3e10;
 
 // G = A^T W A of [reciprocal | complement] by an exact Omega x Omega rule:

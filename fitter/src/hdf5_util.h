@@ -9,7 +9,13 @@
 // HDF5 headers stay out of the public headers: only this file includes them.
 #pragma once
 
+// The tests include this header to build malformed files; they do not get
+// HDF5's include directory, hence the Debian/Ubuntu location as a fallback.
+#if __has_include(<hdf5.h>)
 #include <hdf5.h>
+#else
+#include <hdf5/serial/hdf5.h>
+#endif
 
 #include <Eigen/Core>
 #include <functional>

@@ -1,0 +1,150 @@
+// The HDF5 model file, Model helpers and SHA-256.
+#include "hshfit/model_file.h"
+
+#include <gtest/gtest.h>
+
+#include "../../fitter/src/hdf5_util.h"
+#include "hshfit/measurement_file.h"
+#include "io_test_util.h"
+
+namespace hshfit {
+namespace {
+
+using testing::ExpectError;
+using testing::ScratchDir;
+
+Model SmallModel() {
+  Model m;
+  m.family = hsh::Family::kIsotropicHsh;
+  m.order = 3;
+  m.target = Target::kBrdfCosCos;
+  const auto basis = hsh::MakeBasis(m.family, m.order);
+  m.index = basis->index();
+  m.index.erase(m.index.begin() + 5);  // a subset is allowed
+  const int k = m.n_coefficients();
+  m.coefficients = Eigen::MatrixXd::Random(k, 2);
+  m.coefficients(0, 1) = -0.0;
+  m.channels = {"R", "532nm"};
+  m.lambda = 1e-3 / 3;
+  m.solver = "qr";
+  m.covariance = Eigen::MatrixXd::Random(k, k);
+  m.sigma2 = Eigen::Vector2d(0.1, 1.0 / 7);
+  m.numbers = {{"train_rms", 0.1 / 3}, {"rank", 19}, {"nan_stat", std::nan("")}};
+  m.strings = {{"command_line", "hshfit fit x.h5 --order 3"}, {"input_sha256", "abc"}};
+  return m;
+}
+
+TEST(ModelFile, RoundTripIsBitIdentical) {
+  ScratchDir dir;
+  const Model m = SmallModel();
+  WriteModel(dir / "m.h5", m);
+  const Model r = ReadModel(dir / "m.h5");
+  EXPECT_EQ(r.family, m.family);
+  EXPECT_EQ(r.order, m.order);
+  EXPECT_EQ(r.target, m.target);
+  ASSERT_EQ(r.index.size(), m.index.size());
+  for (size_t k = 0; k < m.index.size(); ++k) EXPECT_TRUE(r.index[k] == m.index[k]) << k;
+  EXPECT_TRUE(testing::BitEqual(r.coefficients, m.coefficients));
+  EXPECT_TRUE(testing::BitEqual(r.covariance, m.covariance));
+  EXPECT_TRUE(testing::BitEqual(r.sigma2, m.sigma2));
+  EXPECT_EQ(r.channels, m.channels);
+  EXPECT_EQ(std::memcmp(&r.lambda, &m.lambda, sizeof(double)), 0);
+  EXPECT_EQ(r.solver, m.solver);
+  ASSERT_EQ(r.numbers.size(), m.numbers.size());
+  for (const auto& [k, v] : m.numbers)
+    EXPECT_EQ(std::memcmp(&r.numbers.at(k), &v, sizeof(double)), 0) << k;
+  EXPECT_EQ(r.strings, m.strings);
+  EXPECT_EQ(ReadFormatAttribute(dir / "m.h5"), "hsh-model");
+}
+
+TEST(ModelFile, WithoutOptionalDatasets) {
+  ScratchDir dir;
+  Model m = SmallModel();
+  m.covariance.resize(0, 0);
+  m.sigma2.resize(0);
+  m.numbers.clear();
+  WriteModel(dir / "m.h5", m);
+  const Model r = ReadModel(dir / "m.h5");
+  EXPECT_EQ(r.covariance.size(), 0);
+  EXPECT_EQ(r.sigma2.size(), 0);
+  EXPECT_TRUE(r.numbers.empty());
+}
+
+TEST(ModelFile, InvalidModelsAreNotWritten) {
+  ScratchDir dir;
+  const std::string path = dir / "m.h5";
+  testing::WriteBytes(path, "old");
+  Model m = SmallModel();
+  m.index[0] = {9, 0, 9, 0};  // order 9 > 3
+  ExpectError([&] { WriteModel(path, m); }, {path, "(9, 0, 9, 0)", "not a function of"});
+  m = SmallModel();
+  m.numbers["order"] = 1;
+  ExpectError([&] { WriteModel(path, m); }, {"'order' is reserved"});
+  m = SmallModel();
+  m.channels = {"R"};
+  ExpectError([&] { WriteModel(path, m); }, {"1 channel names for 2"});
+  EXPECT_EQ(testing::ReadBytes(path), "old");
+  EXPECT_EQ(dir.Entries(), 1);
+}
+
+TEST(ModelFile, MalformedFilesAreReported) {
+  ScratchDir dir;
+  const Model m = SmallModel();
+  WriteMeasurements(dir / "meas.h5", testing::SmallMeasurements(3, 1, 0, 2));
+  ExpectError([&] { ReadModel(dir / "meas.h5"); },
+              {"attribute format", "'hsh-measurements', expected 'hsh-model'"});
+  // A file whose index names a function outside the basis.
+  h5::WriteAtomically(dir / "bad_index.h5", [&](h5::File& f) {
+    h5::WriteFormat(f, "hsh-model", 1);
+    f.WriteString("/", "basis", "zernike-iso");
+    f.WriteInteger("/", "order", 2);
+    f.WriteStrings("/", "channels", {"v"});
+    f.CreateGroup("/model");
+    Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic> index(1, 4);
+    index << 1, 0, 1, 0;  // n - l odd: no Zernike function
+    f.WriteIntegers("/model/index", index);
+    f.WriteDoubles("/model/coefficients", Eigen::MatrixXd::Ones(1, 1), 2);
+  });
+  ExpectError([&] { ReadModel(dir / "bad_index.h5"); }, {"/model/index", "(1, 0, 1, 0)"});
+  h5::WriteAtomically(dir / "bad_basis.h5", [&](h5::File& f) {
+    h5::WriteFormat(f, "hsh-model", 1);
+    f.WriteString("/", "basis", "spherical");
+  });
+  ExpectError([&] { ReadModel(dir / "bad_basis.h5"); }, {"attribute basis", "unknown basis family"});
+  h5::WriteAtomically(dir / "rows.h5", [&](h5::File& f) {
+    h5::WriteFormat(f, "hsh-model", 1);
+    f.WriteString("/", "basis", "isotropic-hsh");
+    f.WriteInteger("/", "order", 1);
+    f.WriteStrings("/", "channels", {"v"});
+    f.CreateGroup("/model");
+    Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic> index(1, 4);
+    index << 0, 0, 0, 0;
+    f.WriteIntegers("/model/index", index);
+    f.WriteDoubles("/model/coefficients", Eigen::MatrixXd::Ones(2, 1), 2);
+  });
+  ExpectError([&] { ReadModel(dir / "rows.h5"); }, {"/model/coefficients", "2 rows", "K = 1"});
+  const std::string bytes = testing::ReadBytes(dir / "meas.h5");
+  testing::WriteBytes(dir / "trunc.h5", bytes.substr(0, bytes.size() / 2));
+  ExpectError([&] { ReadModel(dir / "trunc.h5"); }, {"trunc.h5"});
+}
+
+TEST(Model, TargetNamesAndMakeBasis) {
+  for (Target t : {Target::kBrdf, Target::kBrdfCosCos}) EXPECT_EQ(TargetFromString(ToString(t)), t);
+  ExpectError([] { TargetFromString("radiance"); }, {"unknown target 'radiance'"});
+  Model m = SmallModel();
+  EXPECT_EQ(m.MakeBasis()->size(), hsh::BasisSize(m.family, m.order));
+  m.index.push_back(m.index[0]);
+  ExpectError([&] { m.MakeBasis(); }, {"appears twice"});
+}
+
+TEST(Sha256, KnownVectors) {
+  ScratchDir dir;
+  testing::WriteBytes(dir / "abc", "abc");
+  EXPECT_EQ(Sha256File(dir / "abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  testing::WriteBytes(dir / "empty", "");
+  EXPECT_EQ(Sha256File(dir / "empty"), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  ExpectError([&] { Sha256File(dir / "none"); }, {"cannot open"});
+}
+
+}  // namespace
+}  // namespace hshfit

@@ -25,7 +25,7 @@ struct FitCliOptions {
   int order = 4, folds = 5;
   double lambda = 0, loss_scale = 0, rcond = 1e-12;
   std::uint64_t seed = 1;
-  bool no_sigma = false, no_checks = false, quiet = false, json = false;
+  bool no_sigma = false, no_checks = false, quiet = false, json = false, validate = false;
 };
 
 nlohmann::json ErrorsJson(const ErrorMeasures& e) {
@@ -51,6 +51,7 @@ int RunFit(const FitCliOptions& o) {
   f.seed = o.seed;
   f.use_sigma = !o.no_sigma;
   f.physical_checks = !o.no_checks;
+  f.validate = o.validate;
   if (const std::string why = f.Invalid(); !why.empty()) throw hsh::Error(why);
 
   Measurements data = LoadMeasurements(o.input, o.format);
@@ -83,8 +84,22 @@ int RunFit(const FitCliOptions& o) {
   j["residual_energy_fraction"] = r.residual_energy_fraction;
   if (r.nonreciprocal_energy_fraction >= 0) j["nonreciprocal_energy_fraction"] = r.nonreciprocal_energy_fraction;
   ErrorMeasures mean;
+  if (!r.validation.empty()) {
+    ErrorMeasures v;
+    const double n = double(r.validation.size());
+    for (size_t c = 0; c < r.validation.size(); ++c) {
+      j["channels"][r.channels[c].name]["validation"] = ErrorsJson(r.validation[c]);
+      v.rms += r.validation[c].rms / n;
+      v.nrmse += r.validation[c].nrmse / n;
+      v.rel_rms += r.validation[c].rel_rms / n;
+      v.max_rel = std::max(v.max_rel, r.validation[c].max_rel);
+    }
+    j["validation"] = ErrorsJson(v);
+    j["validation"]["folds"] = r.validation_folds;
+  }
   for (const auto& ch : r.channels) {
-    j["channels"][ch.name] = {{"train", ErrorsJson(ch.train)}, {"sigma2", ch.sigma2}};
+    j["channels"][ch.name]["train"] = ErrorsJson(ch.train);
+    j["channels"][ch.name]["sigma2"] = ch.sigma2;
     mean.rms += ch.train.rms / r.channels.size();
     mean.nrmse += ch.train.nrmse / r.channels.size();
     mean.rel_rms += ch.train.rel_rms / r.channels.size();
@@ -113,6 +128,9 @@ int RunFit(const FitCliOptions& o) {
     << r.lambda_rule << ", " << o.regulariser << ")\n";
   h << "  condition " << r.condition << ", rank " << r.rank << " of " << m.n_coefficients() << ", dof " << r.dof
     << "\n";
+  for (size_t c = 0; c < r.validation.size(); ++c)
+    h << "  " << r.channels[c].name << ": held-out (" << r.validation_folds << ") rms " << r.validation[c].rms
+      << ", nrmse " << r.validation[c].nrmse << ", rel_rms " << r.validation[c].rel_rms << "\n";
   for (const auto& ch : r.channels)
     h << "  " << ch.name << ": train rms " << ch.train.rms << ", nrmse " << ch.train.nrmse << ", rel_rms "
       << ch.train.rel_rms << ", max_rel " << ch.train.max_rel << "\n";
@@ -155,6 +173,7 @@ void RegisterFit(CLI::App& app, Runner* run) {
   sub->add_option("--seed", o->seed, "seed for random folds")->capture_default_str();
   sub->add_flag("--no-sigma", o->no_sigma, "ignore /samples/sigma (unweighted fit)");
   sub->add_flag("--no-checks", o->no_checks, "skip the physical checks");
+  sub->add_flag("--validate", o->validate, "report held-out errors over --folds / --fold-kind folds");
   sub->add_flag("-q,--quiet", o->quiet, "no progress bar or warnings");
   AddJsonFlag(sub, &o->json);
   sub->callback([o, run] { *run = [o] { return RunFit(*o); }; });

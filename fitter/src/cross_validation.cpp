@@ -75,33 +75,79 @@ std::vector<int> MakeFolds(const hsh::DirectionPairs& x, FoldKind kind, int k, b
   return fold;
 }
 
+namespace {
+
+// The samples of one fold.
+struct FoldRows {
+  std::vector<Eigen::Index> rows;
+  hsh::DirectionPairs x;
+  Eigen::MatrixXd Y;
+  Eigen::VectorXd w;
+};
+
+FoldRows SelectFold(const hsh::DirectionPairs& x, const Eigen::MatrixXd& Y, const Eigen::VectorXd& row_weight,
+                    const std::vector<int>& fold, int f) {
+  FoldRows r;
+  for (Eigen::Index s = 0; s < x.size(); ++s)
+    if (fold[s] == f) r.rows.push_back(s);
+  if (r.rows.empty()) throw hsh::Error("cross-validation fold " + std::to_string(f) + " is empty");
+  const Eigen::Index n = static_cast<Eigen::Index>(r.rows.size());
+  r.x.resize(n);
+  r.Y.resize(n, Y.cols());
+  r.w.resize(row_weight.size() ? n : 0);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    r.x.set(k, x.in(r.rows[k]), x.out(r.rows[k]));
+    r.Y.row(k) = Y.row(r.rows[k]);
+    if (row_weight.size()) r.w[k] = row_weight[r.rows[k]];
+  }
+  return r;
+}
+
+NormalEquations Sum(const std::vector<NormalEquations>& per) {
+  NormalEquations total = per[0];
+  for (size_t f = 1; f < per.size(); ++f) {
+    total.G += per[f].G;
+    total.B += per[f].B;
+    total.yy += per[f].yy;
+    total.n_samples += per[f].n_samples;
+  }
+  return total;
+}
+
+}  // namespace
+
+Eigen::MatrixXd CrossValidatedPredictions(const hsh::Basis& basis, const hsh::DirectionPairs& x,
+                                          const Eigen::MatrixXd& Y, const Eigen::VectorXd& row_weight,
+                                          const std::vector<int>& fold, int n_folds, const Eigen::VectorXd& R,
+                                          double lambda) {
+  HSH_CHECK(static_cast<Eigen::Index>(fold.size()) == x.size(), "one fold per sample");
+  std::vector<FoldRows> rows;
+  std::vector<NormalEquations> per;
+  for (int f = 0; f < n_folds; ++f) {
+    rows.push_back(SelectFold(x, Y, row_weight, fold, f));
+    per.push_back(AccumulateNormalEquations(basis, rows[f].x, rows[f].Y, rows[f].w));
+  }
+  const NormalEquations total = Sum(per);
+  Eigen::MatrixXd pred(x.size(), Y.cols());
+  for (int f = 0; f < n_folds; ++f) {
+    const RegularisationPath path(total.G - per[f].G, total.B - per[f].B, total.yy - per[f].yy, R,
+                                  total.n_samples - per[f].n_samples);
+    const Eigen::MatrixXd p = basis.Evaluate(rows[f].x) * path.Solve(lambda);
+    for (size_t k = 0; k < rows[f].rows.size(); ++k) pred.row(rows[f].rows[k]) = p.row(k);
+  }
+  return pred;
+}
+
 CvCurve CrossValidate(const hsh::Basis& basis, const hsh::DirectionPairs& x, const Eigen::MatrixXd& Y,
                       const Eigen::VectorXd& row_weight, const std::vector<int>& fold, int n_folds,
                       const Eigen::VectorXd& R, const std::vector<double>& lambdas) {
   HSH_CHECK(static_cast<Eigen::Index>(fold.size()) == x.size(), "one fold per sample");
   std::vector<NormalEquations> per(n_folds);
   for (int f = 0; f < n_folds; ++f) {
-    std::vector<Eigen::Index> rows;
-    for (Eigen::Index s = 0; s < x.size(); ++s)
-      if (fold[s] == f) rows.push_back(s);
-    hsh::DirectionPairs xf(static_cast<Eigen::Index>(rows.size()));
-    Eigen::MatrixXd Yf(rows.size(), Y.cols());
-    Eigen::VectorXd wf(row_weight.size() ? static_cast<Eigen::Index>(rows.size()) : 0);
-    for (size_t k = 0; k < rows.size(); ++k) {
-      xf.set(k, x.in(rows[k]), x.out(rows[k]));
-      Yf.row(k) = Y.row(rows[k]);
-      if (row_weight.size()) wf[k] = row_weight[rows[k]];
-    }
-    if (rows.empty()) throw hsh::Error("cross-validation fold " + std::to_string(f) + " is empty");
-    per[f] = AccumulateNormalEquations(basis, xf, Yf, wf);
+    const FoldRows r = SelectFold(x, Y, row_weight, fold, f);
+    per[f] = AccumulateNormalEquations(basis, r.x, r.Y, r.w);
   }
-  NormalEquations total = per[0];
-  for (int f = 1; f < n_folds; ++f) {
-    total.G += per[f].G;
-    total.B += per[f].B;
-    total.yy += per[f].yy;
-    total.n_samples += per[f].n_samples;
-  }
+  const NormalEquations total = Sum(per);
   CvCurve cv;
   cv.lambda = lambdas;
   cv.n_folds = n_folds;

@@ -269,6 +269,25 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
     progress("complement check", 1.0);
   }
 
+  if (options.validate) {
+    progress("validating", 0.0);
+    int n_folds = 0;
+    const auto fold = MakeFolds(data.x, options.fold_kind, options.folds, hsh::IsIsotropic(options.family),
+                                options.seed, &n_folds);
+    Eigen::MatrixXd held = CrossValidatedPredictions(*basis, data.x, Y, w, fold, n_folds, R, lambda * double(S));
+    if (options.target == Target::kBrdfCosCos) held = CosCos(data.x).cwiseInverse().asDiagonal() * held;
+    for (int c = 0; c < C; ++c) rep.validation.push_back(MeasureErrors(held.col(c), f.col(c)));
+    rep.validation_folds = std::to_string(n_folds) + " " + ToString(options.fold_kind) + " folds";
+    m.numbers["validation_rel_rms"] = 0;
+    m.numbers["validation_nrmse"] = 0;
+    for (const auto& e : rep.validation) {
+      m.numbers["validation_rel_rms"] += e.rel_rms / C;
+      m.numbers["validation_nrmse"] += e.nrmse / C;
+    }
+    m.strings["validation_folds"] = rep.validation_folds;
+    progress("validating", 1.0);
+  }
+
   if (options.physical_checks) {
     progress("physical checks", 0.0);
     rep.physics = CheckPhysics(m, data);

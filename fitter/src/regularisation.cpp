@@ -53,10 +53,13 @@ RegularisationPath::RegularisationPath(const Eigen::MatrixXd& G, const Eigen::Ma
 }
 
 namespace {
-// 1 / (mu + t (1 - mu)), with the unpenalised, undetermined limit guarded.
+// 1 / (mu + t (1 - mu)). Directions that are neither determined by the
+// data nor penalised (den below 1e-13, i.e. at the rounding level of the
+// generalised eigenproblem) are dropped: a truncated solution instead of
+// amplified rounding noise.
 inline double Filter(double mu, double t) {
   const double den = mu + t * (1.0 - mu);
-  return den > 1e-300 ? 1.0 / den : 0.0;
+  return den > 1e-13 ? 1.0 / den : 0.0;
 }
 }  // namespace
 

@@ -49,4 +49,11 @@ CvCurve CrossValidate(const hsh::Basis& basis, const hsh::DirectionPairs& x, con
                       const Eigen::VectorXd& row_weight, const std::vector<int>& fold, int n_folds,
                       const Eigen::VectorXd& R, const std::vector<double>& lambdas);
 
+// Held-out predictions at one lambda: sample s predicted by the fit on all
+// folds but its own (target units, unweighted). S x C.
+Eigen::MatrixXd CrossValidatedPredictions(const hsh::Basis& basis, const hsh::DirectionPairs& x,
+                                          const Eigen::MatrixXd& Y, const Eigen::VectorXd& row_weight,
+                                          const std::vector<int>& fold, int n_folds, const Eigen::VectorXd& R,
+                                          double lambda);
+
 }  // namespace hshfit

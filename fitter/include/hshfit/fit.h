@@ -33,7 +33,9 @@ struct FitOptions {
   SolverOptions solver;
   Regulariser regulariser = Regulariser::kRidge;
   LambdaRule lambda_rule = LambdaRule::kFixed;
-  double lambda = 0.0;            // used when lambda_rule == kFixed
+  // Tikhonov weight in  (1/S) sum_s w_s r_s^2 + lambda sum_j R_j c_j^2,
+  // used when lambda_rule == kFixed (independent of the number of samples).
+  double lambda = 0.0;
   int folds = 5;
   FoldKind fold_kind = FoldKind::kRandom;
   std::uint64_t seed = 1;
@@ -41,6 +43,9 @@ struct FitOptions {
   bool covariance = true;         // compute the coefficient covariance (K <= 3000)
   bool physical_checks = true;
   bool nonreciprocal_check = true;  // also fit the complement to measure removed energy
+  // Held-out validation at the chosen lambda (folds as fold_kind / folds):
+  // every sample predicted by the fit without its fold.
+  bool validate = false;
   // Called with (stage, fraction done in [0, 1]) during long fits.
   std::function<void(const std::string&, double)> progress;
 
@@ -69,6 +74,8 @@ struct FitReport {
   double nonreciprocal_energy_fraction = -1;  // energy the complement would add, / ||y||^2 (-1: not computed)
   PhysicalCheck physics;
   bool physics_checked = false;
+  std::vector<ErrorMeasures> validation;  // per channel, BRDF units (empty unless validate)
+  std::string validation_folds;           // e.g. "6 incidence folds"
   std::vector<std::string> warnings;
   double time_build_s = 0, time_solve_s = 0, time_total_s = 0;
 };

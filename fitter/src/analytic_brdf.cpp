@@ -35,8 +35,9 @@ struct ClampedDirection {
 
 // The microfacet specular lobe rho_s F D G / (4 c_i c_o) with the Beckmann
 // distribution of slope widths (m_x along t = (cos phi_a, sin phi_a, 0),
-// m_y across). Only commutative operations combine the two directions, so
-// the value is exactly symmetric in (in, out).
+// m_y across). Symmetric in (in, out) as a formula; bitwise symmetry comes
+// from AnalyticBrdf::Evaluate's canonical order (with FMA contraction, e.g.
+// s_x = fma(sin t_i, cos p_i, sin t_o cos p_o), the written order matters).
 class Microfacet {
  public:
   Microfacet(double m_x, double m_y, double phi_a, double n_ior)
@@ -82,7 +83,7 @@ class CookTorrance : public AnalyticBrdf {
         rho_d_(p.at("rho_d")),
         rho_s_(p.at("rho_s")) {}
 
-  double Evaluate(const hsh::Direction& in, const hsh::Direction& out) const override {
+  double EvaluateOrdered(const hsh::Direction& in, const hsh::Direction& out) const override {
     const ClampedDirection a(in), b(out);
     return rho_d_ / kPi + rho_s_ * lobe_.Lobe(a, b);
   }
@@ -107,7 +108,7 @@ class OrenNayar : public AnalyticBrdf {
     b_ = 0.45 * s2 / (s2 + 0.09);
   }
 
-  double Evaluate(const hsh::Direction& in, const hsh::Direction& out) const override {
+  double EvaluateOrdered(const hsh::Direction& in, const hsh::Direction& out) const override {
     const ClampedDirection a(in), b(out);
     const ClampedDirection& hi = a.theta >= b.theta ? a : b;  // alpha = max
     const ClampedDirection& lo = a.theta >= b.theta ? b : a;  // beta = min
@@ -163,6 +164,11 @@ BrdfModel BrdfModelFromString(const std::string& name) {
 }
 
 std::vector<BrdfModel> AllBrdfModels() { return internal::AllEnumValues(kModels); }
+
+double AnalyticBrdf::Evaluate(const hsh::Direction& in, const hsh::Direction& out) const {
+  const bool ordered = in.theta < out.theta || (in.theta == out.theta && in.phi <= out.phi);
+  return ordered ? EvaluateOrdered(in, out) : EvaluateOrdered(out, in);
+}
 
 Eigen::VectorXd AnalyticBrdf::Evaluate(const hsh::DirectionPairs& pairs) const {
   Eigen::VectorXd f(pairs.size());

@@ -23,7 +23,7 @@
 //   Defaults rho 1, sigma 0.5. sigma = 0 gives exactly rho / pi.
 //   NOTE: this model is not energy conserving at grazing incidence: as
 //   t_i -> pi/2 its directional albedo tends to rho (A + B / 2), which exceeds
-//   rho for 0 < sigma < ~0.42 (by up to 1.52 % at sigma ~ 0.199). See
+//   rho for 0 < sigma < ~0.42 (by up to 1.518 % at sigma ~ 0.1985). See
 //   tests/fitter/analytic_brdf_test.cpp.
 //
 // Anisotropic Cook-Torrance ("cook-torrance-aniso"; rho_d, rho_s, m_x, m_y,
@@ -36,8 +36,8 @@
 // phi_a 0, and rho_s, rho_d, n_ior as for cook-torrance.
 // Why this model and not Ward: (1) reciprocity: D depends on h only, h and
 // cos t_d = |s|/2 are symmetric in (u_i, u_o), and G and c_i c_o are
-// symmetric, so f(a, b) = f(b, a) holds bit for bit (the implementation only
-// uses commutative operations on the two directions); (2) albedo <= 1: D is
+// symmetric, so f(a, b) = f(b, a) (and bit for bit, as every model is
+// evaluated on the canonically ordered pair, see Evaluate); (2) albedo <= 1: D is
 // normalised (integral D cos t_h d omega_h = 1) and even under h -> (-h_x,
 // -h_y, h_z), so it is a mixture of symmetric V-cavities, for which the
 // masking G1(u, h) = min(1, 2 cos t_h cos t_u / (u . h)) conserves projected
@@ -93,8 +93,11 @@ class AnalyticBrdf {
  public:
   virtual ~AnalyticBrdf() = default;
   // f(u_i, u_o) in sr^-1; finite and >= 0 for every direction with theta in
-  // [0, pi/2] (+ tolerance).
-  virtual double Evaluate(const hsh::Direction& in, const hsh::Direction& out) const = 0;
+  // [0, pi/2] (+ tolerance). Exactly reciprocal: the pair is put in a
+  // canonical order (lexicographic in (theta, phi)) before the model's
+  // formula runs, so f(a, b) and f(b, a) are the same floating-point
+  // computation whatever the compiler contracts or reorders.
+  double Evaluate(const hsh::Direction& in, const hsh::Direction& out) const;
   // f at every pair of the batch.
   Eigen::VectorXd Evaluate(const hsh::DirectionPairs& pairs) const;
   virtual BrdfModel model() const = 0;
@@ -105,6 +108,10 @@ class AnalyticBrdf {
   virtual BrdfParameters parameters() const = 0;
   // "cook-torrance(m=0.3032, n_ior=1.4433, rho_d=0.6247, rho_s=0.3753)".
   std::string Describe() const;
+
+ protected:
+  // The model's formula; called with (a, b) in canonical order.
+  virtual double EvaluateOrdered(const hsh::Direction& a, const hsh::Direction& b) const = 0;
 };
 
 // The default parameters of a model (the paper's skin means for the

@@ -75,19 +75,38 @@ int MerlCell(const hsh::Direction& in, const hsh::Direction& out) {
   return (i * kMerlThetaD + j) * kMerlPhiD + k;
 }
 
+namespace {
+
+struct Centres {
+  hsh::DirectionPairs x;
+  std::vector<int> cells;
+};
+
+// Computed once: 1.46e6 conversions take ~0.5 s.
+const Centres& AllCentres() {
+  static const Centres centres = [] {
+    Centres c;
+    std::vector<hsh::Direction> in, out;
+    for (int cell = 0; cell < kPlane; ++cell) {
+      hsh::Direction a, b;
+      if (!internal::FromHalfDiff(CellCentre(cell), &a, &b)) continue;
+      in.push_back(a);
+      out.push_back(b);
+      c.cells.push_back(cell);
+    }
+    c.x.resize(static_cast<Eigen::Index>(in.size()));
+    for (size_t s = 0; s < in.size(); ++s) c.x.set(static_cast<Eigen::Index>(s), in[s], out[s]);
+    return c;
+  }();
+  return centres;
+}
+
+}  // namespace
+
 hsh::DirectionPairs MerlCellCentres(std::vector<int>* cells) {
-  std::vector<hsh::Direction> in, out;
-  if (cells) cells->clear();
-  for (int cell = 0; cell < kPlane; ++cell) {
-    hsh::Direction a, b;
-    if (!internal::FromHalfDiff(CellCentre(cell), &a, &b)) continue;
-    in.push_back(a);
-    out.push_back(b);
-    if (cells) cells->push_back(cell);
-  }
-  hsh::DirectionPairs x(static_cast<Eigen::Index>(in.size()));
-  for (size_t s = 0; s < in.size(); ++s) x.set(static_cast<Eigen::Index>(s), in[s], out[s]);
-  return x;
+  const Centres& c = AllCentres();
+  if (cells) *cells = c.cells;
+  return c.x;
 }
 
 Measurements ReadMerl(const std::string& path) {
@@ -110,8 +129,8 @@ Measurements ReadMerl(const std::string& path) {
   if (f.peek() != std::char_traits<char>::eof())
     throw hsh::Error(path + ": MERL file longer than " + std::to_string(kFileBytes) + " bytes");
 
-  std::vector<int> cells;
-  const hsh::DirectionPairs centres = MerlCellCentres(&cells);
+  const hsh::DirectionPairs& centres = AllCentres().x;
+  const std::vector<int>& cells = AllCentres().cells;
   std::vector<Eigen::Index> keep;
   for (size_t s = 0; s < cells.size(); ++s) {
     bool valid = true;
@@ -143,8 +162,8 @@ Measurements ReadMerl(const std::string& path) {
 
 void WriteMerl(const std::string& path, const MerlFunction& fn) {
   std::vector<double> planes(3 * static_cast<size_t>(kPlane), -1.0);
-  std::vector<int> cells;
-  const hsh::DirectionPairs x = MerlCellCentres(&cells);
+  const hsh::DirectionPairs& x = AllCentres().x;
+  const std::vector<int>& cells = AllCentres().cells;
   for (Eigen::Index s = 0; s < x.size(); ++s) {
     const std::array<double, 3> rgb = fn(x.in(s), x.out(s));
     Store(path, cells[s], rgb.data(), CellName(cells[s]), &planes);

@@ -19,6 +19,7 @@ namespace {
 struct EvalOptions {
   std::string model, input, output, channel, format = "auto";
   int grid = 0;
+  double max_theta_deg = 90;
   bool json = false;
 };
 
@@ -61,6 +62,16 @@ int RunEval(const EvalOptions& o) {
     data.x = Grid(o.grid, hsh::IsIsotropic(model.family));
   } else {
     data = LoadMeasurements(o.input, o.format);
+    if (o.max_theta_deg < 90) {
+      // Score only samples away from grazing (CONVENTIONS 5: near theta = 90
+      // degrees microfacet BRDFs are unbounded and dominate every norm).
+      const double lim = o.max_theta_deg * hsh::kPi / 180;
+      std::vector<Eigen::Index> keep;
+      for (Eigen::Index s = 0; s < data.size(); ++s)
+        if (data.x.theta_i[s] <= lim && data.x.theta_o[s] <= lim) keep.push_back(s);
+      if (keep.empty()) throw hsh::Error(o.input + ": no samples with theta_i, theta_o <= " + std::to_string(o.max_theta_deg) + " degrees");
+      data = data.Rows(keep);
+    }
   }
   const Eigen::MatrixXd pred = PredictBrdf(model, data.x);
   const Eigen::MatrixXd se = PredictionStandardError(model, data.x);
@@ -163,6 +174,8 @@ void RegisterEval(CLI::App& app, Runner* run) {
   sub->add_option("--format", o->format, "input format (auto, hdf5, csv, ptfe, alta, merl)")->capture_default_str();
   sub->add_option("--grid", o->grid, "evaluate on an N-per-angle grid instead of samples")->check(CLI::Range(1, 1000));
   sub->add_option("--channel", o->channel, "evaluate only this channel");
+  sub->add_option("--max-theta-deg", o->max_theta_deg, "use only samples with theta_i, theta_o <= this (degrees)")
+      ->check(CLI::Range(0.0, 90.0));
   AddJsonFlag(sub, &o->json);
   sub->callback([o, run] { *run = [o] { return RunEval(*o); }; });
 }

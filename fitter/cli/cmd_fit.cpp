@@ -81,6 +81,7 @@ int RunFit(const FitCliOptions& o) {
   j["rank"] = r.rank;
   if (r.solver_rank >= 0) j["solver_rank"] = r.solver_rank;
   j["dof"] = r.dof;
+  if (r.design_zero_fraction >= 0) j["design_zero_fraction"] = r.design_zero_fraction;
   j["residual_energy_fraction"] = r.residual_energy_fraction;
   if (r.nonreciprocal_energy_fraction >= 0) j["nonreciprocal_energy_fraction"] = r.nonreciprocal_energy_fraction;
   ErrorMeasures mean;

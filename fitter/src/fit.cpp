@@ -139,6 +139,7 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
     ne = AccumulateNormalEquations(*basis, data.x, Y, w);
   }
   rep.time_build_s = Seconds(tb);
+  if (need_A) rep.design_zero_fraction = double((A.array() == 0.0).count()) / double(std::max<Eigen::Index>(A.size(), 1));
   progress("building design", 1.0);
 
   // Condition and rank of the weighted design from the Gram eigenvalues.
@@ -199,7 +200,10 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
                      : SolveLeastSquares(A, Yw, penalty, options.solver);
   rep.time_solve_s = Seconds(ts);
   rep.solver_rank = sol.rank;
-  if (!sol.coefficients.allFinite()) throw hsh::Error("the solver returned non-finite coefficients");
+  if (!sol.coefficients.allFinite())
+    throw hsh::Error("solver " + ToString(options.solver.solver) + " returned non-finite coefficients: the design is rank deficient (rank " +
+                     std::to_string(rep.rank) + " of " + std::to_string(P) +
+                     "); use a rank-revealing solver (cod, svd), --lambda-rule gcv|cv or --lambda, or a lower order");
   progress("solving", 1.0);
 
   // Statistics.

@@ -77,6 +77,7 @@ struct FitReport {
   std::vector<ErrorMeasures> validation;  // per channel, BRDF units (empty unless validate)
   std::string validation_folds;           // e.g. "6 incidence folds"
   std::vector<std::string> warnings;
+  double design_zero_fraction = -1;  // exact zeros in the design (when built; sparse-qr pays only if high)
   double time_build_s = 0, time_solve_s = 0, time_total_s = 0;
 };
 

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# README command 2 (and .ci/run): install what is missing, build everything
+# and run the whole test suite with ctest. With CI=true it also builds the
+# fitter tests with AddressSanitizer + UndefinedBehaviorSanitizer and runs
+# the bad-input and random-corruption tests under them.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+tools/setup.sh
+BUILD_DIR=${BUILD_DIR:-build}
+JOBS=$(nproc)
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$BUILD_DIR" -j"$JOBS"
+ctest --test-dir "$BUILD_DIR" -j"$JOBS" --output-on-failure --timeout 600
+if [ "${CI:-}" = "true" ] || [ "${HSH_SANITIZE_TESTS:-}" = "1" ]; then
+  cmake -S . -B "$BUILD_DIR-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHSH_SANITIZE=ON \
+    -DHSH_BUILD_BENCHMARKS=OFF >/dev/null
+  cmake --build "$BUILD_DIR-asan" -j"$JOBS" --target fitter_tests hshfit
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    "$BUILD_DIR-asan/tests/fitter_tests" --gtest_filter='*Corrupt*:*BadInput*:*Malformed*'
+fi

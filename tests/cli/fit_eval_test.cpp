@@ -1,0 +1,128 @@
+// hshfit fit / eval / basis end to end: JSON contract keys, exit statuses,
+// one-line errors, no partial output and nothing overwritten on failure.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "run_hshfit.h"
+
+namespace hshfit {
+namespace {
+
+using test::RunHshfit;
+using test::TempDir;
+
+class FitEval : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    data_ = dir_ / "ct.h5";
+    fresh_ = dir_ / "fresh.h5";
+    ASSERT_EQ(RunHshfit({"synth", "-o", data_, "--samples", "4000", "--noise", "0.01", "--seed", "3"}, dir_).status, 0);
+    ASSERT_EQ(RunHshfit({"synth", "-o", fresh_, "--samples", "3000", "--seed", "4"}, dir_).status, 0);
+  }
+  TempDir dir_{"hshfit-fit-eval"};
+  std::string data_, fresh_;
+};
+
+TEST_F(FitEval, FitJsonHasTheContractKeysAndEvalMatches) {
+  const std::string model = dir_ / "m.h5";
+  const auto r = RunHshfit({"fit", data_, "-o", model, "--basis", "isotropic-hsh", "--order", "4", "--json"}, dir_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"basis", "order", "n_coefficients", "lambda", "solver", "train", "time_s"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  for (const char* k : {"rms", "nrmse", "rel_rms"}) EXPECT_TRUE(j["train"].contains(k)) << k;
+  EXPECT_EQ(j["n_coefficients"], 35);  // (N+1)(N+2)(N+3)/6 at N = 4
+  EXPECT_EQ(j["basis"], "isotropic-hsh");
+
+  const auto e = RunHshfit({"eval", model, data_, "--json"}, dir_);
+  ASSERT_EQ(e.status, 0) << e.err;
+  const auto je = nlohmann::json::parse(e.out);
+  for (const char* k : {"n_samples", "rms", "nrmse", "rel_rms", "max_rel"}) EXPECT_TRUE(je.contains(k)) << k;
+  EXPECT_EQ(je["n_samples"], 4000);
+  // eval at the training samples reproduces fit's training error (same
+  // predictions, printed with full precision in JSON).
+  EXPECT_NEAR(je["rms"].get<double>(), j["train"]["rms"].get<double>(), 1e-12 * j["train"]["rms"].get<double>());
+  EXPECT_TRUE(je["channels"].contains("value"));
+}
+
+TEST_F(FitEval, EvalWritesPredictionsWithStandardErrors) {
+  const std::string model = dir_ / "m.h5", csv = dir_ / "pred.csv";
+  ASSERT_EQ(RunHshfit({"fit", data_, "-o", model, "--order", "3", "-q"}, dir_).status, 0);
+  const auto e = RunHshfit({"eval", model, fresh_, "-o", csv}, dir_);
+  ASSERT_EQ(e.status, 0) << e.err;
+  const std::string text = test::Slurp(csv);
+  EXPECT_EQ(text.substr(0, text.find('\n')), "theta_i,phi_i,theta_o,phi_o,value_pred,value_se,value_measured");
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 3001);  // header + 3000 rows
+}
+
+TEST_F(FitEval, ModelFileRecordsProvenance) {
+  const std::string model = dir_ / "m.h5";
+  ASSERT_EQ(RunHshfit({"fit", data_, "-o", model, "--order", "2", "-q"}, dir_).status, 0);
+  const auto i = RunHshfit({"info", model, "--json"}, dir_);
+  ASSERT_EQ(i.status, 0) << i.err;
+  const auto j = nlohmann::json::parse(i.out);
+  EXPECT_EQ(j["kind"], "model");
+  EXPECT_EQ(j["n_coefficients"], 10);
+  const std::string dump = j.dump();
+  for (const char* k : {"input_sha256", "command_line", "software_version", "condition", "rank"})
+    EXPECT_NE(dump.find(k), std::string::npos) << k;
+}
+
+TEST_F(FitEval, FailuresLeaveNoOutputAndKeepExistingFiles) {
+  const std::string model = dir_ / "m.h5";
+  // Bad usage: exit 2.
+  EXPECT_EQ(RunHshfit({"fit", data_, "-o", model, "--order", "-1"}, dir_).status, 2);
+  EXPECT_EQ(RunHshfit({"fit", data_}, dir_).status, 2);
+  // Bad input: exit 1, one line naming the problem, no file.
+  auto r = RunHshfit({"fit", dir_ / "missing.h5", "-o", model}, dir_);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("missing.h5"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  r = RunHshfit({"fit", data_, "-o", model, "--basis", "nope"}, dir_);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("nope"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(model));
+  // A rank-deficient unregularised LLT fit fails, and the existing model survives.
+  ASSERT_EQ(RunHshfit({"fit", data_, "-o", model, "--order", "2", "-q"}, dir_).status, 0);
+  const std::string before = test::Slurp(model);
+  const std::string few = dir_ / "few.h5";
+  ASSERT_EQ(RunHshfit({"synth", "-o", few, "--sampling", "few-incidence", "--samples", "3000"}, dir_).status, 0);
+  r = RunHshfit({"fit", few, "-o", model, "--order", "8", "--solver", "llt", "-q"}, dir_);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("positive definite"), std::string::npos) << r.err;
+  EXPECT_EQ(test::Slurp(model), before);
+  for (const auto& f : std::filesystem::directory_iterator(dir_.path()))
+    EXPECT_EQ(f.path().string().find(".tmp"), std::string::npos) << f.path();
+  // eval refuses to overwrite its inputs.
+  EXPECT_EQ(RunHshfit({"eval", model, data_, "-o", data_}, dir_).status, 1);
+}
+
+TEST_F(FitEval, RankDeficientFitWarnsOnStderr) {
+  const std::string few = dir_ / "few.h5", model = dir_ / "m.h5";
+  ASSERT_EQ(RunHshfit({"synth", "-o", few, "--sampling", "few-incidence", "--samples", "3000"}, dir_).status, 0);
+  const auto r = RunHshfit({"fit", few, "-o", model, "--order", "8", "--solver", "cod", "--json"}, dir_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_LT(j["rank"].get<int>(), j["n_coefficients"].get<int>());
+  EXPECT_NE(r.err.find("rank deficient"), std::string::npos) << r.err;
+}
+
+TEST_F(FitEval, BasisCsvHeaderNamesFunctions) {
+  const std::string csv = dir_ / "dirs.csv", out = dir_ / "b.csv";
+  {
+    std::ofstream f(csv);
+    f << "theta_i,phi_i,theta_o,phi_o\n0.5,0,0.3,1\n0.2,1,1.0,2\n";
+  }
+  const auto r = RunHshfit({"basis", csv, "--basis", "helmholtz-hsh", "--order", "1", "-o", out, "--json"}, dir_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["n_functions"], 10);  // K(K+1)/2, K = 4
+  const std::string text = test::Slurp(out);
+  EXPECT_EQ(text.substr(0, text.find(',')), "0:0:0:0");
+  EXPECT_EQ(RunHshfit({"basis", csv, "--basis", "isotropic-hsh", "--order", "200"}, dir_).status, 2);
+}
+
+}  // namespace
+}  // namespace hshfit

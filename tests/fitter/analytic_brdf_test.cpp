@@ -289,7 +289,7 @@ double Albedo(const AnalyticBrdf& f, const Direction& in, const hsh::HemisphereQ
 TEST(AnalyticBrdf, OrenNayarAlbedo) {
   const auto q = hsh::MakeHemisphereQuadrature(400, 400);
   double worst = 0, worst_sigma = 0;
-  for (double sigma : {0.0, 0.1, 0.2, 0.3, 0.42, 0.5, 0.75, 1.0}) {
+  for (double sigma : {0.0, 0.1, 0.2, 0.3, 0.33, 0.5, 0.75, 1.0}) {
     const auto f = MakeAnalyticBrdf("oren-nayar", {{"sigma", sigma}});
     for (double t : kIncidences) {
       const double a = Albedo(*f, {t * kDeg, 0}, q);
@@ -303,7 +303,7 @@ TEST(AnalyticBrdf, OrenNayarAlbedo) {
     }
   }
   // ...but not beyond: the qualitative model's albedo tends to A + B / 2 at
-  // grazing, above 1 for 0 < sigma < ~0.42. This is a property of the model
+  // grazing, above 1 for 0 < sigma < 0.326. This is a property of the model
   // of CONVENTIONS 4, not of the code; the maximum of A + B / 2 over sigma is
   // 1.015179 at sigma = 0.1985 (sigma^2 = 0.0394). Pinned (to 1e-6, the
   // flatness of the maximum over sigma) so that a change of the model is noticed.

@@ -23,8 +23,8 @@
 //   Defaults rho 1, sigma 0.5. sigma = 0 gives exactly rho / pi.
 //   NOTE: this model is not energy conserving at grazing incidence: as
 //   t_i -> pi/2 its directional albedo tends to rho (A + B / 2), which exceeds
-//   rho for 0 < sigma < ~0.42 (by up to 1.518 % at sigma ~ 0.1985). See
-//   tests/fitter/analytic_brdf_test.cpp.
+//   rho for 0 < sigma < 0.326 (sigma^2 < 0.02925 / 0.275; by up to 1.518 % at
+//   sigma = 0.1985). See tests/fitter/analytic_brdf_test.cpp.
 //
 // Anisotropic Cook-Torrance ("cook-torrance-aniso"; rho_d, rho_s, m_x, m_y,
 // phi_a, n_ior): the Cook-Torrance formula above with the anisotropic
@@ -46,7 +46,10 @@
 // F <= 1 and d omega_o = 4 cos t_d d omega_h, the specular albedo is <= 1 and
 // the total albedo is <= rho_d + rho_s <= 1. The same argument covers the
 // isotropic model. Ward's 1 / sqrt(c_i c_o) normalisation has no such bound
-// (its albedo exceeds 1 towards grazing).
+// (its albedo exceeds 1 towards grazing). Measured (furnace test, rho_s = 1,
+// rho_d = 0, theta_i up to 89.9 degrees): specular albedo at most 0.843
+// (isotropic, m = 0.05 at 89.9 degrees) and 0.685 (anisotropic widths in
+// [0.05, 0.6]).
 //
 // Horizon (theta = pi/2, where c = 0): every cosine is clamped from below to
 // kMinCos = 1e-9 (and theta to [0, pi/2]) before use, both in the scalar

@@ -97,8 +97,11 @@ Solution SolveWithCeres(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y,
   so.initial_trust_region_radius = 1e16;
   so.max_trust_region_radius = 1e32;
   so.min_lm_diagonal = 1e-32;
-  so.max_num_iterations = options.loss == Loss::kNone ? 10 : 100;
-  so.function_tolerance = 1e-15;
+  // Robust losses iterate (IRLS-like); 1e-10 relative change of the cost is
+  // far below the noise the loss guards against, and 30 iterations per scale
+  // round are enough for Huber/Cauchy from the least-squares start.
+  so.max_num_iterations = options.loss == Loss::kNone ? 10 : 30;
+  so.function_tolerance = options.loss == Loss::kNone ? 1e-15 : 1e-10;
   so.gradient_tolerance = 1e-30;
   so.parameter_tolerance = 1e-15;
   so.num_threads = 2;

@@ -254,20 +254,36 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
 
   // Energy the non-reciprocal complement would add (what the projection removed).
   const int Pc = hsh::BasisSize(options.family, options.order, hsh::Part::kComplement);
-  if (options.nonreciprocal_check && Pc > 0 && P + Pc <= kMaxComplementCheckSize &&
-      double(S) * (P + Pc) * (P + Pc) <= 2e11) {
+  if (options.nonreciprocal_check && Pc > 0 && P + Pc <= kMaxComplementCheckSize) {
     progress("complement check", 0.0);
     const auto comp = hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement);
-    Eigen::MatrixXd Af(S, P + Pc);
-    Af.leftCols(P) = need_A ? A : BuildDesignMatrix(*basis, data.x, w);
-    Af.rightCols(Pc) = BuildDesignMatrix(*comp, data.x, w);
-    Eigen::VectorXd pf = Eigen::VectorXd::Zero(P + Pc);
-    pf.head(P) = penalty;
-    pf.tail(Pc) = (lambda * double(S)) * PenaltyWeights(comp->index(), options.regulariser);
-    SolverOptions so;
-    so.solver = Solver::kCod;
-    const Eigen::MatrixXd cf = SolveLeastSquares(Af, Yw, pf, so).coefficients;
-    const double rss_full = (Yw - Af * cf).squaredNorm();
+    // Normal equations of [B, complement] from the complement's design and
+    // the reciprocal Gram already built; the residual of the joint fit is
+    // yy - b^T N^+ b, with N^+ a truncated eigen pseudo-inverse (eigenvalues
+    // below 1e-12 of the largest dropped). An estimate accurate to ~1e-12
+    // cond^2 of ||y||^2, far below the energies it reports.
+    const Eigen::MatrixXd Ac = BuildDesignMatrix(*comp, data.x, w);
+    const Eigen::MatrixXd& Ab = need_A ? A : BuildDesignMatrix(*basis, data.x, w);
+    Eigen::MatrixXd Nf(P + Pc, P + Pc);
+    Nf.topLeftCorner(P, P) = ne.G;
+    Nf.bottomLeftCorner(Pc, P) = Ac.transpose() * Ab;
+    Nf.topRightCorner(P, Pc) = Nf.bottomLeftCorner(Pc, P).transpose();
+    Nf.bottomRightCorner(Pc, Pc).setZero();
+    Nf.bottomRightCorner(Pc, Pc).selfadjointView<Eigen::Lower>().rankUpdate(Ac.transpose());
+    Nf.bottomRightCorner(Pc, Pc).triangularView<Eigen::StrictlyUpper>() =
+        Nf.bottomRightCorner(Pc, Pc).transpose();
+    Nf.diagonal().head(P) += penalty;
+    Nf.diagonal().tail(Pc) += (lambda * double(S)) * PenaltyWeights(comp->index(), options.regulariser);
+    Eigen::MatrixXd Bf(P + Pc, C);
+    Bf.topRows(P) = ne.B;
+    Bf.bottomRows(Pc) = Ac.transpose() * Yw;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigF(Nf);
+    const Eigen::VectorXd evf = eigF.eigenvalues();
+    const Eigen::MatrixXd z = eigF.eigenvectors().transpose() * Bf;
+    double explained_full = 0;
+    for (Eigen::Index k = 0; k < evf.size(); ++k)
+      if (evf[k] > 1e-12 * evf.maxCoeff()) explained_full += z.row(k).squaredNorm() / evf[k];
+    const double rss_full = std::max(0.0, ne.yy.sum() - explained_full);
     rep.nonreciprocal_energy_fraction =
         std::max(0.0, resid_w.squaredNorm() - rss_full) / std::max(Yw.squaredNorm(), 1e-300);
     progress("complement check", 1.0);

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -201,6 +202,7 @@ std::vector<std::string> File::ReadStrings(const std::string& obj, const std::st
   if (variable < 0) Fail(what, "cannot read (corrupt file?)");
   if (variable > 0) {
     Handle mem = VariableString();
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // HDF5 does not convert charsets
     std::vector<char*> ptr(static_cast<size_t>(n), nullptr);
     if (n > 0 && H5Aread(a.get(), mem.get(), ptr.data()) < 0) Fail(what, "cannot read (corrupt file?)");
     for (char* p : ptr) out.emplace_back(p ? p : "");
@@ -211,6 +213,7 @@ std::vector<std::string> File::ReadStrings(const std::string& obj, const std::st
     Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.get(), len);
     H5Tset_strpad(mem.get(), H5T_STR_NULLPAD);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
     std::vector<char> buf(len * static_cast<size_t>(n) + 1, '\0');
     if (n > 0 && H5Aread(a.get(), mem.get(), buf.data()) < 0) Fail(what, "cannot read (corrupt file?)");
     for (long long k = 0; k < n; ++k) {
@@ -256,23 +259,32 @@ Handle File::CreateAttribute(const std::string& obj, const std::string& name, hi
   return a;
 }
 
-void File::WriteString(const std::string& obj, const std::string& name, const std::string& value) {
-  Handle type = VariableString();
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+// Strings are written fixed-length (null-padded UTF-8): HDF5 1.10 can loop
+// forever on a corrupted global heap, which only variable-length strings use.
+void File::WriteStrings(const std::string& obj, const std::string& name,
+                        const std::vector<std::string>& values, bool scalar) {
+  size_t len = 1;
+  for (const auto& v : values) len = std::max(len, v.size());
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), len);
+  H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  const hsize_t n = values.size();
+  Handle space(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr), H5Sclose);
   Handle a = CreateAttribute(obj, name, type.get(), space.get());
-  const char* p = value.c_str();
-  if (H5Awrite(a.get(), type.get(), &p) < 0) Fail(AttrName(obj, name), "cannot write");
+  std::vector<char> buf(len * std::max<size_t>(values.size(), 1), '\0');
+  for (size_t k = 0; k < values.size(); ++k) std::memcpy(buf.data() + k * len, values[k].data(), values[k].size());
+  if ((scalar || n > 0) && H5Awrite(a.get(), type.get(), buf.data()) < 0)
+    Fail(AttrName(obj, name), "cannot write");
+}
+
+void File::WriteString(const std::string& obj, const std::string& name, const std::string& value) {
+  WriteStrings(obj, name, {value}, true);
 }
 
 void File::WriteStrings(const std::string& obj, const std::string& name,
                         const std::vector<std::string>& values) {
-  Handle type = VariableString();
-  const hsize_t n = values.size();
-  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
-  Handle a = CreateAttribute(obj, name, type.get(), space.get());
-  std::vector<const char*> p;
-  for (const auto& v : values) p.push_back(v.c_str());
-  if (n > 0 && H5Awrite(a.get(), type.get(), p.data()) < 0) Fail(AttrName(obj, name), "cannot write");
+  WriteStrings(obj, name, values, false);
 }
 
 void File::WriteDouble(const std::string& obj, const std::string& name, double value) {

@@ -104,6 +104,8 @@ class File {
   Handle OpenObject(const std::string& obj) const;
   Handle OpenAttribute(const std::string& obj, const std::string& name) const;
   Handle CreateAttribute(const std::string& obj, const std::string& name, hid_t type, hid_t space);
+  void WriteStrings(const std::string& obj, const std::string& name,
+                    const std::vector<std::string>& values, bool scalar);
   void WriteDataset(const std::string& obj, hid_t file_type, hid_t mem_type, const void* data,
                     int rank, Eigen::Index rows, Eigen::Index cols);
   std::string AttrName(const std::string& obj, const std::string& name) const;

@@ -7,6 +7,8 @@ add_library(hsh
   src/zernike.cpp
   src/single_family.cpp
   src/basis.cpp
+  src/halfdiff.cpp
+  src/halfdiff_basis.cpp
   src/family.cpp
   src/quadrature.cpp
   src/scatmech.cpp

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "halfdiff.h"
 #include "hsh/error.h"
+#include "hsh/halfdiff.h"
 #include "hshfit/importers.h"
 #include "import_util.h"
 
@@ -93,11 +93,11 @@ void ToPair(const std::string& where, const std::string& input, const double* v,
     to = v[2];
     po = v[3];
   } else {  // RUSIN_TH_TD_PD
-    internal::HalfDiff hd;
+    hsh::HalfDiff hd;
     hd.theta_h = v[0];
     hd.theta_d = v[1];
     hd.phi_d = v[2];
-    if (!internal::FromHalfDiff(hd, in, out))
+    if (!hsh::FromHalfDiff(hd, in, out))
       FailAt(where, "half/difference angles put a direction below the horizon");
     return;
   }

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "halfdiff.h"
 #include "hsh/error.h"
+#include "hsh/halfdiff.h"
 #include "hshfit/csv_table.h"
 
 namespace hshfit {
@@ -19,11 +19,11 @@ constexpr size_t kHeaderBytes = 3 * sizeof(std::int32_t);
 constexpr size_t kFileBytes = kHeaderBytes + 3 * sizeof(double) * kPlane;
 constexpr const char* kChannels[3] = {"R", "G", "B"};
 
-internal::HalfDiff CellCentre(int cell) {
+hsh::HalfDiff CellCentre(int cell) {
   const int i = cell / (kMerlThetaD * kMerlPhiD);
   const int j = (cell / kMerlPhiD) % kMerlThetaD;
   const int k = cell % kMerlPhiD;
-  internal::HalfDiff hd;
+  hsh::HalfDiff hd;
   const double u = (i + 0.5) / kMerlThetaH;
   hd.theta_h = hsh::kPi / 2 * u * u;
   hd.theta_d = (j + 0.5) * (hsh::kPi / 2) / kMerlThetaD;
@@ -65,7 +65,7 @@ void Store(const std::string& path, int cell, const double* rgb, const std::stri
 }  // namespace
 
 int MerlCell(const hsh::Direction& in, const hsh::Direction& out) {
-  const internal::HalfDiff hd = internal::ToHalfDiff(in, out);
+  const hsh::HalfDiff hd = hsh::ToHalfDiff(in, out);
   const double th = std::max(hd.theta_h, 0.0);
   const int i = Clamp(static_cast<int>(std::sqrt(th / (hsh::kPi / 2)) * kMerlThetaH), kMerlThetaH);
   const int j = Clamp(static_cast<int>(hd.theta_d / (hsh::kPi / 2) * kMerlThetaD), kMerlThetaD);
@@ -89,7 +89,7 @@ const Centres& AllCentres() {
     std::vector<hsh::Direction> in, out;
     for (int cell = 0; cell < kPlane; ++cell) {
       hsh::Direction a, b;
-      if (!internal::FromHalfDiff(CellCentre(cell), &a, &b)) continue;
+      if (!hsh::FromHalfDiff(CellCentre(cell), &a, &b)) continue;
       in.push_back(a);
       out.push_back(b);
       c.cells.push_back(cell);

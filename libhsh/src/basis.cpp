@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "hsh/error.h"
+#include "halfdiff_basis.h"
 #include "single_family.h"
 
 namespace hsh {
@@ -188,6 +189,8 @@ std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part) {
     case Family::kIsotropicHsh:
     case Family::kZernikeIso:
       return std::make_unique<IsotropicBasis>(family, order, part);
+    case Family::kHalfDiffHsh:
+      return internal::MakeHalfDiffBasis(order, part);
   }
   throw PreconditionError("unknown basis family");
 }
@@ -202,6 +205,8 @@ int BasisSize(Family family, int order, Part part) {
     case Family::kIsotropicHsh:
       return static_cast<int>(part == Part::kReciprocal ? (n + 1) * (n + 2) * (n + 3) / 6
                                                         : n * (n + 1) * (n + 2) / 6);
+    case Family::kHalfDiffHsh:
+      return internal::HalfDiffBasisSize(order, part);
     default:
       return MakeBasis(family, order, part)->size();
   }

@@ -13,6 +13,7 @@ constexpr FamilyName kFamilies[] = {
     {Family::kIsotropicHsh, "isotropic-hsh"},
     {Family::kZernikeIso, "zernike-iso"},
     {Family::kZernikeAniso, "zernike-aniso"},
+    {Family::kHalfDiffHsh, "halfdiff-hsh"},
 };
 }  // namespace
 
@@ -38,7 +39,8 @@ std::vector<Family> AllFamilies() {
 }
 
 bool IsIsotropic(Family family) {
-  return family == Family::kIsotropicHsh || family == Family::kZernikeIso;
+  return family == Family::kIsotropicHsh || family == Family::kZernikeIso ||
+         family == Family::kHalfDiffHsh;
 }
 
 std::string ToString(Part part) { return part == Part::kReciprocal ? "reciprocal" : "complement"; }

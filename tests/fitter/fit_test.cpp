@@ -67,14 +67,17 @@ TEST(Fit, LambertWithCosCosTargetIsExactAtOrderOne) {
 
 TEST(Fit, RecoversKnownCoefficientsThroughThePipeline) {
   for (hsh::Family fam : hsh::AllFamilies()) {
-    const int order = hsh::IsIsotropic(fam) ? 4 : 2;
+    // halfdiff-hsh is not orthonormal on Omega x Omega: its design condition
+    // at 3000 uniform samples is 32 at order 2 but 2.7e3 at order 4, where
+    // the normal equations (llt, error ~ cond^2 eps) miss 1e-10.
+    const int order = hsh::IsIsotropic(fam) && fam != hsh::Family::kHalfDiffHsh ? 4 : 2;
     const auto basis = hsh::MakeBasis(fam, order);
     Eigen::MatrixXd c = Eigen::MatrixXd::Zero(basis->size(), 1);
     for (int j = 0; j < basis->size(); ++j) c(j, 0) = std::sin(1.0 + j);
     const Measurements m = testing::FromCoefficients(*basis, testing::UniformPairs(3000, 4), c);
     for (Solver s : {Solver::kQr, Solver::kLlt, Solver::kSvd}) {
       const FitReport r = Fit(m, Options(fam, order, s));
-      // Exact data, condition < 3 at 3000 uniform samples: 1e-10.
+      // Exact data, condition < 3 (halfdiff-hsh: 32) at 3000 uniform samples: 1e-10.
       EXPECT_LT((r.model.coefficients - c).cwiseAbs().maxCoeff(), 1e-10) << ToString(fam) << " " << ToString(s);
       EXPECT_EQ(r.rank, basis->size());
     }

@@ -73,15 +73,17 @@ std::string WhereCombined(const Pair& p, Eigen::Index j) {
 // would need 5.6e11, ~40 s; sampled, they take ~1 and ~3 s).
 constexpr double kFullGramBudget = 3e10;
 
-// G = A^T W A of [reciprocal | complement] by an exact Omega x Omega rule:
-// both orthonormal, and mutually orthogonal. The full Gram when affordable;
+// G = A^T W A of [reciprocal | complement] by an exact Omega x Omega rule
+// (for halfdiff-hsh, which is orthonormal on its (h, d) domain instead, an
+// exact rule there): both orthonormal, and mutually orthogonal. The full Gram when affordable;
 // otherwise every row against a column sample covering each single function
 // in each role (a and b) in both parts plus random columns: a defect in any
 // B_j shows up in the sampled columns it is not orthogonal to, and the full
 // Gram runs at order 6 for every family.
 void CheckOrthonormality(const Case& c) {
   const Pair p(c);
-  const auto q = test::ExactPairQuadrature(c.order);
+  const auto q = c.family == Family::kHalfDiffHsh ? test::ExactHalfDiffQuadrature(c.order)
+                                                  : test::ExactPairQuadrature(c.order);
   const double total = p.sym->size() + p.anti->size();
   std::vector<int> cols;
   if (double(q.pairs.size()) * total * total / 2 > kFullGramBudget) {
@@ -149,6 +151,7 @@ double Wrap(double phi) {
 void CheckIsotropy(const Case& c) {
   const auto x = test::RandomPairs(48, 300 + c.order);
   double worst = 0;  // isotropic families: largest relative change
+  const double tol = c.family == Family::kHalfDiffHsh ? test::kHalfDiffIsotropyTol : test::kIsotropyTol;
   for (Part part : kParts) {
     const auto b = MakeBasis(c.family, c.order, part);
     if (b->size() == 0) continue;
@@ -166,7 +169,7 @@ void CheckIsotropy(const Case& c) {
         const MaxDiff d = test::MaxAbsDiff(b->Evaluate(y), v);
         const std::string what = "alpha=" + std::to_string(alpha) + (mirror ? " mirrored" : "");
         if (IsIsotropic(c.family)) {
-          EXPECT_LE(d.value / scale, test::kIsotropyTol)
+          EXPECT_LE(d.value / scale, tol)
               << what << " " << Where(*b, d.col) << ", " << test::StrPair(x, d.row);
           worst = std::max(worst, d.value / scale);
         } else if (c.order >= 1 && !mirror) {
@@ -216,7 +219,10 @@ void CheckIndexForm(const Case& c) {
       if (zernike) {
         ASSERT_TRUE((e.n - std::abs(e.m)) % 2 == 0 && (e.p - std::abs(e.q)) % 2 == 0) << where;
       }
-      if (IsIsotropic(c.family)) {
+      if (c.family == Family::kHalfDiffHsh) {
+        ASSERT_EQ(e.m, 0) << where;
+        ASSERT_TRUE(e.q >= 0 && e.q % 2 == (sym ? 0 : 1)) << where;
+      } else if (IsIsotropic(c.family)) {
         ASSERT_EQ(e.q, e.m) << where;
         ASSERT_GE(e.m, 0) << where;
         ASSERT_TRUE(sym ? e.n <= e.p : e.n < e.p) << where;
@@ -327,8 +333,11 @@ class BasisSpanTest : public testing::TestWithParam<Case> {};
 // Reciprocal + complement = the whole tensor-product space: as many functions
 // (K^2 for anisotropic families), and projecting each tensor-product function
 // onto them keeps its norm (C = A^T W T is orthogonal).
+// (halfdiff-hsh: its tensor product in (h, d) is by definition the union of
+// even and odd q, and the orthonormality check covers it.)
 TEST_P(BasisSpanTest, ReciprocalPlusComplementSpanTheTensorProduct) {
   const Case c = GetParam();
+  if (c.family == Family::kHalfDiffHsh) GTEST_SKIP() << "not a tensor product on Omega x Omega";
   const Pair p(c);
   const auto h = ExactHemisphereQuadrature(c.order);
   const auto q = MakePairQuadrature(h, h);
@@ -347,10 +356,11 @@ TEST_P(BasisSpanTest, ReciprocalPlusComplementSpanTheTensorProduct) {
 }
 
 // Isotropic families are subspaces of their anisotropic counterparts (both
-// parts): projecting onto the anisotropic basis keeps every norm.
+// parts): projecting onto the anisotropic basis keeps every norm. (Not
+// halfdiff-hsh: its functions are not polynomials in the (u_i, u_o) angles.)
 TEST_P(BasisSpanTest, IsotropicIsSubspaceOfAnisotropic) {
   const Case c = GetParam();
-  if (!IsIsotropic(c.family)) return;
+  if (!IsIsotropic(c.family) || c.family == Family::kHalfDiffHsh) return;
   const Family aniso = test::IsZernike(c.family) ? Family::kZernikeAniso : Family::kHelmholtzHsh;
   const auto q = test::ExactPairQuadrature(c.order);
   for (Part part : kParts) {
@@ -382,6 +392,11 @@ TEST(Basis, DimensionFormulas) {
     // Zernike: K = (N+1)(N+2)/2 single functions.
     const long long kz = (n + 1) * (n + 2) / 2;
     EXPECT_EQ(BasisSize(Family::kZernikeAniso, n), kz * (kz + 1) / 2) << "order " << n;
+    // halfdiff-hsh: (N+1) sum_p (floor(p/2)+1) even q, (N+1) sum_p ceil(p/2) odd q.
+    long long even = 0, odd = 0;
+    for (int p = 0; p <= n; ++p) even += p / 2 + 1, odd += (p + 1) / 2;
+    EXPECT_EQ(BasisSize(Family::kHalfDiffHsh, n), (n + 1) * even) << "order " << n;
+    EXPECT_EQ(BasisSize(Family::kHalfDiffHsh, n, Part::kComplement), (n + 1) * odd) << "order " << n;
     for (Family f : AllFamilies()) {
       for (Part part : kParts) {
         EXPECT_EQ(BasisSize(f, n, part), MakeBasis(f, n, part)->size())
@@ -396,7 +411,8 @@ TEST(Basis, HighOrdersAreFinite) {
   const Case cases[] = {{Family::kIsotropicHsh, kMaxOrder},
                         {Family::kZernikeIso, kMaxOrder},
                         {Family::kZernikeAniso, 60},
-                        {Family::kHelmholtzHsh, 30}};
+                        {Family::kHelmholtzHsh, 30},
+                        {Family::kHalfDiffHsh, kMaxOrder}};
   for (const Case& c : cases) {
     const auto b = MakeBasis(c.family, c.order);
     EXPECT_TRUE(b->Evaluate(x).allFinite()) << Str(*b);

@@ -11,12 +11,13 @@ namespace {
 
 TEST(Family, NamesRoundTrip) {
   const auto all = AllFamilies();
-  ASSERT_EQ(all.size(), 4u);
+  ASSERT_EQ(all.size(), 5u);
   for (Family f : all) EXPECT_EQ(FamilyFromString(ToString(f)), f) << ToString(f);
   EXPECT_EQ(ToString(Family::kHelmholtzHsh), "helmholtz-hsh");
   EXPECT_EQ(ToString(Family::kIsotropicHsh), "isotropic-hsh");
   EXPECT_EQ(ToString(Family::kZernikeIso), "zernike-iso");
   EXPECT_EQ(ToString(Family::kZernikeAniso), "zernike-aniso");
+  EXPECT_EQ(ToString(Family::kHalfDiffHsh), "halfdiff-hsh");
 }
 
 TEST(Family, UnknownNameListsTheValidOnes) {
@@ -35,6 +36,7 @@ TEST(Family, Isotropy) {
   EXPECT_TRUE(IsIsotropic(Family::kIsotropicHsh));
   EXPECT_TRUE(IsIsotropic(Family::kZernikeIso));
   EXPECT_FALSE(IsIsotropic(Family::kZernikeAniso));
+  EXPECT_TRUE(IsIsotropic(Family::kHalfDiffHsh));
 }
 
 TEST(Family, PartNames) {

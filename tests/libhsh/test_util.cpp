@@ -11,6 +11,7 @@
 #include <sstream>
 #include <utility>
 
+#include "hsh/halfdiff.h"
 #include "hsh/hsh.h"
 #include "hsh/legendre.h"
 #include "hsh/zernike.h"
@@ -78,6 +79,28 @@ MaxDiff MaxRelDiff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 PairQuadrature ExactPairQuadrature(int order) {
   const auto h = ExactHemisphereQuadrature(order);
   return MakePairQuadrature(h, h);
+}
+
+PairQuadrature ExactHalfDiffQuadrature(int order) {
+  std::vector<double> x, w;
+  GaussLegendre(order + 1, 0.0, 1.0, &x, &w);  // cos theta_h
+  const auto d = ExactHemisphereQuadrature(order);
+  const Eigen::Index nd = static_cast<Eigen::Index>(d.directions.size());
+  PairQuadrature q;
+  q.pairs.resize(static_cast<Eigen::Index>(x.size()) * nd);
+  q.weights.resize(q.pairs.size());
+  Eigen::Index r = 0;
+  for (size_t k = 0; k < x.size(); ++k) {
+    for (Eigen::Index j = 0; j < nd; ++j, ++r) {
+      const HalfDiff hd{std::acos(x[k]), std::fmod(0.37 + 1.3 * double(r), 2 * kPi),
+                        d.directions[j].theta, d.directions[j].phi};
+      Direction in, out;
+      FromHalfDiff(hd, &in, &out);  // below the horizon for some nodes: kept
+      q.pairs.set(r, in, out);
+      q.weights[r] = w[k] * d.weights[j];
+    }
+  }
+  return q;
 }
 
 Eigen::MatrixXd GramColumns(const std::vector<const Basis*>& bases, const PairQuadrature& q,

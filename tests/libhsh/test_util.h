@@ -45,6 +45,11 @@ constexpr double kBoostTol = 1e-13;
 // Chebyshev recurrence by another ~m); relative to the batch's max |B|;
 // measured 1.0e-14 at order 16.
 constexpr double kIsotropyTol = 1e-13;
+// halfdiff-hsh: the same, times the condition of phi_d, ~1 / sin(theta_h)
+// (phi_h and phi_d are undefined at the pole of h); the smallest theta_h of
+// the checked pairs is 0.081 (order 16, pair 11): 10 x kIsotropyTol;
+// measured 1.0e-13 at order 16.
+constexpr double kHalfDiffIsotropyTol = 1e-12;
 
 // The orders every invariant check runs at ("edge orders"), and the cheap
 // high orders that only the pointwise checks run at.
@@ -77,6 +82,15 @@ MaxDiff MaxRelDiff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 // Tensor product of ExactHemisphereQuadrature(order) with itself: exact for
 // products of two tensor functions of order <= order.
 PairQuadrature ExactPairQuadrature(int order);
+
+// A rule on the half/difference domain of halfdiff-hsh (theta_h in [0, pi/2]
+// by Gauss-Legendre in cos theta_h, d by ExactHemisphereQuadrature(order)),
+// exact for products of two functions of order <= order under the measure
+// sin(theta_h) d theta_h d omega_d (weights sum to 2 pi). The nodes are
+// mapped to (u_i, u_o) pairs by FromHalfDiff, about a third of them below the
+// horizon (theta up to pi); phi_h varies from node to node (any value is
+// right for an isotropic family).
+PairQuadrature ExactHalfDiffQuadrature(int order);
 
 // Inner products G(j, k) = <B_j, B_cols[k]> on Omega x Omega by the rule `q`,
 // where B is the concatenation of the columns of `bases`; all columns when

@@ -12,7 +12,20 @@
 //             / sqrt(2 + 2 delta_np),   dphi = phi_o - phi_i,
 //   c_0 = 1, c_m = sqrt(2); complement (n < p) with a minus and / sqrt(2).
 //
-// All are orthonormal on Omega x Omega (d omega_i d omega_o). Each function
+// - half/difference (halfdiff-hsh, isotropic), in the Rusinkiewicz angles of
+//   halfdiff.h, for n, p <= N and 0 <= q <= p:
+//     D_npq = sqrt(2 pi) T_n^0(theta_h) c_q T_p^q(theta_d) cos(q phi_d),
+//   q even (reciprocal: swapping u_i and u_o adds pi to phi_d), q odd for
+//   the complement; stored as (n, 0, p, q), (N+1) sum_{p<=N} (floor(p/2)+1)
+//   functions. Reciprocity and anti-reciprocity hold bit-exactly (both orders
+//   of a pair are evaluated from the same canonical one).
+//
+// The first four are orthonormal on Omega x Omega (d omega_i d omega_o).
+// halfdiff-hsh is orthonormal w.r.t. sin(theta_h) d theta_h d omega_d on the
+// whole (h, d) domain, of which only a part maps to pairs above the horizon:
+// on Omega x Omega it is a least-squares basis, not an orthonormal one; its
+// Evaluate also accepts directions below the horizon (theta in (pi/2, pi]),
+// so it can be checked on that whole domain. Each function
 // is named by (n, m, p, q): a = (n, m), b = (p, q); isotropic (n, m, p, m).
 // Its order is max(n, p); functions are sorted by order so that the order-N
 // model is a prefix of the order-(N+1) model (size_at_order).
@@ -78,7 +91,8 @@ constexpr int kMaxOrder = 100;
 std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part = Part::kReciprocal);
 
 // Number of functions without building the basis (dimension formulas:
-// helmholtz-hsh K(K+1)/2 with K = (N+1)^2; isotropic-hsh (N+1)(N+2)(N+3)/6).
+// helmholtz-hsh K(K+1)/2 with K = (N+1)^2; isotropic-hsh (N+1)(N+2)(N+3)/6;
+// halfdiff-hsh (N+1) sum_{p<=N} (floor(p/2)+1), complement odd q instead).
 int BasisSize(Family family, int order, Part part = Part::kReciprocal);
 
 }  // namespace hsh

@@ -12,6 +12,7 @@ enum class Family {
   kIsotropicHsh,   // "isotropic-hsh": isotropic reciprocal HSH subspace
   kZernikeIso,     // "zernike-iso": Koenderink-van Doorn isotropic Zernike
   kZernikeAniso,   // "zernike-aniso": Koenderink-van Doorn anisotropic Zernike
+  kHalfDiffHsh,    // "halfdiff-hsh": isotropic HSH in half/difference coordinates
 };
 
 // Which part of the full tensor-product space a basis spans.

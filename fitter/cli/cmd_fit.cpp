@@ -13,6 +13,7 @@
 #include "hsh/error.h"
 #include "hshfit/fit.h"
 #include "hshfit/model_file.h"
+#include "hshfit/model_selection.h"
 #include "progress_bar.h"
 
 namespace hshfit::cli {
@@ -25,7 +26,9 @@ struct FitCliOptions {
   int order = 4, folds = 5;
   double lambda = 0, loss_scale = 0, rcond = 1e-12;
   std::uint64_t seed = 1;
-  bool no_sigma = false, no_checks = false, quiet = false, json = false, validate = false;
+  bool no_sigma = false, no_checks = false, quiet = false, json = false, validate = false, autoselect = false;
+  std::vector<std::string> families;
+  int max_order = 16, max_coefficients = 600;
 };
 
 nlohmann::json ErrorsJson(const ErrorMeasures& e) {
@@ -58,6 +61,60 @@ int RunFit(const FitCliOptions& o) {
   if (!o.channel.empty()) data = data.Channel(data.ChannelIndex(o.channel));
   ProgressBar bar(o.quiet || o.json);
   f.progress = [&bar](const std::string& stage, double x) { bar.Update(stage, x); };
+  nlohmann::json jauto;
+  std::ostringstream hauto;
+  if (o.autoselect) {
+    AutoOptions a;
+    for (const auto& name : o.families) a.families.push_back(hsh::FamilyFromString(name));
+    a.max_order = o.max_order;
+    a.max_coefficients = o.max_coefficients;
+    a.seed = o.seed;
+    a.use_sigma = !o.no_sigma;
+    bar.Update("model selection", 0.0);
+    const AutoReport ar = SelectModel(data, a);
+    bar.Update("model selection", 1.0);
+    f.family = ar.chosen.family;
+    f.order = ar.chosen.order;
+    f.target = ar.chosen.target;
+    f.regulariser = Regulariser::kSmoothness;
+    f.lambda_rule = LambdaRule::kFixed;
+    f.lambda = ar.chosen.lambda;
+    f.fold_kind = ar.fold_kind;
+    f.folds = ar.n_folds;
+    f.validate = true;
+    if (ar.chosen.n_coefficients > 1 && f.solver.solver == Solver::kQr) f.solver.solver = Solver::kCod;
+    auto cand = [](const Candidate& c) {
+      return nlohmann::json{{"basis", hsh::ToString(c.family)}, {"target", ToString(c.target)}, {"order", c.order},
+                            {"n_coefficients", c.n_coefficients}, {"lambda", c.lambda}, {"cv_rel_rms", c.score},
+                            {"cv_rel_rms_se", c.score_se}};
+    };
+    jauto["chosen"] = cand(ar.chosen);
+    jauto["best"] = cand(ar.best);
+    jauto["rule"] = ar.rule;
+    jauto["folds"] = {{"kind", ToString(ar.fold_kind)}, {"n", ar.n_folds}, {"reason", ar.fold_reason}};
+    jauto["time_s"] = ar.time_s;
+    for (const auto& c : ar.candidates) jauto["candidates"].push_back(cand(c));
+    jauto["n_scored"] = ar.n_scored;
+    if (ar.chosen.score > 0.25) {
+      const std::string w = "no candidate predicts held-out " +
+                            std::string(ar.fold_kind == FoldKind::kIncidence ? "incidences" : "samples") +
+                            " to better than " + std::to_string(int(100 * ar.best.score + 0.5)) +
+                            " % rel_rms: the data cannot support a model that is trustworthy away from the measured samples";
+      jauto["warning"] = w;
+      hauto << "  warning: " << w << "\n";
+    }
+    hauto.precision(4);
+    hauto << "model selection (" << ar.candidates.size() << " candidates, " << ar.time_s << " s): "
+          << ar.fold_reason << "\n  chosen by the " << ar.rule << " rule: " << hsh::ToString(ar.chosen.family)
+          << " order " << ar.chosen.order << " (" << ar.chosen.n_coefficients << " coefficients, target "
+          << ToString(ar.chosen.target) << ", lambda " << ar.chosen.lambda << "), CV rel_rms "
+          << ar.chosen.score << " +- " << ar.chosen.score_se << "\n  runner-ups:\n";
+    for (size_t k = 0; k < ar.candidates.size() && k < 8; ++k) {
+      const auto& c = ar.candidates[k];
+      hauto << "    " << hsh::ToString(c.family) << " order " << c.order << " " << ToString(c.target) << ": "
+            << c.n_coefficients << " coefficients, CV rel_rms " << c.score << " +- " << c.score_se << "\n";
+    }
+  }
   FitReport r = Fit(data, f);
 
   Model& m = r.model;
@@ -68,15 +125,16 @@ int RunFit(const FitCliOptions& o) {
   WriteModel(o.output, m);
 
   nlohmann::json j;
-  j["basis"] = o.basis;
-  j["order"] = o.order;
+  j["basis"] = hsh::ToString(f.family);
+  j["order"] = f.order;
+  if (o.autoselect) j["auto"] = jauto;
   j["n_coefficients"] = m.n_coefficients();
   j["n_samples"] = r.n_samples;
   j["lambda"] = r.lambda;
   j["lambda_rule"] = r.lambda_rule;
-  j["regulariser"] = o.regulariser;
-  j["solver"] = o.solver;
-  j["target"] = o.target;
+  j["regulariser"] = ToString(f.regulariser);
+  j["solver"] = ToString(f.solver.solver);
+  j["target"] = ToString(f.target);
   j["condition"] = r.condition;
   j["rank"] = r.rank;
   if (r.solver_rank >= 0) j["solver_rank"] = r.solver_rank;
@@ -124,9 +182,10 @@ int RunFit(const FitCliOptions& o) {
 
   std::ostringstream h;
   h.precision(4);
-  h << o.basis << " order " << o.order << ": " << m.n_coefficients() << " coefficients x " << r.channels.size()
-    << " channel(s) from " << r.n_samples << " samples, solver " << o.solver << ", lambda " << r.lambda << " ("
-    << r.lambda_rule << ", " << o.regulariser << ")\n";
+  h << hauto.str();
+  h << hsh::ToString(f.family) << " order " << f.order << ": " << m.n_coefficients() << " coefficients x "
+    << r.channels.size() << " channel(s) from " << r.n_samples << " samples, solver " << ToString(f.solver.solver)
+    << ", lambda " << r.lambda << " (" << r.lambda_rule << ", " << ToString(f.regulariser) << ")\n";
   h << "  condition " << r.condition << ", rank " << r.rank << " of " << m.n_coefficients() << ", dof " << r.dof
     << "\n";
   for (size_t c = 0; c < r.validation.size(); ++c)
@@ -175,6 +234,11 @@ void RegisterFit(CLI::App& app, Runner* run) {
   sub->add_flag("--no-sigma", o->no_sigma, "ignore /samples/sigma (unweighted fit)");
   sub->add_flag("--no-checks", o->no_checks, "skip the physical checks");
   sub->add_flag("--validate", o->validate, "report held-out errors over --folds / --fold-kind folds");
+  sub->add_flag("--auto", o->autoselect,
+                "choose family, fitted quantity, order and lambda by cross-validation (one-SE rule)");
+  sub->add_option("--families", o->families, "--auto: families to consider (default: all)")->delimiter(',');
+  sub->add_option("--max-order", o->max_order, "--auto: largest order")->capture_default_str();
+  sub->add_option("--max-coefficients", o->max_coefficients, "--auto: largest model size")->capture_default_str();
   sub->add_flag("-q,--quiet", o->quiet, "no progress bar or warnings");
   AddJsonFlag(sub, &o->json);
   sub->callback([o, run] { *run = [o] { return RunFit(*o); }; });

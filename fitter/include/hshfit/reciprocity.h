@@ -1,0 +1,264 @@
+// Measuring how far a data set violates Helmholtz reciprocity, whether that
+// is beyond its noise, and where (CONVENTIONS.md sections 3, 5 and 7; the
+// engine of `hshfit reciprocity`).
+//
+// Notation: S samples (u_i[s], u_o[s]); f the BRDF values (sr^-1; files of
+// quantity brdf_cos are divided by cos theta_o first, their sigmas too); y
+// the tested quantity (ReciprocityOptions::target):
+//   target brdf-coscos (the default): y = f cos t_i cos t_o,
+//   target brdf:                      y = f.
+// The factor cos t_i cos t_o is symmetric in (u_i, u_o), so y is reciprocal
+// exactly when f is, and its antireciprocal part is f_anti cos t_i cos t_o:
+// the test is the same, only the norm is cosine-weighted. That weighting is
+// why it is the default: microfacet BRDFs (and real materials near grazing)
+// grow without bound as theta_i = theta_o -> 90 degrees, where no low-order
+// basis follows them, and an unweighted BRDF norm is dominated by those few
+// samples (for Cook-Torrance at order 6 the reciprocal fit leaves 68 % of the
+// norm, and the complement then fits misfit, not violation); f cos cos is
+// bounded and fitted to a few percent (docs/RECIPROCITY.md).
+// Sigmas are transformed like y; per-sample weights w_s = 1 / sigma_s^2 when
+// sigmas are given (and used), else 1. ||v||_w^2 = sum_s w_s v_s^2; ||v|| is
+// the plain (unweighted) Euclidean norm over the samples.
+//
+// 1. Model-based test. B = the reciprocal basis of the family and order
+//    (P_B functions), A = its non-reciprocal complement (same family and
+//    order, P_A functions; B and A together span the full tensor-product
+//    space, so any function of (u_i, u_o) of that order is B b + A a with
+//    B b the reciprocal and A a the antireciprocal part). Two weighted least-
+//    squares fits per channel, solved by complete orthogonal decomposition
+//    with a relative rank threshold (ReciprocityOptions::rank_tolerance):
+//      reciprocal only:     min_b   ||y - B b||_w^2            -> RSS_B,  rank r_B
+//      with the complement: min_ba  ||y - B b - A a||_w^2      -> RSS_BA, rank r_BA
+//    - violation_l2 = ||A a|| / ||y||: the complement part of the full fit
+//      evaluated at the samples, relative to the data, both unweighted. This
+//      estimates ||y_anti|| / ||y|| with y_anti(a, b) = (y(a, b) - y(b, a)) / 2
+//      (for target brdf the definition of corruption.h, AddNonReciprocity;
+//      for brdf-coscos its cosine-weighted form), which the complement
+//      represents when the order is high enough.
+//    - violation_l2_excess = sqrt(max(0, RSS_B - RSS_BA) / ||y||_w^2): the
+//      share of the (weighted) norm that the complement explains and no
+//      reciprocal function of the order can. Unique even when [B A] is rank
+//      deficient, and <= violation_l2 up to the B/A correlation of the design
+//      (equal for designs symmetric under the swap).
+//    - F test of the complement block (the nested-model F test):
+//        F = ((RSS_B - RSS_BA) / df1) / (RSS_BA / df2),
+//        df1 = r_BA - r_B (the complement's effective size), df2 = S - r_BA,
+//      p_value = P(F(df1, df2) > F) (Boost.Math fisher_f). Under "the data
+//      are reciprocal, the reciprocal model fits them up to independent
+//      Gaussian noise of known relative weights" the p-value is uniform.
+//      Model misfit (a reciprocal BRDF the order cannot represent) is not
+//      noise: its residual is correlated with the complement on any design
+//      that is not swap-symmetric, so large data sets of sharp BRDFs give
+//      small p-values even when exactly reciprocal. Judge the p-value together
+//      with the fit residual (nrmse_full, and reduced_chi2 when sigmas are
+//      known) and violation_l2; see docs/RECIPROCITY.md.
+//    - Rank deficiency is handled through the ranks: when the samples do not
+//      determine the whole complement (e.g. fewer distinct incidence angles
+//      than the order needs), df1 < P_A, the complement's coefficients are the
+//      minimum-norm choice (so violation_l2 is one admissible split, and
+//      violation_l2_excess the robust number), and a warning says so. df1 = 0
+//      (the complement is not identifiable at all) gives f_statistic and
+//      p_value NaN.
+//    Overall (all channels): violation_l2 = sqrt(sum_c ||A a_c||^2 /
+//    sum_c ||y_c||^2); p_value = min(1, C min_c p_c) (Bonferroni: valid for
+//    channels of any dependence, as wavelengths of one instrument are);
+//    f_statistic = that of the channel with the smallest p-value.
+//
+// 2. Pair-based test (model free). Sample b is the swap of sample a when
+//    u_i[b] is within `tolerance` (angle) of u_o[a] and u_o[b] within it of
+//    u_i[a]. For isotropic families the comparison is made in (theta_i,
+//    theta_o, |dphi|) (directions rotated to phi_i = 0 with dphi folded into
+//    [0, pi]). Found with a k-d tree (nanoflann) over the 6-vectors
+//    (u_i, u_o): each sample is matched to its nearest swapped neighbour,
+//    every unordered pair counted once. Samples that are their own swap
+//    within the tolerance (isotropic: theta_i = theta_o, whatever dphi, by
+//    the bilateral symmetry; anisotropic: u_i = u_o) are excluded, and so are pairs involving them:
+//    they test repeatability, not reciprocity. pair_rel_diff =
+//    |y_a - y_b| / ((|y_a| + |y_b|) / 2) (pairs with y_a = y_b = 0 skipped);
+//    the report gives n_pairs, its median and 95th percentile (linear
+//    interpolation between order statistics), NaN when there are no pairs.
+//
+// 3. Where. The complement part relative to the data per bin,
+//    ||A a||_bin / ||y||_bin: per incidence group (the measured incidence
+//    polar angles when there are at most kMaxIncidenceGroups distinct ones,
+//    grouped within 0.5 degree; else 10-degree theta_i bins) and per 10-degree
+//    theta_o bin.
+//
+// 4. Diagnosis of the classic mistakes: the full fit (with complement) is
+//    repeated on transformed data restricted to theta_i, theta_o <=
+//    diagnosis_max_theta (so 1 / cos stays bounded), and violation_l2 of each
+//    variant is compared with the untransformed data on the same samples.
+//    - Cosine factors: y / cos t_o, y cos t_o, y / cos t_i, y cos t_i (sigmas
+//      transformed alike). Reciprocity fixes the quantity only up to a
+//      reciprocal factor g(t_i) g(t_o), so these fall into two classes that
+//      reciprocity cannot split further: values of the form f cos t_o (a
+//      cosine-weighted BRDF stored as a BRDF; fixed by / cos t_o, or by
+//      cos t_i, which gives the reciprocal f cos t_i cos t_o) and of the form
+//      f cos t_i (fixed by / cos t_i or by cos t_o). The verdict names the
+//      likelier fix of the better class.
+//    - Labelling conventions (anisotropic families only). Exchanging the
+//      u_i and u_o labels is invisible: reciprocity is exactly the statement
+//      that it changes nothing. What is testable is a convention error on one
+//      of the two directions: its azimuth measured from the opposite side
+//      (phi_o -> phi_o + pi, e.g. the propagation direction of the light
+//      instead of the direction towards it) or with the opposite handedness
+//      (phi_o -> -phi_o). Applying it to u_o or to u_i is the same up to a
+//      common rotation or mirror of the frame, which reciprocity does not
+//      see, so the u_o forms are tested. Both are invisible for isotropic
+//      families (with a single incidence azimuth they only shift or mirror
+//      dphi) and for BRDFs invariant under the joint rotation by pi (e.g.
+//      anisotropic Beckmann), so a negative answer does not prove the
+//      convention right.
+//    A variant "fixes" the data when the untransformed data are
+//    significantly non-reciprocal (p_value < alpha) and its violation_l2 is
+//    below kMarkedImprovement times the untransformed one.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "hsh/basis.h"
+#include "hsh/direction.h"
+#include "hsh/family.h"
+#include "hshfit/measurements.h"
+#include "hshfit/model.h"
+
+namespace hshfit {
+
+// At most this many distinct incidence polar angles are reported one by one.
+constexpr int kMaxIncidenceGroups = 16;
+// A diagnosis variant must bring violation_l2 below this fraction of the
+// untransformed data's to count as a fix ("markedly more reciprocal"). A
+// factor 5: a true cosine mix-up of Cook-Torrance drops by a factor 100
+// (17 % -> 0.15 %), while a genuine violation of the injected form
+// f (cos t_i - cos t_o), which is the antisymmetric part of f cos t_i and so
+// looks like a partial mix-up, drops by a factor 3 at most (14 % -> 5 %).
+constexpr double kMarkedImprovement = 0.2;
+
+struct ReciprocityOptions {
+  hsh::Family family = hsh::Family::kIsotropicHsh;
+  int order = 6;
+  Target target = Target::kBrdfCosCos;    // the tested quantity y (header comment)
+  bool use_sigma = true;                   // weight by /samples/sigma when present
+  double tolerance = hsh::kPi / 180;       // pair matching angle, radians (> 0)
+  double rank_tolerance = 1e-9;            // COD threshold, relative to the largest pivot
+  double alpha = 0.05;                     // significance level for the verdicts
+  bool diagnose = true;
+  double diagnosis_max_theta = 85 * hsh::kPi / 180;  // in (0, pi/2)
+
+  // Empty if valid, else why not.
+  std::string Invalid() const;
+};
+
+// The model-based test of one channel (section 1 of the header comment).
+struct ModelTestChannel {
+  std::string channel;
+  double violation_l2 = 0;         // ||A a|| / ||y||
+  double violation_l2_excess = 0;  // sqrt(max(0, RSS_B - RSS_BA) / ||y||_w^2)
+  double f_statistic = 0;          // NaN when df1 = 0
+  double p_value = 1;              // NaN when df1 = 0
+  double rss_reciprocal = 0, rss_full = 0;  // weighted
+  double nrmse_reciprocal = 0, nrmse_full = 0;  // unweighted ||y - fit|| / ||y||
+  double reduced_chi2 = 0;         // RSS_BA / df2 (weighted fits only, else NaN)
+};
+
+struct ModelTest {
+  hsh::Family family = hsh::Family::kIsotropicHsh;
+  int order = 0;
+  int n_reciprocal = 0, n_complement = 0;  // P_B, P_A
+  int rank_reciprocal = 0, rank_full = 0;  // r_B, r_BA (the larger over channels)
+  Eigen::Index df1 = 0, df2 = 0;
+  bool weighted = false;
+  std::vector<ModelTestChannel> channels;
+  Eigen::MatrixXd f_anti;  // S x C: the complement part A a at the samples
+  // Overall (header comment): pooled violation, Bonferroni p-value.
+  double violation_l2 = 0, f_statistic = 0, p_value = 1;
+};
+
+// Fits B and [B A] to `values` (S x C, the tested quantity y) at `x`; `sigma` empty, S x 1 or
+// S x C (used as weights 1/sigma^2 when not empty). Throws hsh::Error when
+// S <= P_B + P_A (too few samples for the order) or the family has no
+// complement.
+ModelTest TestReciprocalModel(const hsh::DirectionPairs& x, const Eigen::MatrixXd& values,
+                              const Eigen::MatrixXd& sigma, const std::vector<std::string>& channels,
+                              hsh::Family family, int order, double rank_tolerance = 1e-9);
+
+// One unordered pair of mutually swapped samples, a < b.
+struct SwappedPair {
+  Eigen::Index a = 0, b = 0;
+};
+
+// The swapped pairs of `x` (section 2 of the header comment); tolerance in
+// radians (> 0).
+std::vector<SwappedPair> FindSwappedPairs(const hsh::DirectionPairs& x, double tolerance, bool isotropic);
+
+struct PairTest {
+  Eigen::Index n_pairs = 0;       // pairs with a defined pair_rel_diff
+  double median = 0, p95 = 0;     // of pair_rel_diff; NaN when n_pairs = 0
+};
+// pair_rel_diff statistics of `values` (one channel) over `pairs`.
+PairTest SummarisePairs(const std::vector<SwappedPair>& pairs, const Eigen::VectorXd& values);
+// The same pooled over all columns of `values` (statistics over every pair
+// and channel; n_pairs counts the geometric pairs).
+PairTest SummarisePairs(const std::vector<SwappedPair>& pairs, const Eigen::MatrixXd& values);
+
+// The p-th quantile (p in [0, 1]) with linear interpolation between order
+// statistics (type 7); NaN for an empty vector.
+double Quantile(std::vector<double> v, double p);
+
+// One row of a "where" table (in the tested quantity y): samples with lo <= theta < hi (radians); for
+// measured incidence groups lo = hi = the group's mean angle.
+struct ViolationBin {
+  double lo = 0, hi = 0;
+  Eigen::Index n = 0;
+  double violation_l2 = 0;               // pooled over channels
+  std::vector<double> channel_violation;  // per channel
+};
+
+// One diagnosis variant (section 4 of the header comment).
+struct DiagnosisVariant {
+  std::string name;         // "as-is", "divide-cos-theta-o", "phi-o-plus-pi", ...
+  std::string description;  // what the transform means
+  double violation_l2 = 0;  // pooled over channels, on the restricted samples
+};
+
+struct Diagnosis {
+  bool run = false;
+  Eigen::Index n_samples = 0;             // samples within diagnosis_max_theta
+  std::vector<DiagnosisVariant> variants;  // variants[0] is "as-is"
+  std::string best;     // name of the variant with the smallest violation_l2
+  std::string verdict;  // one sentence, e.g. "values look cosine-weighted ..."
+  bool mixup_found = false;
+  std::vector<std::string> notes;  // why a check did not run, caveats
+};
+
+// The diagnosis of section 4 for BRDF values `values` (S x C) with `sigma`
+// (of the BRDF values: empty, S x 1 or S x C) at `x`, tested as
+// options.target; `p_value` is the model test's overall
+// p-value of the untransformed data (the verdict needs it below alpha).
+Diagnosis DiagnoseMixups(const hsh::DirectionPairs& x, const Eigen::MatrixXd& values, const Eigen::MatrixXd& sigma,
+                         const ReciprocityOptions& options, double p_value);
+
+struct ChannelReciprocity {
+  std::string name;
+  PairTest pairs;
+};
+
+struct ReciprocityReport {
+  Eigen::Index n_samples = 0;
+  ModelTest model;
+  std::vector<SwappedPair> swapped_pairs;
+  std::vector<ChannelReciprocity> channels;  // pair statistics per channel
+  PairTest pairs;                            // pooled over channels
+  std::vector<ViolationBin> by_incidence, by_outgoing;
+  bool incidence_groups = false;  // by_incidence rows are measured incidences
+  Diagnosis diagnosis;
+  std::vector<std::string> warnings;
+};
+
+// The whole report. Throws hsh::Error on invalid options or input (too few
+// samples for the order).
+ReciprocityReport MeasureReciprocity(const Measurements& data, const ReciprocityOptions& options = {});
+
+}  // namespace hshfit

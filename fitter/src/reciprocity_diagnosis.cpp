@@ -1,0 +1,128 @@
+// Diagnosis of the classic mistakes behind non-reciprocal data: cosine
+// factors and one-sided azimuth conventions (reciprocity.h, section 4).
+#include <cmath>
+#include <functional>
+#include <sstream>
+
+#include "hsh/error.h"
+#include "hshfit/model_evaluation.h"
+#include "hshfit/reciprocity.h"
+
+namespace hshfit {
+namespace {
+
+std::string Percent(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << 100 * v << " %";
+  return os.str();
+}
+
+struct Variant {
+  const char* name;
+  const char* description;
+  // Per-sample factor on values and sigmas (cosine variants), or nullptr.
+  std::function<double(const hsh::Direction& in, const hsh::Direction& out)> factor;
+  // New outgoing azimuth (labelling variants), or nullptr.
+  std::function<double(double phi_o)> phi_o;
+};
+
+std::vector<Variant> Variants(bool isotropic) {
+  std::vector<Variant> v = {
+      {"as-is", "the values as given", [](auto, auto) { return 1.0; }, nullptr},
+      {"divide-cos-theta-o", "values / cos theta_o (undoes a cosine-weighted f cos theta_o)",
+       [](auto, const hsh::Direction& o) { return 1 / std::cos(o.theta); }, nullptr},
+      {"multiply-cos-theta-i", "values * cos theta_i (turns f cos theta_o into the reciprocal f cos theta_i cos theta_o)",
+       [](const hsh::Direction& i, auto) { return std::cos(i.theta); }, nullptr},
+      {"divide-cos-theta-i", "values / cos theta_i (undoes f cos theta_i)",
+       [](const hsh::Direction& i, auto) { return 1 / std::cos(i.theta); }, nullptr},
+      {"multiply-cos-theta-o", "values * cos theta_o (undoes f / cos theta_o; turns f cos theta_i into f cos theta_i cos theta_o)",
+       [](auto, const hsh::Direction& o) { return std::cos(o.theta); }, nullptr},
+  };
+  if (!isotropic) {
+    v.push_back({"phi-o-plus-pi", "phi_o -> phi_o + pi (one azimuth measured from the opposite side)", nullptr,
+                 [](double p) { return std::fmod(p + hsh::kPi, 2 * hsh::kPi); }});
+    v.push_back({"phi-o-mirrored", "phi_o -> -phi_o (one azimuth with the opposite handedness)", nullptr,
+                 [](double p) { return p == 0 ? 0.0 : 2 * hsh::kPi - p; }});
+  }
+  return v;
+}
+
+}  // namespace
+
+Diagnosis DiagnoseMixups(const hsh::DirectionPairs& x, const Eigen::MatrixXd& values, const Eigen::MatrixXd& sigma,
+                         const ReciprocityOptions& options, double p_value) {
+  Diagnosis d;
+  const bool iso = hsh::IsIsotropic(options.family);
+  std::vector<Eigen::Index> rows;
+  for (Eigen::Index s = 0; s < x.size(); ++s)
+    if (x.theta_i[s] <= options.diagnosis_max_theta && x.theta_o[s] <= options.diagnosis_max_theta) rows.push_back(s);
+  d.n_samples = static_cast<Eigen::Index>(rows.size());
+  const Eigen::Index n = d.n_samples;
+  hsh::DirectionPairs xr(n);
+  Eigen::MatrixXd yr(n, values.cols()), sr(sigma.size() ? n : 0, sigma.cols());
+  for (Eigen::Index k = 0; k < n; ++k) {
+    xr.set(k, x.in(rows[k]), x.out(rows[k]));
+    yr.row(k) = values.row(rows[k]);
+    if (sigma.size()) sr.row(k) = sigma.row(rows[k]);
+  }
+  std::vector<std::string> names;
+  for (Eigen::Index c = 0; c < values.cols(); ++c) names.push_back("c" + std::to_string(c));
+  const double max_deg = options.diagnosis_max_theta * 180 / hsh::kPi;
+
+  for (const Variant& v : Variants(iso)) {
+    hsh::DirectionPairs xv = xr;
+    Eigen::MatrixXd yv = yr, sv = sr;
+    const Eigen::VectorXd cc = CosCos(xr);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      double f = options.target == Target::kBrdfCosCos ? cc[k] : 1.0;
+      if (v.factor) f *= v.factor(xr.in(k), xr.out(k));
+      else xv.phi_o[k] = v.phi_o(xr.phi_o[k]);
+      yv.row(k) *= f;
+      if (sv.size()) sv.row(k) *= f;
+    }
+    try {
+      const ModelTest t = TestReciprocalModel(xv, yv, sv, names, options.family, options.order, options.rank_tolerance);
+      d.variants.push_back({v.name, v.description, t.violation_l2});
+    } catch (const hsh::Error& e) {
+      d.notes.push_back("diagnosis not run on the " + std::to_string(n) + " samples within " +
+                        std::to_string(int(std::lround(max_deg))) + " degrees: " + e.what());
+      d.variants.clear();
+      return d;
+    }
+  }
+  d.run = true;
+  if (iso)
+    d.notes.push_back("labelling conventions (phi_o + pi, -phi_o) not tested: an isotropic family cannot see them");
+  size_t best = 0;
+  for (size_t k = 1; k < d.variants.size(); ++k)
+    if (d.variants[k].violation_l2 < d.variants[best].violation_l2) best = k;
+  d.best = d.variants[best].name;
+  const double v0 = d.variants[0].violation_l2, vb = d.variants[best].violation_l2;
+  const std::string change = " (violation_l2 " + Percent(v0) + " -> " + Percent(vb) + ")";
+  if (!(p_value < options.alpha)) {
+    d.verdict = "the data are not significantly non-reciprocal: no mix-up to diagnose";
+    return d;
+  }
+  if (best == 0 || !(vb < kMarkedImprovement * v0)) {
+    d.verdict = "no cosine factor" + std::string(iso ? "" : " or azimuth convention") +
+                " makes the data markedly more reciprocal (best: " + d.best + change + ")";
+    return d;
+  }
+  d.mixup_found = true;
+  if (d.best == "divide-cos-theta-o" || d.best == "multiply-cos-theta-i") {
+    d.verdict = "values look cosine-weighted (f cos theta_o stored as a BRDF): divide by cos theta_o" + change +
+                "; multiplying by cos theta_i, which gives the reciprocal f cos theta_i cos theta_o, works as "
+                "well: reciprocity cannot tell the two apart";
+  } else if (d.best == "divide-cos-theta-i" || d.best == "multiply-cos-theta-o") {
+    d.verdict = "values look like f cos theta_i (or f / cos theta_o): divide by cos theta_i" + change +
+                "; multiplying by cos theta_o works as well: reciprocity cannot tell the two apart";
+  } else if (d.best == "phi-o-plus-pi") {
+    d.verdict = "one azimuth looks measured from the opposite side: phi_o -> phi_o + pi" + change;
+  } else {
+    d.verdict = "one azimuth looks measured with the opposite handedness: phi_o -> -phi_o" + change;
+  }
+  return d;
+}
+
+}  // namespace hshfit

@@ -1,0 +1,138 @@
+// The model-based reciprocity test: reciprocal basis vs reciprocal basis plus
+// its complement, nested-model F test (reciprocity.h, section 1).
+#include <Eigen/QR>
+#include <algorithm>
+#include <boost/math/distributions/fisher_f.hpp>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "hsh/error.h"
+#include "hshfit/design_matrix.h"
+#include "hshfit/reciprocity.h"
+
+namespace hshfit {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct RankRevealingFit {
+  int rank = 0;
+  Eigen::MatrixXd coefficients;
+};
+
+// Minimum-norm least squares by complete orthogonal decomposition; pivots
+// below rank_tolerance times the largest count as zero.
+RankRevealingFit SolveCod(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y, double rank_tolerance) {
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
+  cod.setThreshold(rank_tolerance);
+  cod.compute(A);
+  return {static_cast<int>(cod.rank()), cod.solve(Y)};
+}
+
+// Upper tail of F(d1, d2) at f; 0 when it underflows.
+double FisherUpperTail(double f, double d1, double d2) {
+  if (!(f > 0)) return 1.0;
+  if (!std::isfinite(f)) return 0.0;
+  const boost::math::fisher_f dist(d1, d2);
+  return boost::math::cdf(boost::math::complement(dist, f));
+}
+
+}  // namespace
+
+ModelTest TestReciprocalModel(const hsh::DirectionPairs& x, const Eigen::MatrixXd& values,
+                              const Eigen::MatrixXd& sigma, const std::vector<std::string>& channels,
+                              hsh::Family family, int order, double rank_tolerance) {
+  const Eigen::Index S = x.size(), C = values.cols();
+  HSH_CHECK(values.rows() == S, "values must have one row per sample");
+  HSH_CHECK(static_cast<Eigen::Index>(channels.size()) == C, "one channel name per column");
+  HSH_CHECK(sigma.size() == 0 || (sigma.rows() == S && (sigma.cols() == 1 || sigma.cols() == C)),
+            "sigma must be empty, S x 1 or S x C");
+  ModelTest t;
+  t.family = family;
+  t.order = order;
+  t.n_reciprocal = hsh::BasisSize(family, order, hsh::Part::kReciprocal);
+  t.n_complement = hsh::BasisSize(family, order, hsh::Part::kComplement);
+  if (t.n_complement <= 0)
+    throw hsh::Error("reciprocity: " + hsh::ToString(family) + " order " + std::to_string(order) +
+                     " has no non-reciprocal complement (raise --order or choose another --basis)");
+  const Eigen::Index P = t.n_reciprocal + t.n_complement;
+  if (S <= P)
+    throw hsh::Error("reciprocity: " + std::to_string(S) + " samples are too few for " + hsh::ToString(family) +
+                     " order " + std::to_string(order) + " with its complement (" + std::to_string(t.n_reciprocal) +
+                     " + " + std::to_string(t.n_complement) + " functions need more than " + std::to_string(P) +
+                     " samples); lower --order");
+  const auto B = hsh::MakeBasis(family, order, hsh::Part::kReciprocal);
+  const auto A = hsh::MakeBasis(family, order, hsh::Part::kComplement);
+  Eigen::MatrixXd full(S, P);
+  full.leftCols(t.n_reciprocal) = BuildDesignMatrix(*B, x);
+  full.rightCols(t.n_complement) = BuildDesignMatrix(*A, x);
+
+  t.weighted = sigma.size() > 0;
+  t.f_anti.resize(S, C);
+  t.channels.resize(C);
+  // One factorisation per weight column (all channels share it for S x 1 sigma).
+  const Eigen::Index n_groups = sigma.cols() == C && C > 1 ? C : 1;
+  for (Eigen::Index g = 0; g < n_groups; ++g) {
+    const Eigen::Index c0 = n_groups == 1 ? 0 : g, nc = n_groups == 1 ? C : 1;
+    Eigen::VectorXd w = Eigen::VectorXd::Ones(S);  // row weights 1/sigma
+    if (t.weighted) w = sigma.col(std::min<Eigen::Index>(g, sigma.cols() - 1)).cwiseInverse();
+    const Eigen::MatrixXd Aw = w.asDiagonal() * full;
+    const Eigen::MatrixXd Y = values.middleCols(c0, nc);
+    const Eigen::MatrixXd Yw = w.asDiagonal() * Y;
+    const RankRevealingFit rec = SolveCod(Aw.leftCols(t.n_reciprocal), Yw, rank_tolerance);
+    const RankRevealingFit all = SolveCod(Aw, Yw, rank_tolerance);
+    t.rank_reciprocal = std::max(t.rank_reciprocal, rec.rank);
+    t.rank_full = std::max(t.rank_full, all.rank);
+    const Eigen::Index df1 = all.rank - rec.rank, df2 = S - all.rank;
+    t.df1 = df1;
+    t.df2 = df2;
+    const Eigen::MatrixXd fit_rec = full.leftCols(t.n_reciprocal) * rec.coefficients;
+    const Eigen::MatrixXd anti = full.rightCols(t.n_complement) * all.coefficients.bottomRows(t.n_complement);
+    const Eigen::MatrixXd fit_all = full * all.coefficients;
+    t.f_anti.middleCols(c0, nc) = anti;
+    for (Eigen::Index k = 0; k < nc; ++k) {
+      ModelTestChannel& ch = t.channels[c0 + k];
+      ch.channel = channels[c0 + k];
+      const double yy = Y.col(k).squaredNorm(), yyw = Yw.col(k).squaredNorm();
+      ch.rss_reciprocal = (w.asDiagonal() * (Y.col(k) - fit_rec.col(k))).squaredNorm();
+      ch.rss_full = (w.asDiagonal() * (Y.col(k) - fit_all.col(k))).squaredNorm();
+      ch.violation_l2 = yy > 0 ? anti.col(k).norm() / std::sqrt(yy) : 0.0;
+      const double excess = std::max(0.0, ch.rss_reciprocal - ch.rss_full);
+      ch.violation_l2_excess = yyw > 0 ? std::sqrt(excess / yyw) : 0.0;
+      ch.nrmse_reciprocal = yy > 0 ? (Y.col(k) - fit_rec.col(k)).norm() / std::sqrt(yy) : 0.0;
+      ch.nrmse_full = yy > 0 ? (Y.col(k) - fit_all.col(k)).norm() / std::sqrt(yy) : 0.0;
+      ch.reduced_chi2 = t.weighted ? ch.rss_full / double(df2) : kNaN;
+      if (df1 <= 0) {
+        ch.f_statistic = ch.p_value = kNaN;
+      } else if (ch.rss_full <= 0) {  // exact fit: any excess is infinitely significant
+        ch.f_statistic = excess > 0 ? std::numeric_limits<double>::infinity() : 0.0;
+        ch.p_value = excess > 0 ? 0.0 : 1.0;
+      } else {
+        ch.f_statistic = (excess / double(df1)) / (ch.rss_full / double(df2));
+        ch.p_value = FisherUpperTail(ch.f_statistic, double(df1), double(df2));
+      }
+    }
+  }
+
+  // Overall: pooled violation, Bonferroni-combined p-value.
+  double anti2 = 0, yy2 = 0;
+  for (Eigen::Index c = 0; c < C; ++c) {
+    anti2 += t.f_anti.col(c).squaredNorm();
+    yy2 += values.col(c).squaredNorm();
+  }
+  t.violation_l2 = yy2 > 0 ? std::sqrt(anti2 / yy2) : 0.0;
+  t.f_statistic = t.p_value = kNaN;
+  double p_min = 2.0;
+  for (const auto& ch : t.channels) {
+    if (std::isnan(ch.p_value)) continue;
+    if (ch.p_value < p_min) {
+      p_min = ch.p_value;
+      t.f_statistic = ch.f_statistic;
+    }
+  }
+  if (p_min <= 1.0) t.p_value = std::min(1.0, double(C) * p_min);
+  return t;
+}
+
+}  // namespace hshfit

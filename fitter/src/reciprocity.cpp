@@ -135,7 +135,8 @@ ReciprocityReport MeasureReciprocity(const Measurements& data, const Reciprocity
     r.warnings.push_back("the samples determine only " + std::to_string(m.rank_full) + " of the " +
                          std::to_string(P) + " functions (complement: " + std::to_string(m.df1) + " of " +
                          std::to_string(m.n_complement) +
-                         "); violation_l2 is the minimum-norm split, violation_l2_excess the robust number");
+                         "); violation_l2_complement is then one minimum-norm split among many (violation_l2 "
+                         "is not affected)");
   }
   if (!iso) {
     const double spread = data.x.phi_i.maxCoeff() - data.x.phi_i.minCoeff();
@@ -154,10 +155,10 @@ ReciprocityReport MeasureReciprocity(const Measurements& data, const Reciprocity
     r.channels.push_back({data.channels[c], SummarisePairs(r.swapped_pairs, Eigen::VectorXd(y.col(c)))});
   r.pairs = SummarisePairs(r.swapped_pairs, y);
 
-  r.by_incidence = IncidenceGroups(data.x.theta_i, m.f_anti, q);
+  r.by_incidence = IncidenceGroups(data.x.theta_i, m.excess, q);
   r.incidence_groups = !r.by_incidence.empty();
-  if (!r.incidence_groups) r.by_incidence = ThetaBins(data.x.theta_i, m.f_anti, q);
-  r.by_outgoing = ThetaBins(data.x.theta_o, m.f_anti, q);
+  if (!r.incidence_groups) r.by_incidence = ThetaBins(data.x.theta_i, m.excess, q);
+  r.by_outgoing = ThetaBins(data.x.theta_o, m.excess, q);
 
   if (options.diagnose) r.diagnosis = DiagnoseMixups(data.x, y, sigma, options, m.p_value);
   return r;

@@ -69,7 +69,7 @@ ModelTest TestReciprocalModel(const hsh::DirectionPairs& x, const Eigen::MatrixX
   full.rightCols(t.n_complement) = BuildDesignMatrix(*A, x);
 
   t.weighted = sigma.size() > 0;
-  t.f_anti.resize(S, C);
+  t.excess.resize(S, C);
   t.channels.resize(C);
   // One factorisation per weight column (all channels share it for S x 1 sigma).
   const Eigen::Index n_groups = sigma.cols() == C && C > 1 ? C : 1;
@@ -88,28 +88,30 @@ ModelTest TestReciprocalModel(const hsh::DirectionPairs& x, const Eigen::MatrixX
     t.df1 = df1;
     t.df2 = df2;
     const Eigen::MatrixXd fit_rec = full.leftCols(t.n_reciprocal) * rec.coefficients;
-    const Eigen::MatrixXd anti = full.rightCols(t.n_complement) * all.coefficients.bottomRows(t.n_complement);
+    const Eigen::MatrixXd split = full.rightCols(t.n_complement) * all.coefficients.bottomRows(t.n_complement);
     const Eigen::MatrixXd fit_all = full * all.coefficients;
-    t.f_anti.middleCols(c0, nc) = anti;
+    const Eigen::MatrixXd excess = fit_all - fit_rec;  // d = P_BA y - P_B y
+    t.excess.middleCols(c0, nc) = excess;
     for (Eigen::Index k = 0; k < nc; ++k) {
       ModelTestChannel& ch = t.channels[c0 + k];
       ch.channel = channels[c0 + k];
-      const double yy = Y.col(k).squaredNorm(), yyw = Yw.col(k).squaredNorm();
+      const double yy = Y.col(k).squaredNorm();
       ch.rss_reciprocal = (w.asDiagonal() * (Y.col(k) - fit_rec.col(k))).squaredNorm();
       ch.rss_full = (w.asDiagonal() * (Y.col(k) - fit_all.col(k))).squaredNorm();
-      ch.violation_l2 = yy > 0 ? anti.col(k).norm() / std::sqrt(yy) : 0.0;
-      const double excess = std::max(0.0, ch.rss_reciprocal - ch.rss_full);
-      ch.violation_l2_excess = yyw > 0 ? std::sqrt(excess / yyw) : 0.0;
+      ch.violation_l2 = yy > 0 ? excess.col(k).norm() / std::sqrt(yy) : 0.0;
+      ch.violation_l2_complement = yy > 0 ? split.col(k).norm() / std::sqrt(yy) : 0.0;
+      // RSS_B - RSS_BA = ||d||_w^2 (Pythagoras for nested weighted projections).
+      const double delta = std::max(0.0, ch.rss_reciprocal - ch.rss_full);
       ch.nrmse_reciprocal = yy > 0 ? (Y.col(k) - fit_rec.col(k)).norm() / std::sqrt(yy) : 0.0;
       ch.nrmse_full = yy > 0 ? (Y.col(k) - fit_all.col(k)).norm() / std::sqrt(yy) : 0.0;
       ch.reduced_chi2 = t.weighted ? ch.rss_full / double(df2) : kNaN;
       if (df1 <= 0) {
         ch.f_statistic = ch.p_value = kNaN;
       } else if (ch.rss_full <= 0) {  // exact fit: any excess is infinitely significant
-        ch.f_statistic = excess > 0 ? std::numeric_limits<double>::infinity() : 0.0;
-        ch.p_value = excess > 0 ? 0.0 : 1.0;
+        ch.f_statistic = delta > 0 ? std::numeric_limits<double>::infinity() : 0.0;
+        ch.p_value = delta > 0 ? 0.0 : 1.0;
       } else {
-        ch.f_statistic = (excess / double(df1)) / (ch.rss_full / double(df2));
+        ch.f_statistic = (delta / double(df1)) / (ch.rss_full / double(df2));
         ch.p_value = FisherUpperTail(ch.f_statistic, double(df1), double(df2));
       }
     }
@@ -118,7 +120,7 @@ ModelTest TestReciprocalModel(const hsh::DirectionPairs& x, const Eigen::MatrixX
   // Overall: pooled violation, Bonferroni-combined p-value.
   double anti2 = 0, yy2 = 0;
   for (Eigen::Index c = 0; c < C; ++c) {
-    anti2 += t.f_anti.col(c).squaredNorm();
+    anti2 += t.excess.col(c).squaredNorm();
     yy2 += values.col(c).squaredNorm();
   }
   t.violation_l2 = yy2 > 0 ? std::sqrt(anti2 / yy2) : 0.0;

@@ -33,6 +33,15 @@ namespace {
 
 constexpr double kDeg = hsh::kPi / 180;
 
+// Cook-Torrance (skin means) at uniform pairs with a violation of size eps
+// injected in the tested quantity q = f cos t_i cos t_o (AddNonReciprocity
+// applied to q, then divided back), so that "violation_l2 within 20 % of the
+// injected size" compares like with like. Injected on f itself (the
+// corruption.h default, `hshfit synth --nonreciprocal`), the size is
+// measured in the BRDF norm, which for Cook-Torrance on uniform pairs is
+// dominated by the few samples nearest theta_i = theta_o = 90 degrees (f is
+// not square-integrable): the same eps then means 0.05 to 0.28 in q
+// depending on the seed (docs/RECIPROCITY.md).
 Measurements CookTorrance(int samples, double eps, double noise, std::uint64_t seed) {
   SamplingOptions so;
   so.count = samples;
@@ -41,7 +50,10 @@ Measurements CookTorrance(int samples, double eps, double noise, std::uint64_t s
   m.x = Sample(Sampling::kUniform, so);
   const auto brdf = MakeAnalyticBrdf(BrdfModel::kCookTorrance);
   Eigen::VectorXd v = brdf->Evaluate(m.x);
-  if (eps > 0) v = AddNonReciprocity(v, m.x, eps);
+  if (eps > 0) {
+    const Eigen::VectorXd cc = CosCos(m.x);
+    v = AddNonReciprocity(v.cwiseProduct(cc), m.x, eps).cwiseQuotient(cc);
+  }
   if (noise > 0) AddRelativeNoise(&v, noise, seed + 1);
   m.value = v;
   m.channels = {"value"};
@@ -89,9 +101,14 @@ TEST(Reciprocity, ViolationL2TracksTheInjectedSize) {
     ASSERT_EQ(t.channels.size(), 1u);
     EXPECT_EQ(t.rank_full, t.n_reciprocal + t.n_complement);  // uniform pairs determine every function
     if (eps >= 0.05) {
-      // The issue's accuracy requirement: within 20 % of the injected size.
+      // The issue's accuracy requirement: within 20 % of the injected size
+      // (measured 0.0503 and 0.199), also for two more seeds.
       EXPECT_NEAR(t.violation_l2, eps, 0.2 * eps);
       EXPECT_LT(t.p_value, 1e-6);  // far beyond the noise
+      for (std::uint64_t seed : {12, 13}) {
+        const ModelTest u = RunTest(CookTorrance(4000, eps, 0.01, seed), 6);
+        EXPECT_NEAR(u.violation_l2, eps, 0.2 * eps) << "seed " << seed;
+      }
     } else if (eps > 0) {
       // 1 %: at the noise level per sample, still detected by the test
       // over 4000 samples, and of the right size within a factor 2 (model
@@ -180,7 +197,7 @@ TEST(Reciprocity, WeightsAndChannels) {
   // Two channels, the second a scaled and violated copy: per-channel numbers
   // and the pooled / Bonferroni overall values.
   Measurements m = CookTorrance(4000, 0.0, 0.0, 21);
-  const Eigen::VectorXd f = m.value.col(0), f1 = AddNonReciprocity(f, m.x, 0.2);
+  const Eigen::VectorXd f = m.value.col(0), f1 = CookTorrance(4000, 0.2, 0.0, 21).value.col(0);
   m.value.conservativeResize(Eigen::NoChange, 2);
   m.value.col(1) = 3 * f1;
   m.channels = {"a", "b"};
@@ -191,8 +208,8 @@ TEST(Reciprocity, WeightsAndChannels) {
   // Noise (sqrt(P_A / S) 1 % = 0.1 %) and model misfit leaking into the
   // complement (0.4 to 1.4 % at 3000 to 4000 uniform samples): well below b.
   EXPECT_LT(t.channels[0].violation_l2, 0.02);
-  const double truth = InjectedInTarget(f, f1, m.x);
-  EXPECT_NEAR(t.channels[1].violation_l2, truth, 0.2 * truth);  // the issue's 20 % accuracy
+  EXPECT_NEAR(InjectedInTarget(f, f1, m.x), 0.2, 1e-12);  // by construction
+  EXPECT_NEAR(t.channels[1].violation_l2, 0.2, 0.2 * 0.2);  // the issue's 20 % accuracy
   EXPECT_EQ(t.p_value, std::min(1.0, 2 * t.channels[1].p_value));  // Bonferroni, channel b smallest
   // Pooled over channels: between the two, dominated by the larger channel b.
   EXPECT_GT(t.violation_l2, t.channels[0].violation_l2);
@@ -206,8 +223,32 @@ TEST(Reciprocity, WeightsAndChannels) {
   const ModelTest w1 = RunTest(m.Channel(1), 6);
   EXPECT_NEAR(w.channels[1].violation_l2, w1.channels[0].violation_l2, 1e-9);
   EXPECT_NEAR(w.channels[1].f_statistic, w1.channels[0].f_statistic, 1e-6 * w1.channels[0].f_statistic);
-  // Weighted by 1 % sigmas: the same violation within the 20 %.
-  EXPECT_NEAR(w.channels[1].violation_l2, truth, 0.2 * truth);
+  // Weighted by 1 % sigmas the fit weighs relative errors, so d and its
+  // unweighted norm differ from the unweighted fit's; still far beyond noise.
+  EXPECT_LT(w.channels[1].p_value, 1e-6);
+}
+
+TEST(Reciprocity, SwapSymmetricDesignSplitsExactly) {
+  // Samples and their swaps (a design invariant under the swap): B and A
+  // are orthogonal in the sample inner product, so the excess d equals the
+  // complement part A a (header comment), to rounding.
+  const hsh::DirectionPairs half = testing::UniformPairs(1500, 61);
+  Measurements m;
+  m.x.resize(3000);
+  for (Eigen::Index s = 0; s < 1500; ++s) {
+    m.x.set(s, half.in(s), half.out(s));
+    m.x.set(1500 + s, half.out(s), half.in(s));
+  }
+  m.value = AddNonReciprocity(MakeAnalyticBrdf(BrdfModel::kCookTorrance)->Evaluate(m.x), m.x, 0.1);
+  m.channels = {"value"};
+  AddRelativeNoise(&m, 0.01, 62);
+  const ModelTest t = RunTest(m, 6);
+  EXPECT_NEAR(t.channels[0].violation_l2, t.channels[0].violation_l2_complement, 1e-9);
+  // Each sample is matched with its swap (unless its own swap: theta_i and
+  // theta_o within 1 degree, about 2 % of the pairs).
+  const auto pairs = FindSwappedPairs(m.x, kDeg, true);
+  EXPECT_GT(pairs.size(), 1400u);
+  EXPECT_LE(pairs.size(), 1500u);
 }
 
 TEST(Reciprocity, TooFewSamplesIsAnError) {
@@ -235,6 +276,9 @@ TEST(Reciprocity, RankDeficiencyIsReportedThroughTheRanks) {
   EXPECT_LT(t.rank_full, t.n_reciprocal + t.n_complement);
   EXPECT_LT(t.df1, t.n_complement);
   EXPECT_EQ(t.df2, m.size() - t.rank_full);
+  // Reciprocal data: the excess stays at misfit level (the minimum-norm
+  // split A a need not; it is reported, not used).
+  EXPECT_LT(t.violation_l2, 0.05);
   const ReciprocityReport r = MeasureReciprocity(m, {});
   bool warned = false;
   for (const auto& w : r.warnings) warned |= w.find("determine only") != std::string::npos;
@@ -426,7 +470,7 @@ TEST(Reciprocity, WhereTableLocatesTheViolation) {
   for (const auto& b : r.by_incidence) n += b.n;
   EXPECT_EQ(n, m.size());
   const Eigen::VectorXd q = m.value.col(0).cwiseProduct(CosCos(m.x));  // the tested quantity
-  EXPECT_NEAR(r.model.f_anti.col(0).norm() / q.norm(), r.model.violation_l2, 1e-12);
+  EXPECT_NEAR(r.model.excess.col(0).norm() / q.norm(), r.model.violation_l2, 1e-12);
   for (const auto* table : {&r.by_incidence, &r.by_outgoing}) {
     double in_bumps = 1, between = 0;  // smallest share in 0-20, 60-80; largest in 30-50
     for (const auto& b : *table) {

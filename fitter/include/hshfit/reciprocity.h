@@ -29,17 +29,25 @@
 //    with a relative rank threshold (ReciprocityOptions::rank_tolerance):
 //      reciprocal only:     min_b   ||y - B b||_w^2            -> RSS_B,  rank r_B
 //      with the complement: min_ba  ||y - B b - A a||_w^2      -> RSS_BA, rank r_BA
-//    - violation_l2 = ||A a|| / ||y||: the complement part of the full fit
-//      evaluated at the samples, relative to the data, both unweighted. This
-//      estimates ||y_anti|| / ||y|| with y_anti(a, b) = (y(a, b) - y(b, a)) / 2
-//      (for target brdf the definition of corruption.h, AddNonReciprocity;
-//      for brdf-coscos its cosine-weighted form), which the complement
-//      represents when the order is high enough.
-//    - violation_l2_excess = sqrt(max(0, RSS_B - RSS_BA) / ||y||_w^2): the
-//      share of the (weighted) norm that the complement explains and no
-//      reciprocal function of the order can. Unique even when [B A] is rank
-//      deficient, and <= violation_l2 up to the B/A correlation of the design
-//      (equal for designs symmetric under the swap).
+//    - violation_l2 = ||d|| / ||y||, d = (B b + A a) - B b_B, the fit with
+//      the complement minus the reciprocal-only fit at the samples (norms
+//      unweighted; ||d||_w^2 = RSS_B - RSS_BA). d is the part of the data
+//      that the complement explains and no reciprocal function of the order
+//      can. It estimates ||y_anti|| / ||y||, y_anti(a, b) = (y(a, b) -
+//      y(b, a)) / 2 (for target brdf the definition of corruption.h,
+//      AddNonReciprocity; for brdf-coscos its cosine-weighted form), when the
+//      complement represents y_anti. It is unique and stable even when
+//      [B A] is rank deficient or ill-conditioned on the samples (d is a
+//      difference of projections, not of coefficients). On a design
+//      symmetric under the swap (weights too) B and A are orthogonal in the
+//      sample inner product and d = A a exactly; otherwise the reciprocal fit
+//      absorbs the part of the violation it can mimic on the samples and
+//      ||d|| <= ||A a||.
+//    - violation_l2_complement = ||A a|| / ||y||: the complement part of the
+//      full fit itself. Equal to violation_l2 on swap-symmetric designs and
+//      close to it on well-spread ones; meaningless when [B A] is nearly rank
+//      deficient (few incidences), where the minimum-norm split can put large
+//      cancelling parts into B b and A a (PTFE at order 6: 10^4 %).
 //    - F test of the complement block (the nested-model F test):
 //        F = ((RSS_B - RSS_BA) / df1) / (RSS_BA / df2),
 //        df1 = r_BA - r_B (the complement's effective size), df2 = S - r_BA,
@@ -55,11 +63,12 @@
 //    - Rank deficiency is handled through the ranks: when the samples do not
 //      determine the whole complement (e.g. fewer distinct incidence angles
 //      than the order needs), df1 < P_A, the complement's coefficients are the
-//      minimum-norm choice (so violation_l2 is one admissible split, and
-//      violation_l2_excess the robust number), and a warning says so. df1 = 0
+//      minimum-norm choice (so violation_l2_complement is one admissible
+//      split among many, while violation_l2 is unaffected), and a warning
+//      says so. df1 = 0
 //      (the complement is not identifiable at all) gives f_statistic and
 //      p_value NaN.
-//    Overall (all channels): violation_l2 = sqrt(sum_c ||A a_c||^2 /
+//    Overall (all channels): violation_l2 = sqrt(sum_c ||d_c||^2 /
 //    sum_c ||y_c||^2); p_value = min(1, C min_c p_c) (Bonferroni: valid for
 //    channels of any dependence, as wavelengths of one instrument are);
 //    f_statistic = that of the channel with the smallest p-value.
@@ -78,8 +87,7 @@
 //    the report gives n_pairs, its median and 95th percentile (linear
 //    interpolation between order statistics), NaN when there are no pairs.
 //
-// 3. Where. The complement part relative to the data per bin,
-//    ||A a||_bin / ||y||_bin: per incidence group (the measured incidence
+// 3. Where. violation_l2 per bin, ||d||_bin / ||y||_bin: per incidence group (the measured incidence
 //    polar angles when there are at most kMaxIncidenceGroups distinct ones,
 //    grouped within 0.5 degree; else 10-degree theta_i bins) and per 10-degree
 //    theta_o bin.
@@ -154,8 +162,8 @@ struct ReciprocityOptions {
 // The model-based test of one channel (section 1 of the header comment).
 struct ModelTestChannel {
   std::string channel;
-  double violation_l2 = 0;         // ||A a|| / ||y||
-  double violation_l2_excess = 0;  // sqrt(max(0, RSS_B - RSS_BA) / ||y||_w^2)
+  double violation_l2 = 0;             // ||d|| / ||y||
+  double violation_l2_complement = 0;  // ||A a|| / ||y||
   double f_statistic = 0;          // NaN when df1 = 0
   double p_value = 1;              // NaN when df1 = 0
   double rss_reciprocal = 0, rss_full = 0;  // weighted
@@ -171,7 +179,7 @@ struct ModelTest {
   Eigen::Index df1 = 0, df2 = 0;
   bool weighted = false;
   std::vector<ModelTestChannel> channels;
-  Eigen::MatrixXd f_anti;  // S x C: the complement part A a at the samples
+  Eigen::MatrixXd excess;  // S x C: d, the non-reciprocal excess at the samples
   // Overall (header comment): pooled violation, Bonferroni p-value.
   double violation_l2 = 0, f_statistic = 0, p_value = 1;
 };

@@ -1,0 +1,191 @@
+#!/usr/bin/env bash
+# Regenerates docs/HALFDIFF.md: the half/difference family halfdiff-hsh
+# against the standard isotropic families (issue 9, items 4 and 5), through
+# the hshfit command line only.
+#
+#   BUILD_DIR=build-hd tools/halfdiff_study.sh      # default BUILD_DIR=build
+#
+# Cook-Torrance (skin means; a sharp lobe): 30 000 uniform training pairs
+# (seed 1), plain least squares (qr, lambda 0) on --target brdf-coscos,
+# scored as rel_rms of f at fresh uniform pairs (seed 2; 29 400 drawn, about
+# 20 000 with theta_i, theta_o <= 80 degrees), split into non-grazing
+# (theta_i <= 70 degrees) and grazing incidence. Measured data
+# (../shared/data, or HSH_SHARED_DATA): NIST PTFE at 532 nm and the ALTA
+# retro-reflective tape, train and held-out (--validate --fold-kind
+# incidence) rel_rms, plain and with --regulariser smoothness --lambda-rule
+# cv; skipped when the data is absent. Needs jq and awk. Takes ~2 minutes.
+set -euo pipefail
+
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+BUILD_DIR=${BUILD_DIR:-build}
+case $BUILD_DIR in /*) ;; *) BUILD_DIR=$ROOT/$BUILD_DIR ;; esac
+HSHFIT=$BUILD_DIR/fitter/hshfit
+DATA=${HSH_SHARED_DATA:-$ROOT/../shared/data}
+OUT=${OUT:-$ROOT/docs/HALFDIFF.md}
+[ -x "$HSHFIT" ] || { echo "no $HSHFIT (build it, or set BUILD_DIR)" >&2; exit 1; }
+command -v jq >/dev/null || { echo "jq is needed" >&2; exit 1; }
+
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+# Family orders swept for the analytic BRDFs.
+declare -A ORDERS=(
+  [halfdiff-hsh]="2 3 4 5 6 7 8"
+  [isotropic-hsh]="4 5 6 7 8 9 10"
+  [zernike-iso]="6 8 10 12 14 16"
+)
+FAMILIES="halfdiff-hsh isotropic-hsh zernike-iso"
+
+# pct X: X as a percentage with 3 significant digits.
+pct() { awk -v x="$1" 'BEGIN { printf "%.3g %%", 100 * x }'; }
+
+# score MODEL TEST: "all non_grazing grazing" rel_rms of f over the samples
+# with theta_i, theta_o <= 80 degrees (columns of eval's CSV: theta_i, ...,
+# value_pred (5), value_se, value_measured (7)).
+score() {
+  "$HSHFIT" eval "$1" "$2" --max-theta-deg 80 -o "$work/pred.csv" >/dev/null
+  awk -F, 'NR > 1 && $7 > 0 {
+      r = ($5 - $7) / $7; a += r * r; na++
+      if ($1 > 7 * 3.14159265358979 / 18) { g += r * r; ng++ } else { n += r * r; nn++ }
+    } END { printf "%.6g %.6g %.6g %d\n", sqrt(a / na), sqrt(n / nn), sqrt(g / ng), na }' "$work/pred.csv"
+}
+
+# analytic NAME SYNTH_ARGS...: the sweep table, and rows "family order K all"
+# in $work/NAME.rows.
+analytic() {
+  local name=$1
+  shift
+  "$HSHFIT" synth -o "$work/$name.train.h5" --samples 30000 --seed 1 "$@" >/dev/null
+  "$HSHFIT" synth -o "$work/$name.test.h5" --samples 29400 --seed 2 "$@" >/dev/null
+  : >"$work/$name.rows"
+  echo "| family | order | coefficients | condition | rel_rms, theta <= 80 deg | non-grazing | grazing (theta_i > 70 deg) |"
+  echo "| --- | --- | --- | --- | --- | --- | --- |"
+  for fam in $FAMILIES; do
+    for n in ${ORDERS[$fam]}; do
+      local fit
+      fit=$("$HSHFIT" fit "$work/$name.train.h5" -o "$work/m.h5" --basis "$fam" --order "$n" \
+        --target brdf-coscos --solver qr --json -q)
+      local k cond
+      k=$(jq -r .n_coefficients <<<"$fit")
+      cond=$(jq -r '.condition' <<<"$fit" | awk '{ printf "%.2g", $1 }')
+      read -r all ng gr count < <(score "$work/m.h5" "$work/$name.test.h5")
+      echo "$fam $n $k $all" >>"$work/$name.rows"
+      echo "| $fam | $n | $k | $cond | $(pct "$all") | $(pct "$ng") | $(pct "$gr") |"
+    done
+  done
+  echo
+  echo "Scored at $count fresh samples."
+}
+
+# equal_size NAME: for each halfdiff-hsh order, the standard model (other
+# family, any tested order) nearest in size, and the best one with at most as
+# many coefficients, with the ratios of their errors to halfdiff-hsh's.
+equal_size() {
+  echo "| halfdiff-hsh order (K) | rel_rms | nearest-size standard model | its rel_rms | ratio | best standard with <= K | its rel_rms | ratio |"
+  echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
+  awk '$1 == "halfdiff-hsh" { hk[++n] = $3; he[n] = $4; ho[n] = $2 }
+       $1 != "halfdiff-hsh" { fam[++m] = $1; o[m] = $2; k[m] = $3; e[m] = $4 }
+       function d(x) { return x < 0 ? -x : x }
+       END {
+         for (i = 1; i <= n; i++) {
+           near = 1; best = -1
+           for (j = 1; j <= m; j++) {
+             if (d(k[j] - hk[i]) < d(k[near] - hk[i])) near = j
+             if (k[j] <= hk[i] && (best < 0 || e[j] < e[best])) best = j
+           }
+           printf "| %d (%d) | %.3g %% | %s %d (%d) | %.3g %% | %.1fx |", ho[i], hk[i], 100 * he[i],
+                  fam[near], o[near], k[near], 100 * e[near], e[near] / he[i]
+           if (best < 0) printf " none tested | | |\n"
+           else printf " %s %d (%d) | %.3g %% | %.1fx |\n", fam[best], o[best], k[best], 100 * e[best], e[best] / he[i]
+         }
+       }' "$work/$1.rows"
+}
+
+# measured FILE CHANNEL_ARGS: train and held-out rel_rms per family/order.
+measured() {
+  local file=$1
+  shift
+  echo "| family | order | K | train rel_rms | train nrmse | held-out rel_rms | held-out nrmse | smoothness cv: lambda | train rel_rms | held-out rel_rms | held-out nrmse |"
+  echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+  local fam n
+  for spec in "halfdiff-hsh 2" "halfdiff-hsh 4" "halfdiff-hsh 6" "isotropic-hsh 2" "isotropic-hsh 4" \
+    "isotropic-hsh 6" "zernike-iso 4" "zernike-iso 8" "zernike-iso 12"; do
+    read -r fam n <<<"$spec"
+    local plain reg
+    plain=$("$HSHFIT" fit "$file" -o "$work/m.h5" "$@" --basis "$fam" --order "$n" \
+      --validate --fold-kind incidence --json -q)
+    reg=$("$HSHFIT" fit "$file" -o "$work/m.h5" "$@" --basis "$fam" --order "$n" \
+      --validate --fold-kind incidence --regulariser smoothness --lambda-rule cv --json -q)
+    echo "| $fam | $n | $(jq -r .n_coefficients <<<"$plain") | $(pct "$(jq -r .train.rel_rms <<<"$plain")")" \
+      "| $(pct "$(jq -r .train.nrmse <<<"$plain")")" \
+      "| $(pct "$(jq -r .validation.rel_rms <<<"$plain")") | $(pct "$(jq -r .validation.nrmse <<<"$plain")")" \
+      "| $(jq -r .lambda <<<"$reg" | awk '{ printf "%.2g", $1 }')" \
+      "| $(pct "$(jq -r .train.rel_rms <<<"$reg")") | $(pct "$(jq -r .validation.rel_rms <<<"$reg")")" \
+      "| $(pct "$(jq -r .validation.nrmse <<<"$reg")") |"
+  done
+  echo
+  echo "Folds: $(jq -r .validation.folds <<<"$plain")."
+}
+
+{
+  cat <<'EOF'
+# Half/difference reciprocal HSH (halfdiff-hsh): measurements
+
+Generated by `tools/halfdiff_study.sh` (do not edit by hand; rerun it).
+The family, its coordinates and its numerics are described in
+`libhsh/include/hsh/halfdiff.h` and `libhsh/include/hsh/basis.h`
+(CONVENTIONS.md section 3). The discussion below the tables was written from
+the numbers of the run that produced them.
+
+Set-up (issue 9, item 4): 30 000 uniform training pairs, plain least squares
+(`--solver qr --lambda 0`) on `--target brdf-coscos`, scored as rel_rms of f
+at fresh uniform pairs with theta_i, theta_o <= 80 degrees, also split into
+non-grazing and grazing incidence (theta_i above 70 degrees). "condition" is
+the 2-norm condition of the design matrix: halfdiff-hsh is orthonormal on its
+(theta_h, d) domain, not on Omega x Omega, and its condition grows quickly
+with the order, so fit it with qr/cod/svd (the normal-equation solvers llt
+and ldlt square it) or regularise.
+
+## Cook-Torrance at the paper's skin means (rho_s 0.3753, m 0.3032, n 1.4433)
+
+EOF
+  analytic skin --model cook-torrance
+  echo
+  equal_size skin
+  cat <<'EOF'
+
+## Sharp lobe (rho_s 0.458, m 0.125)
+
+EOF
+  analytic sharp --model cook-torrance --rho-s 0.458 --m 0.125
+  echo
+  equal_size sharp
+  echo
+  echo "## Measured data"
+  echo
+  if [ -f "$DATA/ptfe-nist/PTFE.data.csv" ]; then
+    "$HSHFIT" convert "$DATA/ptfe-nist/PTFE.data.csv" -o "$work/ptfe.h5" >/dev/null 2>&1
+    echo "### NIST PTFE, 532 nm (1824 samples, 6 incidences 0-75 degrees; --target brdf)"
+    echo
+    measured "$work/ptfe.h5" --channel 532nm
+  else
+    echo "NIST PTFE: skipped ($DATA/ptfe-nist absent)."
+  fi
+  echo
+  if [ -f "$DATA/alta-retro/retro-3M-jaune.dat" ]; then
+    "$HSHFIT" convert "$DATA/alta-retro/retro-3M-jaune.dat" -o "$work/retro.h5" >/dev/null 2>&1
+    echo "### Retro-reflective 3M tape (ALTA, 7311 samples, incidences 15, 30, 60 degrees; --target brdf)"
+    echo
+    measured "$work/retro.h5"
+  else
+    echo "Retro-reflective tape: skipped ($DATA/alta-retro absent)."
+  fi
+} >"$work/out.md"
+
+# Keep the hand-written discussion (everything from "## Discussion" on).
+if [ -f "$OUT" ] && grep -q '^## Discussion' "$OUT"; then
+  { echo; sed -n '/^## Discussion/,$p' "$OUT"; } >>"$work/out.md"
+fi
+mkdir -p "$(dirname "$OUT")"
+mv "$work/out.md" "$OUT"
+echo "wrote $OUT"

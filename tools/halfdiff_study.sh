@@ -127,6 +127,21 @@ measured() {
   echo "Folds: $(jq -r .validation.folds <<<"$plain")."
 }
 
+# measured_data SOURCE TITLE FIT_ARGS...: a section for one measured file,
+# converted first; skipped with a note when the file is absent.
+measured_data() {
+  local source=$1 title=$2
+  shift 2
+  if [ ! -f "$source" ]; then
+    echo "$title: skipped ($source absent)."
+    return
+  fi
+  "$HSHFIT" convert "$source" -o "$work/data.h5" >/dev/null 2>&1
+  echo "### $title"
+  echo
+  measured "$work/data.h5" "$@"
+}
+
 {
   cat <<'EOF'
 # Half/difference reciprocal HSH (halfdiff-hsh): measurements
@@ -163,23 +178,11 @@ EOF
   echo
   echo "## Measured data"
   echo
-  if [ -f "$DATA/ptfe-nist/PTFE.data.csv" ]; then
-    "$HSHFIT" convert "$DATA/ptfe-nist/PTFE.data.csv" -o "$work/ptfe.h5" >/dev/null 2>&1
-    echo "### NIST PTFE, 532 nm (1824 samples, 6 incidences 0-75 degrees; --target brdf)"
-    echo
-    measured "$work/ptfe.h5" --channel 532nm
-  else
-    echo "NIST PTFE: skipped ($DATA/ptfe-nist absent)."
-  fi
+  measured_data "$DATA/ptfe-nist/PTFE.data.csv" \
+    "NIST PTFE, 532 nm (1824 samples, 6 incidences 0-75 degrees; --target brdf)" --channel 532nm
   echo
-  if [ -f "$DATA/alta-retro/retro-3M-jaune.dat" ]; then
-    "$HSHFIT" convert "$DATA/alta-retro/retro-3M-jaune.dat" -o "$work/retro.h5" >/dev/null 2>&1
-    echo "### Retro-reflective 3M tape (ALTA, 7311 samples, incidences 15, 30, 60 degrees; --target brdf)"
-    echo
-    measured "$work/retro.h5"
-  else
-    echo "Retro-reflective tape: skipped ($DATA/alta-retro absent)."
-  fi
+  measured_data "$DATA/alta-retro/retro-3M-jaune.dat" \
+    "Retro-reflective 3M tape (ALTA, 7311 samples, incidences 15, 30, 60 degrees; --target brdf)"
 } >"$work/out.md"
 
 # Keep the hand-written discussion (everything from "## Discussion" on).

@@ -29,6 +29,7 @@ struct FitCliOptions {
   bool no_sigma = false, no_checks = false, quiet = false, json = false, validate = false, autoselect = false;
   std::vector<std::string> families;
   int max_order = 16, max_coefficients = 600;
+  double score_max_theta_deg = 85;
 };
 
 nlohmann::json ErrorsJson(const ErrorMeasures& e) {
@@ -68,6 +69,7 @@ int RunFit(const FitCliOptions& o) {
     for (const auto& name : o.families) a.families.push_back(hsh::FamilyFromString(name));
     a.max_order = o.max_order;
     a.max_coefficients = o.max_coefficients;
+    a.score_max_theta = o.score_max_theta_deg * hsh::kPi / 180;
     a.seed = o.seed;
     a.use_sigma = !o.no_sigma;
     bar.Update("model selection", 0.0);
@@ -239,6 +241,10 @@ void RegisterFit(CLI::App& app, Runner* run) {
   sub->add_option("--families", o->families, "--auto: families to consider (default: all)")->delimiter(',');
   sub->add_option("--max-order", o->max_order, "--auto: largest order")->capture_default_str();
   sub->add_option("--max-coefficients", o->max_coefficients, "--auto: largest model size")->capture_default_str();
+  sub->add_option("--score-max-theta-deg", o->score_max_theta_deg,
+                  "--auto: score held-out samples with theta_i, theta_o <= this (degrees)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 90.0));
   sub->add_flag("-q,--quiet", o->quiet, "no progress bar or warnings");
   AddJsonFlag(sub, &o->json);
   sub->callback([o, run] { *run = [o] { return RunFit(*o); }; });

@@ -8,10 +8,15 @@
 //   score = held-out rel_rms = sqrt(mean_s ((f_hat_s - f_s) / d_s)^2),
 //   d_s = max(|f_s|, 0.01 mean |f|) (so near-zero values cannot dominate),
 // in BRDF units whatever the fitted quantity, with per-fold standard errors,
-// over the held-out samples with theta_i, theta_o <= score_max_theta (80
-// degrees by default: near grazing microfacet BRDFs are unbounded and a few
+// over the held-out samples with theta_i, theta_o <= score_max_theta (85
+// degrees by default: near grazing microfacet BRDFs are unbounded, and
+// models of f cos t_i cos t_o are divided by a vanishing factor, so a few
 // samples there would decide every comparison, CONVENTIONS 5). All samples
-// are used for training.
+// are used for training. Measured (docs/MODEL_SELECTION.md): with 90 degrees
+// uniform Cook-Torrance data select a constant (every score ~0.34, set by
+// grazing samples); with 80 degrees NIST PTFE selects a brdf-coscos model
+// that extrapolates badly to its 80-82 degree samples (LOIO 2.1 %); 85
+// degrees gives sensible choices on both.
 // The chosen model is the smallest (fewest coefficients, then lowest order)
 // whose score is within one standard error of the best (one-SE rule).
 //
@@ -47,7 +52,7 @@ struct AutoOptions {
   int max_folds = 10;
   std::uint64_t seed = 1;
   bool use_sigma = true;
-  double score_max_theta = 80.0 * 3.14159265358979323846 / 180.0;  // radians
+  double score_max_theta = 85.0 * 3.14159265358979323846 / 180.0;  // radians
 };
 
 struct Candidate {

@@ -202,16 +202,7 @@ TEST(Importers, EachBadInputGetsItsOwnMessage) {
     const Case& c = cases[k];
     const std::string path = dir / ("case" + std::to_string(k));
     testing::WriteBytes(path, c.text);
-    try {
-      Import(path, c.format);
-      ADD_FAILURE() << c.name << ": imported without error";
-    } catch (const hsh::Error& e) {
-      const std::string what = e.what();
-      EXPECT_EQ(what.rfind(path, 0), 0u) << c.name << ": message does not name the file: " << what;
-      for (const auto& part : c.message)
-        EXPECT_NE(what.find(part), std::string::npos) << c.name << ": '" << what << "' lacks '" << part << "'";
-      EXPECT_EQ(what.find('\n'), std::string::npos) << c.name;
-    }
+    testing::ExpectErrorAt([&] { Import(path, c.format); }, path, c.message, c.name);
   }
 }
 

@@ -105,4 +105,20 @@ void ExpectError(F&& f, std::initializer_list<std::string> parts, const std::str
   }
 }
 
+// As ExpectError, and the message is one line starting with `path`.
+template <typename F>
+void ExpectErrorAt(F&& f, const std::string& path, const std::vector<std::string>& parts,
+                   const std::string& label) {
+  try {
+    f();
+    ADD_FAILURE() << label << ": no error";
+  } catch (const hsh::Error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(path, 0), 0u) << label << ": message does not start with the file: " << what;
+    for (const auto& part : parts)
+      EXPECT_NE(what.find(part), std::string::npos) << label << ": '" << what << "' lacks '" << part << "'";
+    EXPECT_EQ(what.find('\n'), std::string::npos) << label << ": more than one line";
+  }
+}
+
 }  // namespace hshfit::testing

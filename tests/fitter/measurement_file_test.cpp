@@ -144,16 +144,7 @@ TEST(MeasurementFile, EachMalformedFileGetsItsOwnMessage) {
   for (const auto& c : cases) {
     const std::string path = dir / (std::string("bad_") + std::to_string(&c - cases.data()) + ".h5");
     c.make(path);
-    try {
-      ReadMeasurements(path);
-      ADD_FAILURE() << c.name << ": read without error";
-    } catch (const hsh::Error& e) {
-      const std::string what = e.what();
-      EXPECT_EQ(what.rfind(path, 0), 0u) << c.name << ": message does not start with the file: " << what;
-      for (const auto& part : c.message)
-        EXPECT_NE(what.find(part), std::string::npos) << c.name << ": '" << what << "' lacks '" << part << "'";
-      EXPECT_EQ(what.find('\n'), std::string::npos) << c.name << ": more than one line";
-    }
+    testing::ExpectErrorAt([&] { ReadMeasurements(path); }, path, c.message, c.name);
   }
 }
 

@@ -87,41 +87,36 @@ TEST(ModelFile, InvalidModelsAreNotWritten) {
   EXPECT_EQ(dir.Entries(), 1);
 }
 
+// A model file with one index row and the given coefficients, written
+// through the raw helpers (WriteModel would refuse the bad ones).
+void WriteRawModel(const std::string& path, const std::string& basis, int order,
+                   const Eigen::Vector4i& index, const Eigen::MatrixXd& coefficients) {
+  h5::WriteAtomically(path, [&](h5::File& f) {
+    h5::WriteFormat(f, "hsh-model", 1);
+    f.WriteString("/", "basis", basis);
+    f.WriteInteger("/", "order", order);
+    f.WriteStrings("/", "channels", {"v"});
+    f.CreateGroup("/model");
+    f.WriteIntegers("/model/index", index.transpose());
+    f.WriteDoubles("/model/coefficients", coefficients, 2);
+  });
+}
+
 TEST(ModelFile, MalformedFilesAreReported) {
   ScratchDir dir;
   const Model m = SmallModel();
   WriteMeasurements(dir / "meas.h5", testing::SmallMeasurements(3, 1, 0, 2));
   ExpectError([&] { ReadModel(dir / "meas.h5"); },
               {"attribute format", "'hsh-measurements', expected 'hsh-model'"});
-  // A file whose index names a function outside the basis.
-  h5::WriteAtomically(dir / "bad_index.h5", [&](h5::File& f) {
-    h5::WriteFormat(f, "hsh-model", 1);
-    f.WriteString("/", "basis", "zernike-iso");
-    f.WriteInteger("/", "order", 2);
-    f.WriteStrings("/", "channels", {"v"});
-    f.CreateGroup("/model");
-    Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic> index(1, 4);
-    index << 1, 0, 1, 0;  // n - l odd: no Zernike function
-    f.WriteIntegers("/model/index", index);
-    f.WriteDoubles("/model/coefficients", Eigen::MatrixXd::Ones(1, 1), 2);
-  });
+  // A file whose index names a function outside the basis (n - l odd).
+  WriteRawModel(dir / "bad_index.h5", "zernike-iso", 2, {1, 0, 1, 0}, Eigen::MatrixXd::Ones(1, 1));
   ExpectError([&] { ReadModel(dir / "bad_index.h5"); }, {"/model/index", "(1, 0, 1, 0)"});
   h5::WriteAtomically(dir / "bad_basis.h5", [&](h5::File& f) {
     h5::WriteFormat(f, "hsh-model", 1);
     f.WriteString("/", "basis", "spherical");
   });
   ExpectError([&] { ReadModel(dir / "bad_basis.h5"); }, {"attribute basis", "unknown basis family"});
-  h5::WriteAtomically(dir / "rows.h5", [&](h5::File& f) {
-    h5::WriteFormat(f, "hsh-model", 1);
-    f.WriteString("/", "basis", "isotropic-hsh");
-    f.WriteInteger("/", "order", 1);
-    f.WriteStrings("/", "channels", {"v"});
-    f.CreateGroup("/model");
-    Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic> index(1, 4);
-    index << 0, 0, 0, 0;
-    f.WriteIntegers("/model/index", index);
-    f.WriteDoubles("/model/coefficients", Eigen::MatrixXd::Ones(2, 1), 2);
-  });
+  WriteRawModel(dir / "rows.h5", "isotropic-hsh", 1, {0, 0, 0, 0}, Eigen::MatrixXd::Ones(2, 1));
   ExpectError([&] { ReadModel(dir / "rows.h5"); }, {"/model/coefficients", "2 rows", "K = 1"});
   const std::string bytes = testing::ReadBytes(dir / "meas.h5");
   testing::WriteBytes(dir / "trunc.h5", bytes.substr(0, bytes.size() / 2));

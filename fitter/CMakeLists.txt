@@ -5,6 +5,10 @@ find_package(Ceres REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 CONFIG QUIET)
+# OpenBLAS (Debian libopenblas-dev) for the Gram/TSQR kernels: cblas_dsyrk,
+# cblas_dgemm, LAPACK dtpqrt/dsyevd (OpenBLAS bundles LAPACK).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
 
 # One concept per file in src/; new files are picked up on the next cmake run.
 file(GLOB HSHFIT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
@@ -15,7 +19,7 @@ target_include_directories(hshfit_core PUBLIC
   PRIVATE src ${HDF5_INCLUDE_DIRS})
 target_link_libraries(hshfit_core
   PUBLIC hsh::hsh Threads::Threads
-  PRIVATE ${HDF5_C_LIBRARIES} Ceres::ceres OpenSSL::Crypto)
+  PRIVATE ${HDF5_C_LIBRARIES} Ceres::ceres OpenSSL::Crypto PkgConfig::OPENBLAS)
 target_compile_definitions(hshfit_core PRIVATE HSHFIT_VERSION="${PROJECT_VERSION}")
 
 file(GLOB HSHFIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)

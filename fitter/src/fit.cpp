@@ -8,6 +8,8 @@
 #include "hsh/error.h"
 #include "hshfit/design_matrix.h"
 #include "hshfit/model_evaluation.h"
+#include "hshfit/tsqr.h"
+#include "symmetric_eigen.h"
 
 namespace hshfit {
 namespace {
@@ -22,6 +24,9 @@ constexpr int kMaxComplementCheckSize = 2000;
 // Singular values below this fraction of the largest count as zero for the
 // reported rank: Gram eigenvalues resolve singular-value ratios down to ~1e-8.
 constexpr double kRankThreshold = 1e-7;
+// Largest design (S x P doubles, 1.6 GB) held for the dense solvers: above
+// it, qr runs as tsqr (the same Householder QR, blocked over streamed rows).
+constexpr double kMaxHeldDesign = 2e8;
 
 std::string Format(double v) {
   std::ostringstream os;
@@ -120,32 +125,58 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
     rep.warnings.push_back(std::to_string(S) + " samples for " + std::to_string(P) +
                            " coefficients: the data cannot determine the model without regularisation");
 
-  // Design (dense solvers) or normal equations (streaming solvers).
+  Solver solver = options.solver.solver;
+  if (solver == Solver::kQr && double(S) * double(P) > kMaxHeldDesign) {
+    solver = Solver::kTsqr;
+    rep.warnings.push_back("solver qr ran as tsqr (the " + std::to_string(S) + " x " + std::to_string(P) +
+                           " design is not held in memory)");
+  }
+  // llt/ldlt stream the normal equations, tsqr the R factor; the others hold A.
+  const bool need_A = !UsesNormalEquations(solver) && solver != Solver::kTsqr;
+
+  // The complement (for the non-reciprocal energy) is streamed in the same
+  // pass as the basis when the fit streams.
+  const int Pc = hsh::BasisSize(options.family, options.order, hsh::Part::kComplement);
+  const bool complement = options.nonreciprocal_check && Pc > 0 && P + Pc <= kMaxComplementCheckSize;
+  const auto comp = complement ? hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement) : nullptr;
+  std::vector<const hsh::Basis*> bases{basis.get()};
+  if (complement) bases.push_back(comp.get());
+
+  // Design (dense solvers) or normal equations / R factor (streaming solvers).
   progress("building design", 0.0);
   const auto tb = Clock::now();
-  const bool need_A = !UsesNormalEquations(options.solver.solver);
   Eigen::MatrixXd A;
-  NormalEquations ne;
+  NormalEquations ne, joint;  // joint: of [basis, complement] when streamed
+  TsqrFactor tsqr;
   const Eigen::MatrixXd Yw = weighted ? Eigen::MatrixXd(w.asDiagonal() * Y) : Y;
   if (need_A) {
     A = BuildDesignMatrix(*basis, data.x, w);
-    ne.G.setZero(P, P);
-    ne.G.selfadjointView<Eigen::Lower>().rankUpdate(A.transpose());
-    ne.G.triangularView<Eigen::StrictlyUpper>() = ne.G.transpose();
+    ne.G = Gram(A);
     ne.B = A.transpose() * Yw;
     ne.yy = Yw.colwise().squaredNorm().transpose();
-    ne.n_samples = S;
+  } else if (solver == Solver::kTsqr) {
+    tsqr = TsqrFactorise(bases, data.x, Y, w);
+    TsqrNormalEquations(tsqr, P, &ne.G, &ne.B, &ne.yy);
+    if (complement) TsqrNormalEquations(tsqr, P + Pc, &joint.G, &joint.B, &joint.yy);
+  } else if (complement) {
+    joint = AccumulateNormalEquations(bases, data.x, Y, w);
+    ne.G = joint.G.topLeftCorner(P, P);
+    ne.B = joint.B.topRows(P);
+    ne.yy = joint.yy;
   } else {
     ne = AccumulateNormalEquations(*basis, data.x, Y, w);
   }
+  ne.n_samples = S;
   rep.time_build_s = Seconds(tb);
   if (need_A) rep.design_zero_fraction = double((A.array() == 0.0).count()) / double(std::max<Eigen::Index>(A.size(), 1));
   progress("building design", 1.0);
 
-  // Condition and rank of the weighted design from the Gram eigenvalues.
+  // Condition and rank of the weighted design from the Gram eigenvalues
+  // (with eigenvectors when there is no penalty: they serve the statistics).
+  const bool unpenalised = options.lambda_rule == LambdaRule::kFixed && options.lambda == 0;
+  internal::SymmetricEigen eigG = internal::EigenDecompose(ne.G, unpenalised);
   {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(ne.G, Eigen::EigenvaluesOnly);
-    const Eigen::VectorXd sv = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    const Eigen::VectorXd sv = eigG.values.cwiseMax(0.0).cwiseSqrt();
     const double smax = sv.maxCoeff(), smin = sv.minCoeff();
     rep.condition = smin > 0 ? smax / smin : std::numeric_limits<double>::infinity();
     rep.rank = static_cast<int>((sv.array() > kRankThreshold * smax).count());
@@ -195,32 +226,46 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
   // Solve.
   progress("solving", 0.0);
   const auto ts = Clock::now();
-  Solution sol = UsesNormalEquations(options.solver.solver)
-                     ? SolveNormalEquations(ne.G, ne.B, penalty, options.solver.solver)
-                     : SolveLeastSquares(A, Yw, penalty, options.solver);
+  SolverOptions solver_options = options.solver;
+  solver_options.solver = solver;
+  Solution sol = solver == Solver::kTsqr           ? TsqrSolve(tsqr, P, penalty)
+                 : UsesNormalEquations(solver) ? SolveNormalEquations(ne.G, ne.B, penalty, solver)
+                                               : SolveLeastSquares(A, Yw, penalty, solver_options);
   rep.time_solve_s = Seconds(ts);
   rep.solver_rank = sol.rank;
   if (!sol.coefficients.allFinite())
-    throw hsh::Error("solver " + ToString(options.solver.solver) + " returned non-finite coefficients: the design is rank deficient (rank " +
+    throw hsh::Error("solver " + ToString(solver) + " returned non-finite coefficients: the design is rank deficient (rank " +
                      std::to_string(rep.rank) + " of " + std::to_string(P) +
                      "); use a rank-revealing solver (cod, svd), --lambda-rule gcv|cv or --lambda, or a lower order");
   progress("solving", 1.0);
 
-  // Statistics.
-  Eigen::MatrixXd N = ne.G;
-  N.diagonal() += penalty;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigN(N);
-  const Eigen::VectorXd ev = eigN.eigenvalues();
+  // Statistics from one eigen-decomposition of N = G + D, D = diag(penalty)
+  // (G's own when there is no penalty): with N^+ = Q diag(inv) Q^T,
+  //   dof = trace(N^+ G) = sum_kept (1 - inv_k (Q^T D Q)_kk)     (O(P^2)),
+  //   covariance N^+ G N^+ = N^+ - (N^+ D^1/2)(N^+ D^1/2)^T       (rank-k updates).
+  const bool has_penalty = (penalty.array() > 0).any();
+  internal::SymmetricEigen eigN_own;
+  if (has_penalty || eigG.vectors.size() == 0) {
+    Eigen::MatrixXd N = ne.G;
+    N.diagonal() += penalty;
+    eigN_own = internal::EigenDecompose(N, true);
+  }
+  const internal::SymmetricEigen& eigN = (has_penalty || eigG.vectors.size() == 0) ? eigN_own : eigG;
+  const Eigen::VectorXd& ev = eigN.values;
+  const Eigen::MatrixXd& Q = eigN.vectors;
   const double evmax = ev.maxCoeff();
   Eigen::VectorXd inv(P);
   for (int k = 0; k < P; ++k) inv[k] = ev[k] > 1e-14 * evmax ? 1.0 / ev[k] : 0.0;
-  const Eigen::MatrixXd& Q = eigN.eigenvectors();
-  const Eigen::MatrixXd Ninv = Q * inv.asDiagonal() * Q.transpose();  // pseudo-inverse
-  const Eigen::MatrixXd NinvG = Ninv * ne.G;
-  rep.dof = NinvG.trace();
+  rep.dof = 0;
+  {
+    const Eigen::VectorXd qdq = has_penalty ? Eigen::VectorXd(Q.cwiseAbs2().transpose() * penalty)
+                                            : Eigen::VectorXd::Zero(P).eval();
+    for (int k = 0; k < P; ++k)
+      if (inv[k] > 0) rep.dof += 1.0 - inv[k] * qdq[k];
+  }
 
   Eigen::MatrixXd fit_target = need_A ? Eigen::MatrixXd(A * sol.coefficients)
-                                      : Eigen::MatrixXd(BuildDesignMatrix(*basis, data.x, w) * sol.coefficients);
+                                      : PredictRows(*basis, data.x, sol.coefficients, w);
   // fit_target is weighted; residuals in weighted units for energies.
   const Eigen::MatrixXd resid_w = Yw - fit_target;
   rep.residual_energy_fraction = resid_w.squaredNorm() / std::max(Yw.squaredNorm(), 1e-300);
@@ -236,7 +281,7 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
   m.coefficients = sol.coefficients;
   m.channels = data.channels;
   m.lambda = lambda;
-  m.solver = ToString(options.solver.solver);
+  m.solver = ToString(solver);
   m.sigma2.resize(C);
   for (int c = 0; c < C; ++c) {
     ChannelFit ch;
@@ -250,36 +295,36 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
     m.sigma2[c] = weighted ? 1.0 : (std::isfinite(ch.sigma2) ? ch.sigma2 : 0.0);
     rep.channels.push_back(ch);
   }
-  if (options.covariance && P <= kMaxCovarianceSize) m.covariance = NinvG * Ninv;
+  if (options.covariance && P <= kMaxCovarianceSize) {
+    const Eigen::MatrixXd W = Q * inv.cwiseSqrt().asDiagonal();
+    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(P, P);
+    cov.selfadjointView<Eigen::Lower>().rankUpdate(W);  // N^+
+    if (has_penalty) {
+      Eigen::MatrixXd Ninv = cov;
+      Ninv.triangularView<Eigen::StrictlyUpper>() = Ninv.transpose();
+      const Eigen::MatrixXd X = Ninv * penalty.cwiseSqrt().asDiagonal();
+      cov.selfadjointView<Eigen::Lower>().rankUpdate(X, -1.0);
+    }
+    cov.triangularView<Eigen::StrictlyUpper>() = cov.transpose();
+    m.covariance = std::move(cov);
+  }
 
   // Energy the non-reciprocal complement would add (what the projection removed).
-  const int Pc = hsh::BasisSize(options.family, options.order, hsh::Part::kComplement);
-  if (options.nonreciprocal_check && Pc > 0 && P + Pc <= kMaxComplementCheckSize) {
+  if (complement) {
     progress("complement check", 0.0);
-    const auto comp = hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement);
-    // Normal equations of [B, complement] from the complement's design and
-    // the reciprocal Gram already built; the residual of the joint fit is
+    // Normal equations of [B, complement] (streamed with the fit, or here
+    // for the dense solvers); the residual of the joint fit is
     // yy - b^T N^+ b, with N^+ a truncated eigen pseudo-inverse (eigenvalues
     // below 1e-12 of the largest dropped). An estimate accurate to ~1e-12
     // cond^2 of ||y||^2, far below the energies it reports.
-    const Eigen::MatrixXd Ac = BuildDesignMatrix(*comp, data.x, w);
-    const Eigen::MatrixXd& Ab = need_A ? A : BuildDesignMatrix(*basis, data.x, w);
-    Eigen::MatrixXd Nf(P + Pc, P + Pc);
-    Nf.topLeftCorner(P, P) = ne.G;
-    Nf.bottomLeftCorner(Pc, P) = Ac.transpose() * Ab;
-    Nf.topRightCorner(P, Pc) = Nf.bottomLeftCorner(Pc, P).transpose();
-    Nf.bottomRightCorner(Pc, Pc).setZero();
-    Nf.bottomRightCorner(Pc, Pc).selfadjointView<Eigen::Lower>().rankUpdate(Ac.transpose());
-    Nf.bottomRightCorner(Pc, Pc).triangularView<Eigen::StrictlyUpper>() =
-        Nf.bottomRightCorner(Pc, Pc).transpose();
+    if (need_A) joint = AccumulateNormalEquations(bases, data.x, Y, w);
+    Eigen::MatrixXd& Nf = joint.G;
     Nf.diagonal().head(P) += penalty;
     Nf.diagonal().tail(Pc) += (lambda * double(S)) * PenaltyWeights(comp->index(), options.regulariser);
-    Eigen::MatrixXd Bf(P + Pc, C);
-    Bf.topRows(P) = ne.B;
-    Bf.bottomRows(Pc) = Ac.transpose() * Yw;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigF(Nf);
-    const Eigen::VectorXd evf = eigF.eigenvalues();
-    const Eigen::MatrixXd z = eigF.eigenvectors().transpose() * Bf;
+    const Eigen::MatrixXd& Bf = joint.B;
+    const internal::SymmetricEigen eigF = internal::EigenDecompose(Nf, true);
+    const Eigen::VectorXd& evf = eigF.values;
+    const Eigen::MatrixXd z = eigF.vectors.transpose() * Bf;
     double explained_full = 0;
     for (Eigen::Index k = 0; k < evf.size(); ++k)
       if (evf[k] > 1e-12 * evf.maxCoeff()) explained_full += z.row(k).squaredNorm() / evf[k];

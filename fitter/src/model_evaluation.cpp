@@ -39,7 +39,12 @@ Eigen::MatrixXd ModelDesignMatrix(const Model& model, const hsh::DirectionPairs&
 }
 
 Eigen::MatrixXd PredictBrdf(const Model& model, const hsh::DirectionPairs& x) {
-  Eigen::MatrixXd f = ModelDesignMatrix(model, x) * model.coefficients;
+  // A model of its whole basis (the usual case) is predicted row block by row
+  // block without holding the design (S x K: 2.9 GB for the anisotropic
+  // physical-check grid at K = 1225).
+  const auto basis = model.MakeBasis();
+  Eigen::MatrixXd f = basis->index() == model.index ? PredictRows(*basis, x, model.coefficients)
+                                                    : Eigen::MatrixXd(ModelDesignMatrix(model, x) * model.coefficients);
   if (model.target == Target::kBrdfCosCos) f = CosCos(x).cwiseInverse().asDiagonal() * f;
   return f;
 }

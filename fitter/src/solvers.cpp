@@ -5,6 +5,7 @@
 
 #include "hsh/error.h"
 #include "hshfit/solver.h"
+#include "hshfit/tsqr.h"
 #include "solvers_internal.h"
 
 namespace hshfit {
@@ -26,6 +27,7 @@ constexpr SolverName kSolvers[] = {
     {Solver::kCeresCgnr, "ceres-cgnr"},
     {Solver::kLsqr, "lsqr"},
     {Solver::kSparseQr, "sparse-qr"},
+    {Solver::kTsqr, "tsqr"},
 };
 
 // [A; diag(sqrt(penalty))] and [Y; 0], dropping zero-penalty rows.
@@ -195,6 +197,8 @@ Solution SolveLeastSquares(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y,
     }
     case Solver::kSparseQr:
       return SolveSparseQr(A, Y, penalty, options);
+    case Solver::kTsqr:
+      return TsqrSolve(TsqrFactorise(A, Y), A.cols(), penalty);
     case Solver::kCeresDenseQr:
     case Solver::kCeresSparseNormalCholesky:
     case Solver::kCeresCgnr:

@@ -27,6 +27,8 @@ enum class Solver {
   kCeresCgnr,    // "ceres-cgnr": conjugate gradients on the normal equations
   kLsqr,         // "lsqr": matrix-free LSQR (Paige-Saunders)
   kSparseQr,     // "sparse-qr": Eigen::SparseQR on the design with zeros dropped
+  kTsqr,         // "tsqr": tall-skinny QR over row blocks (hshfit/tsqr.h); QR accuracy,
+                 // and in Fit() streamed from the basis without holding S x P
 };
 std::string ToString(Solver s);
 Solver SolverFromString(const std::string& name);  // throws hsh::Error

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <random>
 
 #include "hshfit/importers.h"
@@ -86,10 +87,13 @@ TEST(ImportersFuzz, CorruptedInputsImportOrFailCleanly) {
   } inputs[] = {{"csv", testing::ReadBytes(dir / "valid.csv")},
                 {"alta", alta},
                 {"hdf5", testing::ReadBytes(dir / "valid.h5")}};
+  // HSH_FUZZ_SEED=<n> explores other variants (the default is fixed).
+  const char* env = std::getenv("HSH_FUZZ_SEED");
+  const std::uint64_t seed = env ? std::strtoull(env, nullptr, 10) : 1000;
   int total = 0;
   for (size_t k = 0; k < 3; ++k) {
     ASSERT_NO_THROW(testing::WriteBytes(dir / "x", inputs[k].bytes); Import(dir / "x"));
-    const Outcome o = Fuzz(inputs[k].bytes, dir / (std::string("fuzz.") + inputs[k].name), 1000 + k);
+    const Outcome o = Fuzz(inputs[k].bytes, dir / (std::string("fuzz.") + inputs[k].name), seed + k);
     std::printf("%s: %d variants imported, %d rejected with hsh::Error\n", inputs[k].name,
                 o.imported, o.rejected);
     EXPECT_EQ(o.imported + o.rejected, kVariants);

@@ -5,18 +5,19 @@
 #include <numeric>
 #include <random>
 
+#include "enum_names.h"
 #include "hsh/error.h"
 #include "hshfit/design_matrix.h"
 
 namespace hshfit {
+namespace {
+constexpr internal::EnumName<FoldKind> kFoldKinds[] = {{FoldKind::kRandom, "random"},
+                                                       {FoldKind::kIncidence, "incidence"}};
+}  // namespace
 
-std::string ToString(FoldKind k) { return k == FoldKind::kRandom ? "random" : "incidence"; }
+std::string ToString(FoldKind k) { return internal::EnumToString(kFoldKinds, k, "fold kind"); }
 
-FoldKind FoldKindFromString(const std::string& name) {
-  if (name == "random") return FoldKind::kRandom;
-  if (name == "incidence") return FoldKind::kIncidence;
-  throw hsh::Error("unknown fold kind '" + name + "' (valid: random, incidence)");
-}
+FoldKind FoldKindFromString(const std::string& name) { return internal::EnumFromString(kFoldKinds, name, "fold kind"); }
 
 std::vector<int> IncidenceGroups(const hsh::DirectionPairs& x, bool isotropic, int* n_groups,
                                  double tolerance) {

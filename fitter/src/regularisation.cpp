@@ -4,16 +4,19 @@
 #include <cmath>
 #include <limits>
 
+#include "enum_names.h"
 #include "hsh/error.h"
 
 namespace hshfit {
+namespace {
+constexpr internal::EnumName<Regulariser> kRegularisers[] = {{Regulariser::kRidge, "ridge"},
+                                                             {Regulariser::kSmoothness, "smoothness"}};
+}  // namespace
 
-std::string ToString(Regulariser r) { return r == Regulariser::kRidge ? "ridge" : "smoothness"; }
+std::string ToString(Regulariser r) { return internal::EnumToString(kRegularisers, r, "regulariser"); }
 
 Regulariser RegulariserFromString(const std::string& name) {
-  if (name == "ridge") return Regulariser::kRidge;
-  if (name == "smoothness") return Regulariser::kSmoothness;
-  throw hsh::Error("unknown regulariser '" + name + "' (valid: ridge, smoothness)");
+  return internal::EnumFromString(kRegularisers, name, "regulariser");
 }
 
 Eigen::VectorXd PenaltyWeights(const std::vector<hsh::BasisIndex>& index, Regulariser r) {

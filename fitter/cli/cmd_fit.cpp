@@ -2,7 +2,8 @@
 //   [--lambda L | --lambda-rule gcv|cv] [--regulariser ridge|smoothness]
 //   [--folds K] [--fold-kind random|incidence] [--target brdf|brdf-coscos]
 //   [--loss none|huber|cauchy] [--loss-scale X] [--rcond R] [--no-sigma]
-//   [--channel NAME] [--seed S] [--no-checks] [--quiet] [--json]
+//   [--channel NAME] [--seed S] [--no-checks] [--no-complement] [--no-covariance]
+//   [--quiet] [--json]
 // CONVENTIONS 7: JSON keys basis, order, n_coefficients, lambda, solver,
 // train.{rms,nrmse,rel_rms}, time_s (mean over channels) and per channel.
 #include <cstdio>
@@ -26,7 +27,7 @@ struct FitCliOptions {
   int order = 4, folds = 5;
   double lambda = 0, loss_scale = 0, rcond = 1e-12;
   std::uint64_t seed = 1;
-  bool no_sigma = false, no_checks = false, quiet = false, json = false, validate = false, autoselect = false;
+  bool no_sigma = false, no_checks = false, no_complement = false, no_covariance = false, quiet = false, json = false, validate = false, autoselect = false;
   std::vector<std::string> families;
   int max_order = 16, max_coefficients = 600;
   double score_max_theta_deg = 85;
@@ -55,6 +56,8 @@ int RunFit(const FitCliOptions& o) {
   f.seed = o.seed;
   f.use_sigma = !o.no_sigma;
   f.physical_checks = !o.no_checks;
+  f.nonreciprocal_check = !o.no_complement;
+  f.covariance = !o.no_covariance;
   f.validate = o.validate;
   if (const std::string why = f.Invalid(); !why.empty()) throw hsh::Error(why);
 
@@ -235,6 +238,10 @@ void RegisterFit(CLI::App& app, Runner* run) {
   sub->add_option("--seed", o->seed, "seed for random folds")->capture_default_str();
   sub->add_flag("--no-sigma", o->no_sigma, "ignore /samples/sigma (unweighted fit)");
   sub->add_flag("--no-checks", o->no_checks, "skip the physical checks");
+  sub->add_flag("--no-complement", o->no_complement,
+                "skip the non-reciprocal energy check (a joint fit with the complement basis: its Gram costs "
+                "(P + Pc)^2 / P^2, about 3x the fit's at isotropic order 12)");
+  sub->add_flag("--no-covariance", o->no_covariance, "do not store the coefficient covariance in the model file");
   sub->add_flag("--validate", o->validate, "report held-out errors over --folds / --fold-kind folds");
   sub->add_flag("--auto", o->autoselect,
                 "choose family, fitted quantity, order and lambda by cross-validation (one-SE rule)");

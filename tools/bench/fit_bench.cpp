@@ -116,7 +116,7 @@ void BM_Gram(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(hshfit::Gram(A).data());
   st.counters["GFLOPS"] = benchmark::Counter(double(kS) * P * P * st.iterations() / 1e9, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_Gram)->Arg(84)->Arg(455)->Arg(1225)->Arg(3321)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Gram)->Arg(84)->Arg(455)->Arg(1225)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 void BM_EigenRankUpdate(benchmark::State& st) {
   const int P = static_cast<int>(st.range(0));

@@ -92,8 +92,14 @@ PhysicalCheck CheckPhysics(const Model& model, const Measurements& data, double 
   }
 
   // Coverage: nearest sample (or swapped sample) in combined chord distance.
+  // At most kMaxCoverageSamples samples (an even stride) enter the tree: the
+  // coverage question is answered at 15 degrees, far coarser than the
+  // spacing of that many samples, and the tree stays bounded in memory.
+  constexpr Eigen::Index kMaxCoverageSamples = 200000;
+  const Eigen::Index stride = std::max<Eigen::Index>(1, (data.size() + kMaxCoverageSamples - 1) / kMaxCoverageSamples);
   PairCloud cloud;
-  for (Eigen::Index s = 0; s < data.size(); ++s) {
+  cloud.pts.reserve(static_cast<size_t>(2 * (data.size() / stride + 1)));
+  for (Eigen::Index s = 0; s < data.size(); s += stride) {
     cloud.pts.push_back(Embed(data.x.in(s), data.x.out(s), iso));
     cloud.pts.push_back(Embed(data.x.out(s), data.x.in(s), iso));
   }

@@ -74,7 +74,7 @@ w("isotropic-hsh order 8 (165 coefficients) on the data above; `hshfit fit ct.h5
 w("| solver | solve s | total s | fresh nrmse (<= 80 deg) | prediction diff vs qr |")
 w("|---|---|---|---|---|")
 ref = None
-for s in ("qr", "colpiv-qr", "cod", "llt", "ldlt", "svd", "lsqr", "ceres-dense-qr",
+for s in ("qr", "tsqr", "colpiv-qr", "cod", "llt", "ldlt", "svd", "lsqr", "ceres-dense-qr",
           "ceres-sparse-normal-cholesky", "ceres-cgnr", "sparse-qr"):
     m = f"{tmp}/s_{s}.h5"
     f = js("fit", tr, "-o", m, "--order", 8, "--solver", s, "-q", "--no-checks")

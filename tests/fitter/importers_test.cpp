@@ -58,7 +58,7 @@ TEST(ImportCsv, ExportRoundTripIsBitIdentical) {
   for (int sigma_cols : {0, 1, 2}) {
     const Measurements m = testing::SmallMeasurements(40, 2, sigma_cols, 11 + sigma_cols);
     ExportCsv(dir / "e.csv", m);
-    testing::ExpectSameMeasurements(m, Import(dir / "e.csv"));
+    EXPECT_NO_FATAL_FAILURE(testing::ExpectSameMeasurements(m, Import(dir / "e.csv")));
   }
 }
 
@@ -202,7 +202,7 @@ TEST(Importers, EachBadInputGetsItsOwnMessage) {
     const Case& c = cases[k];
     const std::string path = dir / ("case" + std::to_string(k));
     testing::WriteBytes(path, c.text);
-    testing::ExpectErrorAt([&] { Import(path, c.format); }, path, c.message, c.name);
+    EXPECT_NO_FATAL_FAILURE(testing::ExpectErrorAt([&] { Import(path, c.format); }, path, c.message, c.name));
   }
 }
 

@@ -89,7 +89,7 @@ TEST(Merl, MalformedFilesAreReported) {
   WriteMerl(dir / "f.binary", Analytic);
   const std::string bytes = testing::ReadBytes(dir / "f.binary");
   testing::WriteBytes(dir / "short.binary", bytes.substr(0, bytes.size() - 8));
-  ExpectError([&] { ReadMerl(dir / "short.binary"); }, {"short.binary", "truncated MERL file"});
+  EXPECT_NO_FATAL_FAILURE(ExpectError([&] { ReadMerl(dir / "short.binary"); }, {"short.binary", "truncated MERL file"}));
   testing::WriteBytes(dir / "long.binary", bytes + "x");
   ExpectError([&] { ReadMerl(dir / "long.binary"); }, {"longer than"});
   std::string dims = bytes;

@@ -106,8 +106,8 @@ TEST(ModelFile, MalformedFilesAreReported) {
   ScratchDir dir;
   const Model m = SmallModel();
   WriteMeasurements(dir / "meas.h5", testing::SmallMeasurements(3, 1, 0, 2));
-  ExpectError([&] { ReadModel(dir / "meas.h5"); },
-              {"attribute format", "'hsh-measurements', expected 'hsh-model'"});
+  EXPECT_NO_FATAL_FAILURE(ExpectError([&] { ReadModel(dir / "meas.h5"); },
+                                      {"attribute format", "'hsh-measurements', expected 'hsh-model'"}));
   // A file whose index names a function outside the basis (n - l odd).
   WriteRawModel(dir / "bad_index.h5", "zernike-iso", 2, {1, 0, 1, 0}, Eigen::MatrixXd::Ones(1, 1));
   ExpectError([&] { ReadModel(dir / "bad_index.h5"); }, {"/model/index", "(1, 0, 1, 0)"});

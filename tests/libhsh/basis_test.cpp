@@ -265,13 +265,27 @@ void CheckBlockEvaluation(const Case& c) {
 
 class BasisInvariantTest : public testing::TestWithParam<Case> {};
 
-TEST_P(BasisInvariantTest, OrthonormalWithOrthogonalComplement) { CheckOrthonormality(GetParam()); }
-TEST_P(BasisInvariantTest, ReciprocalAndAntiReciprocal) { CheckReciprocity(GetParam()); }
-TEST_P(BasisInvariantTest, OrderPrefix) { CheckPrefix(GetParam()); }
-TEST_P(BasisInvariantTest, IsotropicWhereClaimed) { CheckIsotropy(GetParam()); }
-TEST_P(BasisInvariantTest, FastMatchesReference) { CheckReference(GetParam()); }
-TEST_P(BasisInvariantTest, IndexForm) { CheckIndexForm(GetParam()); }
-TEST_P(BasisInvariantTest, BlockEvaluation) { CheckBlockEvaluation(GetParam()); }
+TEST_P(BasisInvariantTest, OrthonormalWithOrthogonalComplement) {
+  EXPECT_NO_FATAL_FAILURE(CheckOrthonormality(GetParam()));
+}
+TEST_P(BasisInvariantTest, ReciprocalAndAntiReciprocal) {
+  EXPECT_NO_FATAL_FAILURE(CheckReciprocity(GetParam()));
+}
+TEST_P(BasisInvariantTest, OrderPrefix) {
+  EXPECT_NO_FATAL_FAILURE(CheckPrefix(GetParam()));
+}
+TEST_P(BasisInvariantTest, IsotropicWhereClaimed) {
+  EXPECT_NO_FATAL_FAILURE(CheckIsotropy(GetParam()));
+}
+TEST_P(BasisInvariantTest, FastMatchesReference) {
+  EXPECT_NO_FATAL_FAILURE(CheckReference(GetParam()));
+}
+TEST_P(BasisInvariantTest, IndexForm) {
+  EXPECT_NO_FATAL_FAILURE(CheckIndexForm(GetParam()));
+}
+TEST_P(BasisInvariantTest, BlockEvaluation) {
+  EXPECT_NO_FATAL_FAILURE(CheckBlockEvaluation(GetParam()));
+}
 
 INSTANTIATE_TEST_SUITE_P(EdgeOrders, BasisInvariantTest, testing::ValuesIn(Cases(test::kEdgeOrders)),
                          CaseName);
@@ -279,10 +293,18 @@ INSTANTIATE_TEST_SUITE_P(EdgeOrders, BasisInvariantTest, testing::ValuesIn(Cases
 // The pointwise checks (no quadrature) at higher orders.
 class BasisHighOrderTest : public testing::TestWithParam<Case> {};
 
-TEST_P(BasisHighOrderTest, ReciprocalAndAntiReciprocal) { CheckReciprocity(GetParam()); }
-TEST_P(BasisHighOrderTest, OrderPrefix) { CheckPrefix(GetParam()); }
-TEST_P(BasisHighOrderTest, IsotropicWhereClaimed) { CheckIsotropy(GetParam()); }
-TEST_P(BasisHighOrderTest, IndexForm) { CheckIndexForm(GetParam()); }
+TEST_P(BasisHighOrderTest, ReciprocalAndAntiReciprocal) {
+  EXPECT_NO_FATAL_FAILURE(CheckReciprocity(GetParam()));
+}
+TEST_P(BasisHighOrderTest, OrderPrefix) {
+  EXPECT_NO_FATAL_FAILURE(CheckPrefix(GetParam()));
+}
+TEST_P(BasisHighOrderTest, IsotropicWhereClaimed) {
+  EXPECT_NO_FATAL_FAILURE(CheckIsotropy(GetParam()));
+}
+TEST_P(BasisHighOrderTest, IndexForm) {
+  EXPECT_NO_FATAL_FAILURE(CheckIndexForm(GetParam()));
+}
 
 INSTANTIATE_TEST_SUITE_P(HighOrders, BasisHighOrderTest, testing::ValuesIn(Cases(test::kHighOrders)),
                          CaseName);

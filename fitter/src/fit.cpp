@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "enum_names.h"
 #include "hsh/error.h"
 #include "hshfit/design_matrix.h"
 #include "hshfit/model_evaluation.h"
@@ -35,22 +36,15 @@ std::string Format(double v) {
   return os.str();
 }
 
+constexpr internal::EnumName<LambdaRule> kLambdaRules[] = {
+    {LambdaRule::kFixed, "fixed"}, {LambdaRule::kGcv, "gcv"}, {LambdaRule::kCv, "cv"}};
+
 }  // namespace
 
-std::string ToString(LambdaRule r) {
-  switch (r) {
-    case LambdaRule::kFixed: return "fixed";
-    case LambdaRule::kGcv: return "gcv";
-    case LambdaRule::kCv: return "cv";
-  }
-  return "fixed";
-}
+std::string ToString(LambdaRule r) { return internal::EnumToString(kLambdaRules, r, "lambda rule"); }
 
 LambdaRule LambdaRuleFromString(const std::string& name) {
-  if (name == "fixed") return LambdaRule::kFixed;
-  if (name == "gcv") return LambdaRule::kGcv;
-  if (name == "cv") return LambdaRule::kCv;
-  throw hsh::Error("unknown lambda rule '" + name + "' (valid: fixed, gcv, cv)");
+  return internal::EnumFromString(kLambdaRules, name, "lambda rule");
 }
 
 std::string FitOptions::Invalid() const {

@@ -3,6 +3,7 @@
 #include <Eigen/SparseQR>
 #include <Eigen/OrderingMethods>
 
+#include "enum_names.h"
 #include "hsh/error.h"
 #include "hshfit/solver.h"
 #include "hshfit/tsqr.h"
@@ -11,11 +12,7 @@
 namespace hshfit {
 namespace {
 
-struct SolverName {
-  Solver solver;
-  const char* name;
-};
-constexpr SolverName kSolvers[] = {
+constexpr internal::EnumName<Solver> kSolvers[] = {
     {Solver::kQr, "qr"},
     {Solver::kColPivQr, "colpiv-qr"},
     {Solver::kCod, "cod"},
@@ -29,6 +26,7 @@ constexpr SolverName kSolvers[] = {
     {Solver::kSparseQr, "sparse-qr"},
     {Solver::kTsqr, "tsqr"},
 };
+constexpr internal::EnumName<Loss> kLosses[] = {{Loss::kNone, "none"}, {Loss::kHuber, "huber"}, {Loss::kCauchy, "cauchy"}};
 
 // [A; diag(sqrt(penalty))] and [Y; 0], dropping zero-penalty rows.
 void Augment(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y, const Eigen::VectorXd& penalty,
@@ -75,26 +73,11 @@ Solution SolveSparseQr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y, const
 
 }  // namespace
 
-std::string ToString(Solver s) {
-  for (const auto& e : kSolvers)
-    if (e.solver == s) return e.name;
-  throw hsh::PreconditionError("unknown solver");
-}
+std::string ToString(Solver s) { return internal::EnumToString(kSolvers, s, "solver"); }
 
-Solver SolverFromString(const std::string& name) {
-  std::string valid;
-  for (const auto& e : kSolvers) {
-    if (name == e.name) return e.solver;
-    valid += (valid.empty() ? "" : ", ") + std::string(e.name);
-  }
-  throw hsh::Error("unknown solver '" + name + "' (valid: " + valid + ")");
-}
+Solver SolverFromString(const std::string& name) { return internal::EnumFromString(kSolvers, name, "solver"); }
 
-std::vector<Solver> AllSolvers() {
-  std::vector<Solver> all;
-  for (const auto& e : kSolvers) all.push_back(e.solver);
-  return all;
-}
+std::vector<Solver> AllSolvers() { return internal::AllEnumValues(kSolvers); }
 
 bool IsRankRevealing(Solver s) {
   return s == Solver::kColPivQr || s == Solver::kCod || s == Solver::kSvd || s == Solver::kSparseQr;
@@ -102,21 +85,9 @@ bool IsRankRevealing(Solver s) {
 
 bool UsesNormalEquations(Solver s) { return s == Solver::kLlt || s == Solver::kLdlt; }
 
-std::string ToString(Loss l) {
-  switch (l) {
-    case Loss::kNone: return "none";
-    case Loss::kHuber: return "huber";
-    case Loss::kCauchy: return "cauchy";
-  }
-  return "none";
-}
+std::string ToString(Loss l) { return internal::EnumToString(kLosses, l, "loss"); }
 
-Loss LossFromString(const std::string& name) {
-  if (name == "none") return Loss::kNone;
-  if (name == "huber") return Loss::kHuber;
-  if (name == "cauchy") return Loss::kCauchy;
-  throw hsh::Error("unknown loss '" + name + "' (valid: none, huber, cauchy)");
-}
+Loss LossFromString(const std::string& name) { return internal::EnumFromString(kLosses, name, "loss"); }
 
 Solution SolveNormalEquations(const Eigen::MatrixXd& G, const Eigen::MatrixXd& B,
                               const Eigen::VectorXd& penalty, Solver solver) {

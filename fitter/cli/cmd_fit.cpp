@@ -121,6 +121,7 @@ int RunFit(const FitCliOptions& o) {
     }
   }
   FitReport r = Fit(data, f);
+  bar.Clear();
 
   Model& m = r.model;
   m.strings["software_version"] = "hshfit " HSHFIT_VERSION;

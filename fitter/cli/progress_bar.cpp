@@ -8,8 +8,12 @@ namespace hshfit::cli {
 
 ProgressBar::ProgressBar(bool quiet) : active_(!quiet && ::isatty(STDERR_FILENO)) {}
 
-ProgressBar::~ProgressBar() {
+ProgressBar::~ProgressBar() { Clear(); }
+
+void ProgressBar::Clear() {
   if (active_ && !last_.empty()) std::fprintf(stderr, "\r\033[K");
+  std::fflush(stderr);
+  last_.clear();
 }
 
 void ProgressBar::Update(const std::string& stage, double fraction) {

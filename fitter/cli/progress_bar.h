@@ -11,6 +11,8 @@ class ProgressBar {
   explicit ProgressBar(bool quiet);
   ~ProgressBar();
   void Update(const std::string& stage, double fraction);
+  // Erases the bar (before the summary is printed).
+  void Clear();
   bool active() const { return active_; }
 
  private:

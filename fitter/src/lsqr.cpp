@@ -12,7 +12,7 @@ namespace hshfit::internal {
 
 Solution SolveWithLsqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y,
                        const Eigen::VectorXd& penalty, const SolverOptions& options) {
-  const Eigen::Index S = A.rows(), P = A.cols();
+  const Eigen::Index P = A.cols();
   const Eigen::VectorXd d = penalty.cwiseMax(0.0).cwiseSqrt();
   const int max_it = options.max_iterations > 0 ? options.max_iterations : static_cast<int>(20 * P + 100);
   const double tol = std::max(options.tolerance, 1e-15);

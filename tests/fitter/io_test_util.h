@@ -77,8 +77,8 @@ inline Measurements SmallMeasurements(Eigen::Index s, int c, int sigma_cols, std
 
 // Bitwise equality of two matrices (NaN-safe, distinguishes -0 and 0).
 inline bool BitEqual(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return false;
+  return a.size() == 0 || std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
 }
 
 inline void ExpectSameMeasurements(const Measurements& a, const Measurements& b) {

@@ -23,8 +23,10 @@ std::array<double, 3> Analytic(const hsh::Direction& in, const hsh::Direction& o
           0.2 + (ci + co) * (ci + co)};
 }
 
-// Stored value = f / scale and read value = stored * scale: two roundings.
-constexpr double kScaleRoundTripTol = 4e-16;
+// Stored value = f / scale and read value = stored * scale: two roundings of
+// 2^-53 each, plus the check's own division, measured against 1 where the
+// doubles are 2.2e-16 apart: up to 4.4e-16 seen; allow 1e-15.
+constexpr double kScaleRoundTripTol = 1e-15;
 
 TEST(Merl, CellCentresFallIntoTheirOwnCells) {
   std::vector<int> cells;

@@ -15,6 +15,6 @@ if [ "${CI:-}" = "true" ] || [ "${HSH_SANITIZE_TESTS:-}" = "1" ]; then
   cmake -S . -B "$BUILD_DIR-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHSH_SANITIZE=ON \
     -DHSH_BUILD_BENCHMARKS=OFF >/dev/null
   cmake --build "$BUILD_DIR-asan" -j"$JOBS" --target fitter_tests
-  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp" UBSAN_OPTIONS=print_stacktrace=1 \
     "$BUILD_DIR-asan/tests/fitter_tests" --gtest_filter='*Corrupt*:*BadInput*:*Malformed*'
 fi

@@ -43,15 +43,7 @@ int RunBasis(const BasisOptions& o) {
   if (!o.output.empty()) {
     WriteCsvTable(o.output, header, values);
   } else if (!o.json) {
-    std::ostringstream os;
-    os.precision(17);
-    for (size_t c = 0; c < header.size(); ++c) os << (c ? "," : "") << header[c];
-    os << "\n";
-    for (Eigen::Index r = 0; r < values.rows(); ++r) {
-      for (Eigen::Index c = 0; c < values.cols(); ++c) os << (c ? "," : "") << values(r, c);
-      os << "\n";
-    }
-    std::cout << os.str();
+    std::cout << FormatCsvTable(header, values);
     return 0;
   }
   nlohmann::json j = {{"n_functions", basis->size()}, {"n_samples", n}, {"basis", o.basis},

@@ -120,8 +120,7 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
   }
 }
 
-void WriteCsvTable(const std::string& path, const std::vector<std::string>& header,
-                   const Eigen::MatrixXd& data) {
+std::string FormatCsvTable(const std::vector<std::string>& header, const Eigen::MatrixXd& data) {
   HSH_CHECK(static_cast<Eigen::Index>(header.size()) == data.cols(), "header/column mismatch");
   std::ostringstream os;
   os.precision(17);
@@ -131,7 +130,12 @@ void WriteCsvTable(const std::string& path, const std::vector<std::string>& head
     for (Eigen::Index c = 0; c < data.cols(); ++c) os << (c ? "," : "") << data(r, c);
     os << "\n";
   }
-  WriteFileAtomically(path, os.str());
+  return os.str();
+}
+
+void WriteCsvTable(const std::string& path, const std::vector<std::string>& header,
+                   const Eigen::MatrixXd& data) {
+  WriteFileAtomically(path, FormatCsvTable(header, data));
 }
 
 }  // namespace hshfit

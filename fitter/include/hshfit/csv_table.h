@@ -28,7 +28,10 @@ CsvTable ReadCsvTable(const std::string& path);
 // Same from text already in memory (`path` only names it in messages).
 CsvTable ParseCsvTable(const std::string& text, const std::string& path);
 
-// Writes header + rows with 17 significant digits, atomically (temporary
+// Header + rows as CSV text with 17 significant digits (round-trips doubles).
+std::string FormatCsvTable(const std::vector<std::string>& header, const Eigen::MatrixXd& data);
+
+// Writes FormatCsvTable(header, data), atomically (temporary
 // file, rename on success).
 void WriteCsvTable(const std::string& path, const std::vector<std::string>& header,
                    const Eigen::MatrixXd& data);

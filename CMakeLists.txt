@@ -12,6 +12,7 @@ option(HSH_NATIVE "Optimise for the build machine (-march=native)" ON)
 option(HSH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HSH_BUILD_TESTS "Build the test suite" ON)
 option(HSH_BUILD_BENCHMARKS "Build the Google Benchmark programs in tools/bench" ON)
+option(HSH_BUILD_STUDIES "Build the study programs in tools/study (docs/RESULTS.md)" ON)
 
 # GCC 12 reports false -Wmaybe-uninitialized positives inside Eigen's AVX-512
 # kernels (_mm512_undefined_pd); they would drown real warnings.
@@ -36,4 +37,7 @@ if(HSH_BUILD_TESTS)
 endif()
 if(HSH_BUILD_BENCHMARKS)
   add_subdirectory(tools/bench)
+endif()
+if(HSH_BUILD_STUDIES)
+  add_subdirectory(tools/study)
 endif()

@@ -27,3 +27,11 @@ hsh_test_binary(cli_tests cli hsh::fitter)
 if(TARGET cli_tests)
   add_dependencies(cli_tests hshfit)
 endif()
+
+# Tests of the study and report tools (tools/study, tools/*.py): each
+# tests/tools/<tool>.cmake registers its own add_test() calls, run on a
+# reduced configuration with sanity checks on the numbers.
+file(GLOB tool_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cmake)
+foreach(t ${tool_tests})
+  include(${t})
+endforeach()

@@ -191,6 +191,8 @@ std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part) {
       return std::make_unique<IsotropicBasis>(family, order, part);
     case Family::kHalfDiffHsh:
       return internal::MakeHalfDiffBasis(order, part);
+    case Family::kHalfDiffHshAniso:
+      return internal::MakeHalfDiffAnisoBasis(order, part);
   }
   throw PreconditionError("unknown basis family");
 }
@@ -207,6 +209,8 @@ int BasisSize(Family family, int order, Part part) {
                                                         : n * (n + 1) * (n + 2) / 6);
     case Family::kHalfDiffHsh:
       return internal::HalfDiffBasisSize(order, part);
+    case Family::kHalfDiffHshAniso:
+      return internal::HalfDiffAnisoBasisSize(order, part);
     default:
       return MakeBasis(family, order, part)->size();
   }

@@ -14,6 +14,7 @@ constexpr FamilyName kFamilies[] = {
     {Family::kZernikeIso, "zernike-iso"},
     {Family::kZernikeAniso, "zernike-aniso"},
     {Family::kHalfDiffHsh, "halfdiff-hsh"},
+    {Family::kHalfDiffHshAniso, "halfdiff-hsh-aniso"},
 };
 }  // namespace
 

@@ -74,16 +74,16 @@ std::string WhereCombined(const Pair& p, Eigen::Index j) {
 constexpr double kFullGramBudget = 3e10;
 
 // G = A^T W A of [reciprocal | complement] by an exact Omega x Omega rule
-// (for halfdiff-hsh, which is orthonormal on its (h, d) domain instead, an
-// exact rule there): both orthonormal, and mutually orthogonal. The full Gram when affordable;
+// (for the halfdiff families, which are orthonormal on their (h, d) domain
+// instead, an exact rule there): both orthonormal, and mutually orthogonal. The full Gram when affordable;
 // otherwise every row against a column sample covering each single function
 // in each role (a and b) in both parts plus random columns: a defect in any
 // B_j shows up in the sampled columns it is not orthogonal to, and the full
 // Gram runs at order 6 for every family.
 void CheckOrthonormality(const Case& c) {
   const Pair p(c);
-  const auto q = c.family == Family::kHalfDiffHsh ? test::ExactHalfDiffQuadrature(c.order)
-                                                  : test::ExactPairQuadrature(c.order);
+  const auto q = test::IsHalfDiff(c.family) ? test::ExactHalfDiffQuadrature(c.family, c.order)
+                                            : test::ExactPairQuadrature(c.order);
   const double total = p.sym->size() + p.anti->size();
   std::vector<int> cols;
   if (double(q.pairs.size()) * total * total / 2 > kFullGramBudget) {
@@ -222,6 +222,8 @@ void CheckIndexForm(const Case& c) {
       if (c.family == Family::kHalfDiffHsh) {
         ASSERT_EQ(e.m, 0) << where;
         ASSERT_TRUE(e.q >= 0 && e.q % 2 == (sym ? 0 : 1)) << where;
+      } else if (c.family == Family::kHalfDiffHshAniso) {
+        ASSERT_EQ(std::abs(e.q) % 2, sym ? 0 : 1) << where;
       } else if (IsIsotropic(c.family)) {
         ASSERT_EQ(e.q, e.m) << where;
         ASSERT_GE(e.m, 0) << where;
@@ -355,11 +357,12 @@ class BasisSpanTest : public testing::TestWithParam<Case> {};
 // Reciprocal + complement = the whole tensor-product space: as many functions
 // (K^2 for anisotropic families), and projecting each tensor-product function
 // onto them keeps its norm (C = A^T W T is orthogonal).
-// (halfdiff-hsh: its tensor product in (h, d) is by definition the union of
-// even and odd q, and the orthonormality check covers it.)
+// (The halfdiff families: their tensor product in (h, d) is by definition the
+// union of even and odd q, and the orthonormality check covers it; see also
+// halfdiff_aniso_test.)
 TEST_P(BasisSpanTest, ReciprocalPlusComplementSpanTheTensorProduct) {
   const Case c = GetParam();
-  if (c.family == Family::kHalfDiffHsh) GTEST_SKIP() << "not a tensor product on Omega x Omega";
+  if (test::IsHalfDiff(c.family)) GTEST_SKIP() << "not a tensor product on Omega x Omega";
   const Pair p(c);
   const auto h = ExactHemisphereQuadrature(c.order);
   const auto q = MakePairQuadrature(h, h);
@@ -419,6 +422,11 @@ TEST(Basis, DimensionFormulas) {
     for (int p = 0; p <= n; ++p) even += p / 2 + 1, odd += (p + 1) / 2;
     EXPECT_EQ(BasisSize(Family::kHalfDiffHsh, n), (n + 1) * even) << "order " << n;
     EXPECT_EQ(BasisSize(Family::kHalfDiffHsh, n, Part::kComplement), (n + 1) * odd) << "order " << n;
+    // halfdiff-hsh-aniso: K sum_p #{q even, |q| <= p}, K sum_p #{q odd}.
+    long long even_a = 0, odd_a = 0;
+    for (int p = 0; p <= n; ++p) even_a += p % 2 ? p : p + 1, odd_a += p % 2 ? p + 1 : p;
+    EXPECT_EQ(BasisSize(Family::kHalfDiffHshAniso, n), k * even_a) << "order " << n;
+    EXPECT_EQ(BasisSize(Family::kHalfDiffHshAniso, n, Part::kComplement), k * odd_a) << "order " << n;
     for (Family f : AllFamilies()) {
       for (Part part : kParts) {
         EXPECT_EQ(BasisSize(f, n, part), MakeBasis(f, n, part)->size())
@@ -434,7 +442,8 @@ TEST(Basis, HighOrdersAreFinite) {
                         {Family::kZernikeIso, kMaxOrder},
                         {Family::kZernikeAniso, 60},
                         {Family::kHelmholtzHsh, 30},
-                        {Family::kHalfDiffHsh, kMaxOrder}};
+                        {Family::kHalfDiffHsh, kMaxOrder},
+                        {Family::kHalfDiffHshAniso, 30}};
   for (const Case& c : cases) {
     const auto b = MakeBasis(c.family, c.order);
     EXPECT_TRUE(b->Evaluate(x).allFinite()) << Str(*b);

@@ -11,13 +11,14 @@ namespace {
 
 TEST(Family, NamesRoundTrip) {
   const auto all = AllFamilies();
-  ASSERT_EQ(all.size(), 5u);
+  ASSERT_EQ(all.size(), 6u);
   for (Family f : all) EXPECT_EQ(FamilyFromString(ToString(f)), f) << ToString(f);
   EXPECT_EQ(ToString(Family::kHelmholtzHsh), "helmholtz-hsh");
   EXPECT_EQ(ToString(Family::kIsotropicHsh), "isotropic-hsh");
   EXPECT_EQ(ToString(Family::kZernikeIso), "zernike-iso");
   EXPECT_EQ(ToString(Family::kZernikeAniso), "zernike-aniso");
   EXPECT_EQ(ToString(Family::kHalfDiffHsh), "halfdiff-hsh");
+  EXPECT_EQ(ToString(Family::kHalfDiffHshAniso), "halfdiff-hsh-aniso");
 }
 
 TEST(Family, UnknownNameListsTheValidOnes) {
@@ -37,6 +38,7 @@ TEST(Family, Isotropy) {
   EXPECT_TRUE(IsIsotropic(Family::kZernikeIso));
   EXPECT_FALSE(IsIsotropic(Family::kZernikeAniso));
   EXPECT_TRUE(IsIsotropic(Family::kHalfDiffHsh));
+  EXPECT_FALSE(IsIsotropic(Family::kHalfDiffHshAniso));
 }
 
 TEST(Family, PartNames) {

@@ -103,6 +103,34 @@ PairQuadrature ExactHalfDiffQuadrature(int order) {
   return q;
 }
 
+PairQuadrature ExactHalfDiffAnisoQuadrature(int order) {
+  const auto h = ExactHemisphereQuadrature(order), d = ExactHemisphereQuadrature(order);
+  const Eigen::Index nh = static_cast<Eigen::Index>(h.directions.size());
+  const Eigen::Index nd = static_cast<Eigen::Index>(d.directions.size());
+  PairQuadrature q;
+  q.pairs.resize(nh * nd);
+  q.weights.resize(nh * nd);
+  Eigen::Index r = 0;
+  for (Eigen::Index k = 0; k < nh; ++k) {
+    for (Eigen::Index j = 0; j < nd; ++j, ++r) {
+      const HalfDiff hd{h.directions[k].theta, h.directions[k].phi, d.directions[j].theta, d.directions[j].phi};
+      Direction in, out;
+      FromHalfDiff(hd, &in, &out);  // below the horizon for some nodes: kept
+      q.pairs.set(r, in, out);
+      q.weights[r] = h.weights[k] * d.weights[j];
+    }
+  }
+  return q;
+}
+
+PairQuadrature ExactHalfDiffQuadrature(Family family, int order) {
+  return family == Family::kHalfDiffHshAniso ? ExactHalfDiffAnisoQuadrature(order) : ExactHalfDiffQuadrature(order);
+}
+
+bool IsHalfDiff(Family family) {
+  return family == Family::kHalfDiffHsh || family == Family::kHalfDiffHshAniso;
+}
+
 Eigen::MatrixXd GramColumns(const std::vector<const Basis*>& bases, const PairQuadrature& q,
                             const std::vector<int>& cols) {
   Eigen::Index total = 0;

@@ -91,6 +91,13 @@ PairQuadrature ExactPairQuadrature(int order);
 // horizon (theta up to pi); phi_h varies from node to node (any value is
 // right for an isotropic family).
 PairQuadrature ExactHalfDiffQuadrature(int order);
+// The same for halfdiff-hsh-aniso: h and d each by
+// ExactHemisphereQuadrature(order), exact for products of two of its
+// functions of order <= order under d omega_h d omega_d (weights sum to 4 pi^2).
+PairQuadrature ExactHalfDiffAnisoQuadrature(int order);
+// The rule on the (h, d) domain a half/difference family is orthonormal on.
+PairQuadrature ExactHalfDiffQuadrature(Family family, int order);
+bool IsHalfDiff(Family family);
 
 // Inner products G(j, k) = <B_j, B_cols[k]> on Omega x Omega by the rule `q`,
 // where B is the concatenation of the columns of `bases`; all columns when

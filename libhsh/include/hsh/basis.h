@@ -19,13 +19,39 @@
 //   the complement; stored as (n, 0, p, q), (N+1) sum_{p<=N} (floor(p/2)+1)
 //   functions. Reciprocity and anti-reciprocity hold bit-exactly (both orders
 //   of a pair are evaluated from the same canonical one).
+// - half/difference, anisotropic (halfdiff-hsh-aniso): the full products of
+//   two single HSH (hsh.h, eq. 5 signs) in h and in d, n, p <= N, |m| <= n,
+//   |q| <= p:
+//     D_{nm,pq} = H_n^m(theta_h, phi_h) H_p^q(theta_d, phi_d),
+//   q even (reciprocal), q odd (complement), as for halfdiff-hsh. Both the
+//   cos (q > 0) and the sin (q < 0) terms of phi_d are included, which
+//   about doubles the size: f is even in phi_d (no sin terms) exactly when
+//   it is invariant under reflecting both directions in the plane of the
+//   normal and h. Every isotropic BRDF and every microfacet model built
+//   from D(h), F(theta_d), cos t_i, cos t_o and a V-cavity G (as
+//   cook-torrance-aniso) is; a general anisotropic reciprocal BRDF is not
+//   (e.g. anisotropic Smith masking, which depends on the azimuths of u_i
+//   and u_o against the roughness axes), so the family needs them to be
+//   complete. Stored as (n, m, p, q); order max(n, p);
+//   (N+1)^2 [(N+1)(N+2)/2 - floor((N+1)/2)] functions (complement:
+//   (N+1)^2 [N(N+1)/2 + floor((N+1)/2)]; together (N+1)^4, every product):
+//   orders 1..6 hold 8, 45, 128, 325, 648, 1225 (complement 8, 36, 128,
+//   300, 648, 1176). halfdiff-hsh is its m = 0, q >= 0 subspace, function
+//   by function: D_npq(halfdiff-hsh) = sqrt(2 pi) D_{n0,pq} (the factor is
+//   the phi_h measure, which halfdiff-hsh leaves out). As there, functions
+//   with m = 0 and q != 0 are discontinuous at theta_h = 0, where phi_h is
+//   undefined (set to 0) and phi_d = phi_i - phi_h jumps with it; the family
+//   does not enforce continuity there. Reciprocity is bit-exact as for
+//   halfdiff-hsh.
 //
 // The first four are orthonormal on Omega x Omega (d omega_i d omega_o).
-// halfdiff-hsh is orthonormal w.r.t. sin(theta_h) d theta_h d omega_d on the
-// whole (h, d) domain, of which only a part maps to pairs above the horizon:
-// on Omega x Omega it is a least-squares basis, not an orthonormal one; its
-// Evaluate also accepts directions below the horizon (theta in (pi/2, pi]),
-// so it can be checked on that whole domain. Each function
+// halfdiff-hsh is orthonormal w.r.t. sin(theta_h) d theta_h d omega_d, and
+// halfdiff-hsh-aniso w.r.t. d omega_h d omega_d = sin(theta_h) d theta_h
+// d phi_h d omega_d, on the whole (h, d) domain, of which only a part maps
+// to pairs above the horizon: on Omega x Omega they are least-squares bases,
+// not orthonormal ones; their Evaluate also accepts directions below the
+// horizon (theta in (pi/2, pi]), so they can be checked on that whole
+// domain. Each function
 // is named by (n, m, p, q): a = (n, m), b = (p, q); isotropic (n, m, p, m).
 // Its order is max(n, p); functions are sorted by order so that the order-N
 // model is a prefix of the order-(N+1) model (size_at_order).
@@ -92,7 +118,9 @@ std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part = Part::kRe
 
 // Number of functions without building the basis (dimension formulas:
 // helmholtz-hsh K(K+1)/2 with K = (N+1)^2; isotropic-hsh (N+1)(N+2)(N+3)/6;
-// halfdiff-hsh (N+1) sum_{p<=N} (floor(p/2)+1), complement odd q instead).
+// halfdiff-hsh (N+1) sum_{p<=N} (floor(p/2)+1), complement odd q instead;
+// halfdiff-hsh-aniso (N+1)^2 [(N+1)(N+2)/2 - floor((N+1)/2)], complement
+// (N+1)^2 [N(N+1)/2 + floor((N+1)/2)]).
 int BasisSize(Family family, int order, Part part = Part::kReciprocal);
 
 }  // namespace hsh

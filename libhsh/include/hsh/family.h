@@ -13,6 +13,7 @@ enum class Family {
   kZernikeIso,     // "zernike-iso": Koenderink-van Doorn isotropic Zernike
   kZernikeAniso,   // "zernike-aniso": Koenderink-van Doorn anisotropic Zernike
   kHalfDiffHsh,    // "halfdiff-hsh": isotropic HSH in half/difference coordinates
+  kHalfDiffHshAniso,  // "halfdiff-hsh-aniso": full HSH products in half/difference coordinates
 };
 
 // Which part of the full tensor-product space a basis spans.

@@ -89,7 +89,7 @@ def incidence_groups(theta_i, phi_i, given_deg=None, max_panels=6):
                 lo, hi = clusters[k][0], clusters[k][-1]
                 members = (deg >= lo - 5e-4) & (deg <= hi + 5e-4)
                 c = float(np.median(deg[members]))
-                groups.append((f"θi = {c:.3g}°", c, members))
+                groups.append((f"θi = {round(c, 1):g}°", c, members))
         else:
             edges = np.linspace(0, max(deg.max(), 1e-9) * (1 + 1e-12), max_panels + 1)
             for a, b in zip(edges[:-1], edges[1:]):
@@ -176,13 +176,15 @@ class Plotter:
             t += f", λ = {a['lambda']:.3g}"
         return t + f"), channel {self.channel}"
 
-    def save(self, fig, path):
-        save_png(fig, path, self.res["dpi"])
+    def save(self, fig, path, quantise=True):
+        save_png(fig, path, self.res["dpi"], quantise)
 
 
-def save_png(fig, path, dpi):
-    """Saves a figure as an adaptive 256-colour PNG (a third to a quarter of
-    the size of the RGBA file; plots have few distinct colours)."""
+def save_png(fig, path, dpi, quantise=True):
+    """Saves a figure as PNG; `quantise`: as an adaptive 256-colour PNG (a
+    third to a half of the size of the RGB file; right for plots, which have
+    few distinct colours, not for rendered images, whose smooth shading would
+    band)."""
     import io
 
     from PIL import Image
@@ -192,6 +194,9 @@ def save_png(fig, path, dpi):
     plt.close(fig)
     buf.seek(0)
     img = Image.open(buf).convert("RGB")
+    if not quantise:
+        img.save(path, optimize=True)
+        return
     img.quantize(colors=256, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE).save(path, optimize=True)
 
 
@@ -219,7 +224,9 @@ def figure_inplane(p, path):
         pi_ = np.full_like(to, pc)
         pred, se = p.model(ti, pi_, to, po)
         if se is not None:
-            ax.fill_between(x, pred - se, pred + se, color="tab:blue", alpha=0.3, lw=0, label="model ± 1 s.e.")
+            rel_se = float(np.median(se / np.maximum(np.abs(pred), 1e-300)))
+            ax.fill_between(x, pred - se, pred + se, color="tab:blue", alpha=0.3, lw=0,
+                            label=f"model ± 1 s.e. (median {100 * rel_se:.2g} %)")
         ax.plot(x, pred, color="tab:blue", lw=1.6, label="model")
         top = [np.max(pred[np.abs(x) <= 80])]
         if p.truth_kind == "analytic":
@@ -234,8 +241,9 @@ def figure_inplane(p, path):
                     label="data", zorder=5)
             top.append(np.max(d["measured"][sel]))
         ax.axvline(tc / DEG, color="0.6", lw=0.8, ls=":")
-        ax.text(tc / DEG, 0.98, " specular", transform=ax.get_xaxis_transform(), va="top", ha="left",
-                fontsize=7, color="0.45")
+        right = tc / DEG > 55
+        ax.text(tc / DEG, 0.98, "specular " if right else " specular", transform=ax.get_xaxis_transform(), va="top",
+                ha="right" if right else "left", fontsize=7, color="0.45")
         ax.set_xlim(-90, 90)
         ax.set_xticks(range(-90, 91, 30))
         if p.args.log:
@@ -252,8 +260,9 @@ def figure_inplane(p, path):
             ax.legend(loc="lower left", frameon=False)
     for k in range(n, nrows * ncols):
         axes[k // ncols][k % ncols].axis("off")
-    fig.suptitle(f"In-plane: {p.title()}\ntruth: {p.truth_label()};  data within {p.args.plane_tol_deg:g}° "
-                 "of the plane of incidence", fontsize=9.5)
+    truth = f"truth: {p.truth_label()}; " if p.truth_kind == "analytic" else ""
+    fig.suptitle(f"In-plane: {p.title()}\n{truth}data within {p.args.plane_tol_deg:g}° of the plane of incidence",
+                 fontsize=9.5)
     fig.tight_layout()
     p.save(fig, path)
     p.summary["inplane_samples"] = counts
@@ -410,7 +419,7 @@ def figure_sphere(p, path):
     has_truth = p.truth_kind != "none"
     ncols = 3 if has_truth else 1
     size = p.res["sphere"]
-    fig, axes = plt.subplots(len(lights), ncols, figsize=(2.6 * ncols + (0.6 if has_truth else 0), 2.75 * len(lights) + 0.5),
+    fig, axes = plt.subplots(len(lights), ncols, figsize=(2.6 * ncols + (0.6 if has_truth else 0), 3.0 * len(lights) + 0.6),
                              squeeze=False)
     rows = []
     for k, (a, b) in enumerate(lights):
@@ -436,20 +445,28 @@ def figure_sphere(p, path):
             diff = (Lm - Lt) / white
             m = np.isfinite(diff)
             dmax = float(np.max(np.abs(diff[m]))) if m.any() else 0.0
-            lim = _nice(max(dmax, 1e-9))
+            # Colour limit from the 99th percentile, so that a few pixels at the
+            # silhouette (grazing view or light) do not wash out the rest.
+            lim = _nice(max(float(np.percentile(np.abs(diff[m]), 99)) if m.any() else 0.0, 1e-9))
             im = axes[k][2].imshow(np.where(m, diff, np.nan), cmap="RdBu_r", vmin=-lim, vmax=lim,
-                                   interpolation="antialiased")
+                                   interpolation="nearest")
             axes[k][2].set_facecolor("0.12")
             if k == 0:
                 axes[k][2].set_title("(model − truth) / white")
+            lbl = "‖Δ‖/‖L_truth‖ = {:.2g} ({:.2g} for θ ≤ 80°)\nmax |Δ|/white = " + f"{dmax:.2g}"
             cb = fig.colorbar(im, ax=axes[k][2], fraction=0.046, pad=0.03)
             cb.ax.tick_params(labelsize=6.5)
             cb.locator = matplotlib.ticker.MaxNLocator(4)
             cb.update_ticks()
             lt = Lt[np.isfinite(Lt)]
             rel_l2 = float(np.linalg.norm((Lm - Lt)[np.isfinite(Lt)]) / max(np.linalg.norm(lt), 1e-300))
-            row.update({"max_abs_diff_over_white": dmax, "rel_l2": rel_l2, "white": white})
-            axes[k][2].set_xlabel(f"‖Δ‖/‖L_truth‖ = {rel_l2:.2g}", fontsize=8)
+            # The same away from grazing (theta_i, theta_o <= 80 degrees, as the
+            # project's error tables): silhouette pixels dominate otherwise.
+            inner = np.zeros(g["mask"].shape, bool)
+            inner[g["lit"]] = (g["theta_i"] <= 80 * DEG) & (g["theta_o"] <= 80 * DEG)
+            rel_l2_80 = float(np.linalg.norm((Lm - Lt)[inner]) / max(np.linalg.norm(Lt[inner]), 1e-300))
+            row.update({"max_abs_diff_over_white": dmax, "rel_l2": rel_l2, "rel_l2_80": rel_l2_80, "white": white})
+            axes[k][2].set_xlabel(lbl.format(rel_l2, rel_l2_80), fontsize=7.5)
         else:
             row["white"] = white
         rows.append(row)
@@ -458,10 +475,12 @@ def figure_sphere(p, path):
             ax.set_yticks([])
             for s in ax.spines.values():
                 s.set_visible(False)
-    fig.suptitle(f"Sphere under a point light: {p.title()}\nL = f cos θi, orthographic view, same tone map "
-                 "in each row (white = 99.5th pct. of the truth)", fontsize=9)
+    ref = "truth" if has_truth else "model"
+    fig.suptitle(f"Sphere under a point light: {p.title()}\nL = f cos θi, orthographic view; one tone map per row "
+                 f"(white = 99.5th pct. of the {ref}, gamma 1/2.2)" + ("\ndifference colours clipped at its 99th pct."
+                                                                     if has_truth else ""), fontsize=8.5)
     fig.tight_layout()
-    p.save(fig, path)
+    p.save(fig, path, quantise=False)
     p.summary["sphere"] = rows
 
 

@@ -48,6 +48,10 @@ def run(args):
         sets = [
             ("ct_isohsh8", "Cook-Torrance (skin means, default data), isotropic-hsh order 8", default, "data/default.h5",
              ["--basis", "isotropic-hsh", "--order", 8], []),
+            ("ct_isohsh8_smooth", "Cook-Torrance (skin means, default data), isotropic-hsh order 8 with a smoothness "
+             "penalty (lambda by leave-one-incidence-out CV)", default, "data/default.h5",
+             ["--basis", "isotropic-hsh", "--order", 8, "--regulariser", "smoothness", "--lambda-rule", "cv",
+              "--fold-kind", "incidence"], []),
             ("ct_halfdiff6", "Cook-Torrance (skin means, default data), halfdiff-hsh order 6, target brdf-coscos",
              default, "data/default.h5", ["--basis", "halfdiff-hsh", "--order", 6, "--target", "brdf-coscos"], []),
         ]
@@ -108,6 +112,9 @@ def _document(results, notes, sizes):
       "the figures and the numbers.\n")
     for n in notes:
         w(f"> {n}\n")
+    w("The default data (`data/default.h5`, `tools/make_default_data.sh`) is Cook-Torrance at the seed paper's "
+      "skin means on a gonioreflectometer grid (theta_i = 0, 15, ..., 75 degrees, 18 x 36 outgoing directions) "
+      "with 1 % relative noise, so residuals of about 1 % are at the noise level.\n")
     w("## The tool\n")
     w("```sh\ntools/plot_model.py MODEL.h5 DATA -o OUTDIR [--channel C] [--truth auto|none|data|cook-torrance|"
       "oren-nayar|cook-torrance-aniso]\n    [--rho-s X --m X ...] [--light-deg ANGLE,AZIMUTH ...] "
@@ -146,11 +153,20 @@ def _document(results, notes, sizes):
           f"rel_rms {_pct(s['rel_rms'])} (per incidence "
           + ", ".join(f"{t:.0f}°: {_pct(r)}" for t, r in zip(s["incidences_deg"], s["rel_rms_by_incidence"]))
           + f"). Truth: {s['truth']}.\n")
+        if fit.get("warnings"):
+            w("`hshfit fit` warned: " + "; ".join(fit["warnings"]) + ".\n")
         rows = [f"light {r['light_deg'][0]:g}° from the view axis: ||L_model - L_truth|| / ||L_truth|| = "
-                f"{r['rel_l2']:.3g}, max |difference| / white = {r['max_abs_diff_over_white']:.3g}"
+                f"{r['rel_l2']:.3g} ({r['rel_l2_80']:.3g} over pixels with theta_i, theta_o <= 80°), "
+                f"max |difference| / white = {r['max_abs_diff_over_white']:.3g}"
                 for r in s["sphere"] if "rel_l2" in r]
         if rows:
             w("Sphere: " + "; ".join(rows) + ".\n")
+        worst = max((r.get("rel_l2", 0) for r in s["sphere"]), default=0)
+        if s["truth"].startswith("cook-torrance") and worst > 0.5 and worst > 10 * s["rel_rms"]:
+            w(f"**What this shows:** the fit follows the samples at the six measured incidences (in-plane, polar "
+              f"and residual figures, rel_rms {_pct(s['rel_rms'])}), but the model is not determined between "
+              f"them: the sphere needs every incidence angle, and there the model is off by a factor "
+              f"{worst:.3g} (relative L2 of the radiance). Only the rendering exposes this.\n")
         for kind in ("inplane", "polar", "residuals", "sphere"):
             f = f"pictures_{name}_{kind}.png"
             w(f"![{name} {kind}](figures/{f})\n")

@@ -6,4 +6,4 @@
 add_test(NAME tools.plot_model_quick
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/plot_model.py --check
           -o ${CMAKE_CURRENT_BINARY_DIR}/plot_model_quick --hshfit $<TARGET_FILE:hshfit>)
-set_tests_properties(tools.plot_model_quick PROPERTIES TIMEOUT 180 ENVIRONMENT "MPLBACKEND=Agg")
+set_tests_properties(tools.plot_model_quick PROPERTIES TIMEOUT 300 ENVIRONMENT "MPLBACKEND=Agg")

@@ -1,0 +1,15 @@
+# tools/paper_study.py (docs/PAPER.md) on the reduced configuration of
+# paper_study --quick (HSH orders <= 8, Zernike <= 12, coarse rules, 3 skin
+# draws) and a few tiny half/difference fits: draws the figures into the
+# build tree (never docs/) and checks the numbers for sanity: Oren-Nayar
+# sigma = 0 gives e_0 = 1 to 1e-12 (constant slice), 0 <= e_N <= 1 and e_N,
+# E_N non-decreasing in N, quadrature doubling changes the averaged e_N by
+# < 1e-4, known-answer E_N of basis-built functions to 1e-10.
+if(HSH_BUILD_STUDIES)
+  add_test(NAME tools.paper_quick
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/paper_study.py --quick
+                   --exe $<TARGET_FILE:paper_study> --hshfit $<TARGET_FILE:hshfit>
+                   --out-dir ${CMAKE_CURRENT_BINARY_DIR}/paper_quick)
+  # A few seconds on an idle machine; 300 s leaves room for a loaded one.
+  set_tests_properties(tools.paper_quick PROPERTIES TIMEOUT 300 ENVIRONMENT "MPLBACKEND=Agg")
+endif()

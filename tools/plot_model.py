@@ -31,9 +31,9 @@ Model values come from `hshfit eval` (tools/plot_hshfit_io.py). The truth:
 source attribute (evaluated in numpy, tools/plot_analytic_brdf.py), else the
 measured samples themselves (the sphere shows each pixel's nearest sample);
 `data` forces the latter, `none` omits it, a model name sets it explicitly.
-Incidences: the data's distinct theta_i (clusters 1 degree apart, at most 6
-shown, evenly picked), or 6 equal theta_i bins when the data have no few
-distinct incidences. Bad input: one line on stderr, exit status 1, nothing
+Incidences: the data's distinct theta_i (clusters at least 1 degree apart and
+at most 2 degrees wide; at most 6 shown, evenly picked), or 6 equal theta_i
+bins when the data have no few distinct incidences. Bad input: one line on stderr, exit status 1, nothing
 written.
 """
 import argparse
@@ -83,7 +83,8 @@ def incidence_groups(theta_i, phi_i, given_deg=None, max_panels=6):
     else:
         u = np.unique(np.round(deg, 3))
         clusters = np.split(u, np.where(np.diff(u) > 1.0)[0] + 1)
-        if len(clusters) <= 24:
+        narrow = all(cl[-1] - cl[0] <= 2.0 for cl in clusters)  # distinct incidences, not a continuum
+        if narrow and len(clusters) <= 24:
             pick = np.unique(np.round(np.linspace(0, len(clusters) - 1, min(max_panels, len(clusters)))).astype(int))
             for k in pick:
                 lo, hi = clusters[k][0], clusters[k][-1]

@@ -5,6 +5,7 @@ OUTDIR (a build directory), never docs/.
 1. The numpy analytic BRDFs (tools/plot_analytic_brdf.py) against
    `hshfit synth` samples (noise 0) of every model, uniform and gonio
    sampling: max relative difference <= 1e-12.
+1b. The renderer's local frames (orthonormal, T = Y x N as documented).
 2. An in-span model: Oren-Nayar sigma = 0 (Lambert) fitted at isotropic-hsh
    order 0 is the truth itself, so the rendered sphere of the model equals the
    truth's to 1e-6 and the residuals at the samples vanish.
@@ -91,6 +92,37 @@ def check_truth(c, h, out):
         os.remove(path)
 
 
+def check_renderer(c):
+    """The sphere's local frames (tools/plot_sphere.py) are orthonormal and as
+    documented: cos theta_i = N . L, cos theta_o = N . V, u_i . u_o = L . V in
+    local coordinates, and T = screen right at the centre pixel."""
+    import plot_sphere as sphere
+
+    size = 33  # odd: one pixel centre at the middle of the image
+    for a, b in [(35.0, 135.0), (70.0, 160.0), (10.0, -40.0)]:
+        g = sphere.sphere_directions(size, np.radians(a), np.radians(b))
+        cc = (np.arange(size) + 0.5) / size * 2 - 1
+        x, y = np.meshgrid(cc, -cc)
+        x, y = x[g["lit"]], y[g["lit"]]
+        n = np.stack([x, y, np.sqrt(1 - x * x - y * y)], axis=1)
+        light = np.array([np.sin(np.radians(a)) * np.cos(np.radians(b)),
+                          np.sin(np.radians(a)) * np.sin(np.radians(b)), np.cos(np.radians(a))])
+        ti, pi_, to, po = g["theta_i"], g["phi_i"], g["theta_o"], g["phi_o"]
+        dot = np.sin(ti) * np.sin(to) * np.cos(po - pi_) + np.cos(ti) * np.cos(to)
+        err = max(np.max(np.abs(np.cos(ti) - n @ light)), np.max(np.abs(np.cos(to) - n[:, 2])),
+                  np.max(np.abs(dot - light[2])))
+        # Each is a handful of double-precision operations on unit vectors:
+        # 1e-12 is ~1e4 ulp, and a wrong frame would miss by O(1).
+        c.expect(err <= 1e-12, f"renderer frames, light {a:g},{b:g}", f"max error {err:.1e}")
+    for b, want in [(0.0, 0.0), (90.0, np.pi / 2)]:
+        g = sphere.sphere_directions(size, np.radians(60), np.radians(b))
+        centre = np.zeros((size, size), bool)
+        centre[size // 2, size // 2] = True
+        got = float(g["phi_i"][centre[g["lit"]]][0])
+        c.expect(abs(got - want) <= 1e-12, f"tangent T = screen right at the centre (light azimuth {b:g})",
+                 f"phi_i {got:.3g}")
+
+
 def _plot(h, model, data, out, *extra):
     args = plot_model.parser().parse_args([model, data, "-o", out, "--hshfit", h, "--quick", *extra])
     args.light_deg = args.light_deg or [(35.0, 135.0), (70.0, 160.0)]
@@ -173,6 +205,7 @@ def run(args):
         return 1
     c = Checker()
     check_truth(c, h, out)
+    check_renderer(c)
     check_in_span(c, h, out)
     data, model = check_cook_torrance(c, h, out)
     check_bad_input(c, h, out, data, model)

@@ -39,12 +39,25 @@ Eigen::MatrixXd ModelDesignMatrix(const Model& model, const hsh::DirectionPairs&
 }
 
 Eigen::MatrixXd PredictBrdf(const Model& model, const hsh::DirectionPairs& x) {
-  // A model of its whole basis (the usual case) is predicted row block by row
-  // block without holding the design (S x K: 2.9 GB for the anisotropic
-  // physical-check grid at K = 1225).
+  // Predicted row block by row block without holding the design (S x K:
+  // 2.9 GB for the anisotropic physical-check grid at K = 1225).
+  // A subset model (pruned) is the full basis with zeros for the dropped
+  // functions' coefficients: streamed the same way.
   const auto basis = model.MakeBasis();
-  Eigen::MatrixXd f = basis->index() == model.index ? PredictRows(*basis, x, model.coefficients)
-                                                    : Eigen::MatrixXd(ModelDesignMatrix(model, x) * model.coefficients);
+  Eigen::MatrixXd coefficients = model.coefficients;
+  if (basis->index() != model.index) {
+    std::map<std::tuple<int, int, int, int>, int> where;
+    for (int j = 0; j < basis->size(); ++j) {
+      const auto& b = basis->index()[j];
+      where[{b.n, b.m, b.p, b.q}] = j;
+    }
+    coefficients = Eigen::MatrixXd::Zero(basis->size(), model.n_channels());
+    for (int k = 0; k < model.n_coefficients(); ++k) {
+      const auto& b = model.index[k];
+      coefficients.row(where.at({b.n, b.m, b.p, b.q})) = model.coefficients.row(k);  // MakeBasis checked the index
+    }
+  }
+  Eigen::MatrixXd f = PredictRows(*basis, x, coefficients);
   if (model.target == Target::kBrdfCosCos) f = CosCos(x).cwiseInverse().asDiagonal() * f;
   return f;
 }

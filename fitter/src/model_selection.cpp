@@ -1,16 +1,14 @@
 #include "hshfit/model_selection.h"
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
+#include "cv_problem.h"
 #include "hsh/basis.h"
 #include "hsh/error.h"
-#include "hshfit/design_matrix.h"
-#include "hshfit/fit.h"
-#include "hshfit/model_evaluation.h"
 #include "hshfit/regularisation.h"
 
 namespace hshfit {
@@ -20,6 +18,9 @@ namespace {
 // the best score of the family: the one-SE rule will not pick them, and the
 // CV curve of a nested family is unimodal up to noise.
 constexpr int kPatience = 3;
+// At most this many candidates are fitted and checked when looking for a
+// physically plausible one (each costs a design build and the checks).
+constexpr int kMaxPhysicsTries = 12;
 // Relative lambda grid (times trace(G)/(S trace(R)) of the order's
 // problem), with lambda = 0 in front.
 const std::vector<double>& RelativeLambdas() {
@@ -31,11 +32,32 @@ const std::vector<double>& RelativeLambdas() {
   return g;
 }
 
-struct FoldData {
-  std::vector<Eigen::Index> rows;
-  Eigen::MatrixXd G, B;
-  Eigen::VectorXd yy;
-};
+std::string Pct(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << 100 * v << " %";
+  return os.str();
+}
+
+std::string Name(const Candidate& c) {
+  return hsh::ToString(c.family) + " order " + std::to_string(c.order) + " " + ToString(c.target) + " (" +
+         std::to_string(c.n_coefficients) + " coefficients)";
+}
+
+// The candidate fitted on all samples, as a model for the physical checks.
+Model FitCandidate(const Measurements& data, const internal::ScoreSetup& setup, const Candidate& c, bool use_sigma) {
+  const auto basis = hsh::MakeBasis(c.family, c.order);
+  const internal::CvProblem cv(data, *basis, c.target, setup, use_sigma);
+  Model m;
+  m.family = c.family;
+  m.order = c.order;
+  m.target = c.target;
+  m.index = basis->index();
+  m.channels = data.channels;
+  m.lambda = c.lambda;
+  m.coefficients = cv.FitAll(internal::FirstColumns(basis->size()), c.lambda);
+  return m;
+}
 
 }  // namespace
 
@@ -46,41 +68,52 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
   const int C = data.n_channels();
   std::vector<hsh::Family> families = options.families.empty() ? hsh::AllFamilies() : options.families;
 
+  // Anisotropy: anisotropic data reject the isotropic families.
+  if (options.test_anisotropy) {
+    try {
+      AnisotropyOptions ao = options.anisotropy;
+      ao.use_sigma = options.use_sigma;
+      rep.anisotropy = TestAnisotropy(data, ao);
+      rep.anisotropy_tested = true;
+    } catch (const hsh::Error& e) {
+      rep.anisotropy_note = std::string("not tested (treated as isotropic): ") + e.what();
+    }
+    const bool any_aniso = std::any_of(families.begin(), families.end(), [](hsh::Family f) { return !hsh::IsIsotropic(f); });
+    if (rep.anisotropy_tested && rep.anisotropy.anisotropic) {
+      if (any_aniso) {
+        std::vector<hsh::Family> keep;
+        for (hsh::Family f : families) {
+          if (hsh::IsIsotropic(f))
+            rep.rejected.push_back({f, "isotropic family, but the data are " + rep.anisotropy.reason});
+          else
+            keep.push_back(f);
+        }
+        families = keep;
+      } else {
+        rep.anisotropy_note = "the data are anisotropic but no anisotropic family is a candidate";
+      }
+    }
+  } else {
+    rep.anisotropy_note = "not tested (disabled)";
+  }
+
   // Folds.
   int n_groups = 0;
   (void)IncidenceGroups(data.x, false, &n_groups);
   rep.n_incidences = n_groups;
-  std::vector<int> fold;
   if (n_groups >= 2 && n_groups <= 30) {
     rep.fold_kind = FoldKind::kIncidence;
-    fold = MakeFolds(data.x, FoldKind::kIncidence, options.max_folds, false, options.seed, &rep.n_folds);
+    rep.fold = MakeFolds(data.x, FoldKind::kIncidence, options.max_folds, false, options.seed, &rep.n_folds);
     rep.fold_reason = std::to_string(n_groups) + " distinct incidence directions (<= 30): folds grouped by incidence" +
                       (n_groups <= options.max_folds ? " (leave-one-incidence-out)" : "") +
                       ", so the score measures prediction between measured incidences";
   } else {
     rep.fold_kind = FoldKind::kRandom;
-    fold = MakeFolds(data.x, FoldKind::kRandom, 5, false, options.seed, &rep.n_folds);
+    rep.fold = MakeFolds(data.x, FoldKind::kRandom, 5, false, options.seed, &rep.n_folds);
     rep.fold_reason = std::to_string(n_groups) + " distinct incidence directions: random 5-fold";
   }
-  std::vector<FoldData> folds(rep.n_folds);
-  for (Eigen::Index s = 0; s < S; ++s) folds[fold[s]].rows.push_back(s);
-
-  const Eigen::MatrixXd f = data.BrdfValues();
-  const double floor = 0.01 * f.cwiseAbs().mean();
-  Eigen::MatrixXd inv_d = f.cwiseAbs().cwiseMax(std::max(floor, 1e-300)).cwiseInverse();
-  for (Eigen::Index s = 0; s < S; ++s) {
-    if (data.x.theta_i[s] > options.score_max_theta || data.x.theta_o[s] > options.score_max_theta) {
-      inv_d.row(s).setZero();  // outside the score domain
-    } else {
-      ++rep.n_scored;
-    }
-  }
-  if (rep.n_scored == 0) throw hsh::Error("model selection: no sample inside the score domain (theta <= max)");
-  std::vector<Eigen::Index> fold_scored(rep.n_folds, 0);
-  for (Eigen::Index s = 0; s < S; ++s)
-    if (inv_d(s, 0) > 0) ++fold_scored[fold[s]];
-  const bool weighted = options.use_sigma && data.sigma.size() > 0;
-  const Eigen::VectorXd cc = CosCos(data.x);
+  const internal::ScoreSetup setup = internal::MakeScoreSetup(data, rep.fold, rep.n_folds, options.score_max_theta);
+  rep.n_scored = setup.n_scored;
   const int cap = static_cast<int>(std::min<Eigen::Index>(options.max_coefficients, std::max<Eigen::Index>(S / 4, 1)));
 
   for (hsh::Family family : families) {
@@ -92,93 +125,30 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
     if (n_max < 0) continue;
     const auto basis = hsh::MakeBasis(family, n_max);
     for (Target target : options.targets) {
-      const Eigen::MatrixXd Y = TargetValues(data, target);
-      Eigen::VectorXd w;  // 1 / sigma in target units
-      if (weighted) {
-        w = data.sigma.col(0).cwiseInverse();
-        if (target == Target::kBrdfCosCos) w = w.cwiseQuotient(cc);
-        if (data.quantity == Quantity::kBrdfCos)
-          for (Eigen::Index s = 0; s < S; ++s) w[s] *= std::cos(data.x.theta_o[s]);
-      }
-      const Eigen::MatrixXd A = BuildDesignMatrix(*basis, data.x, w);
-      const Eigen::MatrixXd Yw = weighted ? Eigen::MatrixXd(w.asDiagonal() * Y) : Y;
-      const int P = basis->size();
-      Eigen::MatrixXd G = Eigen::MatrixXd::Zero(P, P), B = Eigen::MatrixXd::Zero(P, C);
-      Eigen::VectorXd yy = Eigen::VectorXd::Zero(C);
-      std::vector<Eigen::MatrixXd> Af(rep.n_folds), Yf(rep.n_folds);
-      for (auto& fd : folds) {
-        const Eigen::Index n = static_cast<Eigen::Index>(fd.rows.size());
-        Eigen::MatrixXd a(n, P), y(n, C);
-        for (Eigen::Index k = 0; k < n; ++k) {
-          a.row(k) = A.row(fd.rows[k]);
-          y.row(k) = Yw.row(fd.rows[k]);
-        }
-        fd.G = Eigen::MatrixXd::Zero(P, P);
-        fd.G.selfadjointView<Eigen::Lower>().rankUpdate(a.transpose());
-        fd.G.triangularView<Eigen::StrictlyUpper>() = fd.G.transpose();
-        fd.B = a.transpose() * y;
-        fd.yy = y.colwise().squaredNorm().transpose();
-        G += fd.G;
-        B += fd.B;
-        yy += fd.yy;
-        Af[&fd - folds.data()] = std::move(a);
-      }
+      const internal::CvProblem cv(data, *basis, target, setup, options.use_sigma);
       double family_best = std::numeric_limits<double>::infinity();
       int misses = 0;
       for (int order = 0; order <= n_max && misses < kPatience; ++order) {
         const int Pn = basis->size_at_order(order);
-        const std::vector<hsh::BasisIndex> idx(basis->index().begin(), basis->index().begin() + Pn);
-        const Eigen::VectorXd R = PenaltyWeights(idx, Regulariser::kSmoothness);
-        const double base = R.sum() > 0 ? G.topLeftCorner(Pn, Pn).trace() / (double(S) * R.sum()) : 1.0;
+        const double base = cv.LambdaScale(Pn);
         const auto& rel = RelativeLambdas();
-        const size_t L = (R.sum() > 0) ? rel.size() : 1;  // order 0: nothing to penalise
-        std::vector<std::vector<double>> err(L, std::vector<double>(rep.n_folds, 0.0));
-        for (int k = 0; k < rep.n_folds; ++k) {
-          const FoldData& fd = folds[k];
-          const Eigen::Index n_train = S - static_cast<Eigen::Index>(fd.rows.size());
-          const RegularisationPath path(G.topLeftCorner(Pn, Pn) - fd.G.topLeftCorner(Pn, Pn),
-                                        B.topRows(Pn) - fd.B.topRows(Pn), yy - fd.yy, R, n_train);
-          for (size_t l = 0; l < L; ++l) {
-            const Eigen::MatrixXd c = path.Solve(rel[l] * base * double(n_train));
-            Eigen::MatrixXd pred = Af[k].leftCols(Pn) * c;  // weighted target units
-            double e = 0;
-            for (size_t r = 0; r < fd.rows.size(); ++r) {
-              const Eigen::Index s = fd.rows[r];
-              for (int ch = 0; ch < C; ++ch) {
-                double v = pred(r, ch);
-                if (weighted) v /= w[s];
-                if (target == Target::kBrdfCosCos) v /= cc[s];
-                const double d = (v - f(s, ch)) * inv_d(s, ch);
-                e += d * d;
-              }
-            }
-            err[l][k] = e;  // sum over the fold's samples and channels
-          }
-        }
+        const bool penalised = cv.penalty_weights().head(Pn).sum() > 0;
+        const size_t L = penalised ? rel.size() : 1;  // order 0: nothing to penalise
+        std::vector<double> lambdas(L);
+        for (size_t l = 0; l < L; ++l) lambdas[l] = rel[l] * base;
+        const auto err = cv.PrefixFoldErrors(Pn, lambdas);
         Candidate best;
         best.score = std::numeric_limits<double>::infinity();
         for (size_t l = 0; l < L; ++l) {
-          double total = 0;
-          for (int k = 0; k < rep.n_folds; ++k) total += err[l][k];
-          const double score = std::sqrt(total / (double(rep.n_scored) * C));
-          if (!(score < best.score)) continue;
-          // Standard error from the spread of the per-fold mean squared errors.
-          std::vector<double> mse(rep.n_folds);
-          double mean = 0;
-          for (int k = 0; k < rep.n_folds; ++k) {
-            mse[k] = err[l][k] / (double(std::max<Eigen::Index>(fold_scored[k], 1)) * C);
-            mean += mse[k] / rep.n_folds;
-          }
-          double var = 0;
-          for (double v : mse) var += (v - mean) * (v - mean);
-          var /= std::max(1, rep.n_folds - 1);
+          const internal::CvScore s = internal::ScoreOf(setup, C, err[l]);
+          if (!(s.score < best.score)) continue;
           best.family = family;
           best.target = target;
           best.order = order;
           best.n_coefficients = Pn;
-          best.lambda = rel[l] * base;
-          best.score = score;
-          best.score_se = std::sqrt(var / rep.n_folds) / (2 * std::max(score, 1e-300));
+          best.lambda = lambdas[l];
+          best.score = s.score;
+          best.score_se = s.se;
         }
         rep.candidates.push_back(best);
         if (best.score < family_best) {
@@ -197,12 +167,111 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
             [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
   rep.best = rep.candidates.front();
   const double threshold = rep.best.score + rep.best.score_se;
+  // Candidates by the one-SE preference: within the threshold first, by
+  // size then score; then the rest by size then score.
+  std::vector<Candidate> by_size = rep.candidates;
+  std::stable_sort(by_size.begin(), by_size.end(), [](const Candidate& a, const Candidate& b) {
+    return a.n_coefficients != b.n_coefficients ? a.n_coefficients < b.n_coefficients : a.score < b.score;
+  });
   rep.chosen = rep.best;
-  for (const Candidate& c : rep.candidates) {
-    if (c.score > threshold) continue;
-    if (c.n_coefficients < rep.chosen.n_coefficients ||
-        (c.n_coefficients == rep.chosen.n_coefficients && c.score < rep.chosen.score))
+  for (const Candidate& c : by_size)
+    if (c.score <= threshold) {
       rep.chosen = c;
+      break;
+    }
+
+  // Stability: is anything supported, and is the choice physically plausible?
+  if (options.check_stability) {
+    Stability& st = rep.stability;
+    st.checked = true;
+    double z = 0;
+    for (Eigen::Index s = 0; s < S; ++s)
+      for (int ch = 0; ch < C; ++ch) z += std::pow(setup.f(s, ch) * setup.inv_d(s, ch), 2);
+    st.zero_score = std::sqrt(z / (double(setup.n_scored) * C));
+    st.supported = rep.best.score + rep.best.score_se < st.zero_score;
+    const double fmax = setup.f.cwiseAbs().maxCoeff();
+    auto passes = [&](const Candidate& c, PhysicalCheck* out) {
+      const PhysicalCheck p = CheckPhysics(FitCandidate(data, setup, c, options.use_sigma), data);
+      if (out) *out = p;
+      return p.min_value >= -options.max_negative * fmax && p.albedo_max <= options.max_albedo;
+    };
+    auto physics_text = [&](const PhysicalCheck& p) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "min f " << p.min_value << " sr^-1, albedo max " << p.albedo_max;
+      return os.str();
+    };
+    const std::string held = rep.fold_kind == FoldKind::kIncidence ? "incidences" : "samples";
+    PhysicalCheck first;
+    st.physics_checked = true;
+    st.physics_pass = passes(rep.chosen, &first);
+    st.physics = first;
+    std::ostringstream why;
+    if (!st.supported) {
+      why << "the data cannot support a high order: no candidate predicts held-out " << held
+          << " significantly better than f = 0 (best " << Name(rep.best) << ": CV rel_rms " << Pct(rep.best.score)
+          << " +- " << Pct(rep.best.score_se) << ", f = 0: " << Pct(st.zero_score) << ")";
+      int tries = 0;
+      bool found = false;
+      for (const Candidate& c : by_size) {
+        if (tries++ >= kMaxPhysicsTries) break;
+        PhysicalCheck p;
+        if (passes(c, &p)) {
+          rep.chosen = c;
+          st.physics = p;
+          st.physics_pass = true;
+          why << "; chose the smallest model that passes the physical checks, " << Name(c);
+          found = true;
+          break;
+        }
+      }
+      if (!found) {
+        rep.chosen = by_size.front();
+        why << "; none of the " << std::min<int>(kMaxPhysicsTries, static_cast<int>(by_size.size()))
+            << " smallest candidates passes the physical checks, chose the smallest, " << Name(rep.chosen);
+        st.physics_pass = passes(rep.chosen, &st.physics);
+      }
+      st.fallback = true;
+    } else if (!st.physics_pass) {
+      why << "the one-SE choice " << Name(rep.chosen) << " fails the physical checks (" << physics_text(first) << ")";
+      int tries = 0;
+      bool found = false;
+      for (const Candidate& c : by_size) {
+        if (c.score > threshold) continue;
+        if (c.family == rep.chosen.family && c.order == rep.chosen.order && c.target == rep.chosen.target) continue;
+        if (tries++ >= kMaxPhysicsTries) break;
+        PhysicalCheck p;
+        if (passes(c, &p)) {
+          rep.chosen = c;
+          st.physics = p;
+          st.physics_pass = true;
+          st.fallback = true;
+          found = true;
+          why << "; chose the smallest candidate within one standard error that passes them, " << Name(c);
+          break;
+        }
+      }
+      if (!found)
+        why << "; no candidate within one standard error passes them: the data cannot support a physically "
+               "plausible model of this accuracy";
+    }
+    st.verdict = why.str();
+  }
+
+  // Pruning of the chosen order.
+  if (options.prune && rep.chosen.n_coefficients > 1) {
+    PruningOptions po = options.pruning;
+    po.use_sigma = options.use_sigma;
+    po.score_max_theta = options.score_max_theta;
+    rep.pruning = PruneCoefficients(data, rep.chosen.family, rep.chosen.order, rep.chosen.target, rep.chosen.lambda,
+                                    rep.fold, rep.n_folds, po);
+    rep.pruned = true;
+  } else {
+    const auto basis = hsh::MakeBasis(rep.chosen.family, rep.chosen.order);
+    rep.pruning.kept = basis->index();
+    rep.pruning.n_before = rep.pruning.n_after = basis->size();
+    rep.pruning.score_before = rep.pruning.score_after = rep.chosen.score;
+    rep.pruning.score_se_before = rep.pruning.score_se_after = rep.chosen.score_se;
   }
   rep.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;

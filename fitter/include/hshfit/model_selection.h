@@ -20,15 +20,41 @@
 // The chosen model is the smallest (fewest coefficients, then lowest order)
 // whose score is within one standard error of the best (one-SE rule).
 //
-// Folds: grouped by incidence direction when the data have few distinct
-// incidences (<= 30, gonioreflectometer-like: random folds would hide
-// extrapolation between incidences; with <= 10 groups this is
-// leave-one-incidence-out), otherwise random 5-fold.
+// Anisotropy (anisotropy_test.h): before the scan the data are tested for
+// anisotropy (isotropic-hsh vs helmholtz-hsh at a modest order). Anisotropic
+// data: the isotropic families are not scored and are listed in `rejected`
+// with the reason. Isotropic or undetermined data (e.g. every incidence at
+// one azimuth): every family competes; none is preferred, the one-SE rule
+// favours the smaller (usually isotropic) models.
 //
-// Cost: per (family, quantity) one design matrix at the largest order and
-// per-fold Gram matrices; nested orders use leading blocks (the prefix
-// property) and every lambda reuses one generalised eigendecomposition per
-// fold and order (RegularisationPath).
+// Stability (what the data can support): f = 0 scores
+// zero_score = sqrt(mean_s (|f_s| / d_s)^2) <= 1 on the same samples.
+// - supported: the best score plus its standard error is below zero_score.
+//   Otherwise no candidate predicts held-out samples (incidences, for
+//   grouped folds) significantly better than f = 0, "the data cannot
+//   support a high order", and the chosen model is the smallest candidate
+//   (fewest coefficients, then best score) that passes the physical checks.
+// - physical checks (physical_checks.h) of the one-SE choice, fitted on all
+//   samples: it passes when min f >= -max_negative max |f_measured| on the
+//   dense grid and the directional albedo <= max_albedo. If it fails, the
+//   smallest passing candidate within one standard error of the best is
+//   chosen instead; if none passes the choice stands and the verdict says
+//   the data cannot support a physically plausible model of that size.
+//   (A lower order "not significantly worse than a high one" is the one-SE
+//   rule itself.)
+//
+// Pruning (coefficient_pruning.h): finally the functions of the chosen
+// order that do not pay for themselves are dropped by backward elimination
+// scored by the same CV (never costing more than one standard error).
+//
+// JSON of `fit --auto` (key "auto"): chosen, best, candidates[] (basis,
+// target, order, n_coefficients, lambda, cv_rel_rms, cv_rel_rms_se), rule,
+// folds {kind, n, reason}, n_scored, time_s, anisotropy {tested, order,
+// anisotropy_l2, f_statistic, p_value, df1, df2, n_incidence_azimuths,
+// determined, anisotropic, reason}, rejected[] {basis, reason}, stability
+// {supported, zero_score, verdict, physics_pass, min_value, albedo_max,
+// fallback}, pruning {n_before, n_after, n_dropped, cv_rel_rms_before,
+// cv_rel_rms_se_before, cv_rel_rms_after, cv_rel_rms_se_after, path[]}.
 #pragma once
 
 #include <cstdint>
@@ -38,9 +64,12 @@
 #include <Eigen/Core>
 
 #include "hsh/family.h"
+#include "hshfit/anisotropy_test.h"
+#include "hshfit/coefficient_pruning.h"
 #include "hshfit/cross_validation.h"
 #include "hshfit/measurements.h"
 #include "hshfit/model.h"
+#include "hshfit/physical_checks.h"
 
 namespace hshfit {
 
@@ -53,6 +82,13 @@ struct AutoOptions {
   std::uint64_t seed = 1;
   bool use_sigma = true;
   double score_max_theta = 85.0 * 3.14159265358979323846 / 180.0;  // radians
+  bool test_anisotropy = true;
+  AnisotropyOptions anisotropy;
+  bool check_stability = true;   // zero-score support test and physical checks
+  double max_negative = 0.01;    // of max |f_measured|
+  double max_albedo = 1.0;
+  bool prune = true;
+  PruningOptions pruning;        // use_sigma and score_max_theta are taken from here
 };
 
 struct Candidate {
@@ -65,6 +101,22 @@ struct Candidate {
   double score_se = 0;
 };
 
+struct RejectedFamily {
+  hsh::Family family;
+  std::string reason;
+};
+
+struct Stability {
+  bool checked = false;
+  bool supported = true;      // best score + se < zero_score
+  double zero_score = 1;      // the score of f = 0
+  bool physics_checked = false;
+  bool physics_pass = true;   // of the chosen model
+  PhysicalCheck physics;      // of the chosen model (fitted on all samples, before pruning)
+  bool fallback = false;      // the choice is not the one-SE rule's
+  std::string verdict;        // one sentence; "" when nothing to say
+};
+
 struct AutoReport {
   Candidate chosen;
   Candidate best;                     // lowest score (before the one-SE rule)
@@ -75,6 +127,14 @@ struct AutoReport {
   Eigen::Index n_scored = 0;          // samples inside the score domain
   std::string fold_reason;
   std::string rule = "one-standard-error";
+  bool anisotropy_tested = false;
+  AnisotropyTest anisotropy;
+  std::string anisotropy_note;           // why not tested, when not
+  std::vector<RejectedFamily> rejected;  // families not scored, with the reason
+  Stability stability;
+  bool pruned = false;                   // pruning ran (it may keep everything)
+  Pruning pruning;                       // pruning.kept: the final model's functions
+  std::vector<int> fold;                 // fold of each sample
   double time_s = 0;
 };
 

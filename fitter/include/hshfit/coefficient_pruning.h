@@ -1,0 +1,70 @@
+// Coefficient pruning (`fit --auto`, after family, quantity, order and lambda
+// are chosen): drop the basis functions that do not pay for themselves, so
+// the model can be smaller than a full order.
+//
+// Greedy backward elimination by blocks, scored by the selection's own
+// cross-validation (model_selection.h: held-out rel_rms over the score
+// domain, same folds, same lambda and smoothness penalty):
+//   start from every function of the order (K_0 = P);
+//   step: fit the kept functions on all samples, t_j = max_c |c_jc| / se_jc
+//     (se from the covariance N^-1 G N^-1 times RSS / (S - K), N = G +
+//     lambda S R); drop the ceil(drop_fraction K) functions of smallest t
+//     (at least one), refit and score by CV;
+//   stop at one function, or when the score exceeds the start's by more
+//     than stop_se of its standard errors (the path only gets worse past
+//     that in practice: dropping further functions loses signal);
+//   choose the smallest kept set on the path whose score is within one
+//     standard error of the best score on the path and no worse than the
+//     start's score plus its standard error (so pruning never costs more
+//     than one standard error of CV error).
+// Cost per step: K_folds + 1 Cholesky (or, at lambda = 0, eigen pseudo-
+// inverse) solves of K x K systems from the fold Gram matrices, which are
+// built once.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hsh/basis.h"
+#include "hshfit/fit.h"
+#include "hshfit/measurements.h"
+#include "hshfit/model.h"
+
+namespace hshfit {
+
+struct PruningOptions {
+  double drop_fraction = 0.1;
+  double stop_se = 3.0;
+  bool use_sigma = true;
+  double score_max_theta = 85.0 * 3.14159265358979323846 / 180.0;  // radians, as AutoOptions
+};
+
+struct PruningStep {
+  int n_coefficients = 0;
+  double score = 0, score_se = 0;
+};
+
+struct Pruning {
+  std::vector<hsh::BasisIndex> kept;  // in basis order
+  int n_before = 0, n_after = 0;
+  double score_before = 0, score_se_before = 0;  // all functions of the order
+  double score_after = 0, score_se_after = 0;    // the kept ones
+  std::vector<PruningStep> path;                 // path[0] is the start
+};
+
+// `fold` / `n_folds`: the folds of the selection (one per sample).
+Pruning PruneCoefficients(const Measurements& data, hsh::Family family, int order, Target target, double lambda,
+                          const std::vector<int>& fold, int n_folds, const PruningOptions& options = {});
+
+// The fit of the kept functions of a pruning as `fit` reports it
+// (smoothness penalty at `lambda`, cross-validated held-out errors over
+// `fold`, physical checks unless `physical_checks` is false): coefficients,
+// covariance and residual variances, condition, rank and dof of the kept
+// columns' weighted normal equations, training and held-out errors.
+FitReport FitKept(const Measurements& data, hsh::Family family, int order, Target target, double lambda,
+                  const std::vector<hsh::BasisIndex>& kept, const std::vector<int>& fold, int n_folds,
+                  bool use_sigma, bool physical_checks);
+
+}  // namespace hshfit

@@ -1,0 +1,112 @@
+// Private: the cross-validation problem of model selection for one basis and
+// fitted quantity (model_selection.h states the score), shared by the order
+// scan, the coefficient pruning and the stability checks.
+//
+// Holds the weighted design A (S x P, rows 1/sigma in target units when
+// weighted), the per-fold normal equations G_k = A_k^T A_k, B_k = A_k^T Y_k
+// and their totals. The fit of fold k uses the other folds:
+//   c_k = argmin (1/n_k) ||Y_-k - A_-k c||^2 + lambda sum_j R_j c_j^2
+// (n_k training samples, R the smoothness weights), and its held-out error
+//   e_k = sum_{s in fold k, scored} sum_ch ((f_hat_s - f_s) / d_s)^2
+// in BRDF units. score = sqrt(sum_k e_k / (n_scored C)); its standard error
+// from the spread of the per-fold means m_k = e_k / (n_scored_k C):
+// se(score) = sd(m) / sqrt(K) / (2 score) (delta method for the square root).
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "hsh/basis.h"
+#include "hshfit/measurements.h"
+#include "hshfit/model.h"
+
+namespace hshfit::internal {
+
+// The folds and the score domain, common to every candidate.
+struct ScoreSetup {
+  std::vector<int> fold;                        // fold of each sample
+  int n_folds = 0;
+  std::vector<std::vector<Eigen::Index>> rows;  // samples of each fold
+  Eigen::MatrixXd f;                            // BRDF values, S x C
+  Eigen::MatrixXd inv_d;                        // 1 / d_s; 0 outside the score domain
+  Eigen::Index n_scored = 0;                    // samples inside the score domain
+  std::vector<Eigen::Index> fold_scored;        // per fold
+};
+
+// d_s = max(|f_s|, 0.01 mean |f|); samples with theta_i or theta_o above
+// max_theta are not scored. Throws hsh::Error when no sample is scored.
+ScoreSetup MakeScoreSetup(const Measurements& data, const std::vector<int>& fold, int n_folds, double max_theta);
+
+struct CvScore {
+  double score = 0, se = 0;
+};
+
+// Score of per-fold error sums e_k (header comment).
+CvScore ScoreOf(const ScoreSetup& setup, int n_channels, const std::vector<double>& fold_errors);
+
+class CvProblem {
+ public:
+  // `setup` must outlive the problem.
+  CvProblem(const Measurements& data, const hsh::Basis& basis, Target target, const ScoreSetup& setup,
+            bool use_sigma);
+
+  int size() const { return static_cast<int>(R_.size()); }
+  const Eigen::VectorXd& penalty_weights() const { return R_; }
+  // trace(G_n) / (S trace(R_n)) over the first n columns (1 when R_n = 0):
+  // the lambda scale of the order scan's relative grid.
+  double LambdaScale(int n) const;
+
+  // Per-fold errors e_k of the fits of the first n columns at each lambda
+  // (one generalised eigendecomposition per fold, RegularisationPath):
+  // result[l][k].
+  std::vector<std::vector<double>> PrefixFoldErrors(int n, const std::vector<double>& lambdas) const;
+  // Per-fold errors of the fits of the columns `cols` (indices into the
+  // basis) at one lambda.
+  std::vector<double> FoldErrors(const std::vector<int>& cols, double lambda) const;
+  // The fit of the columns `cols` on all samples (|cols| x C coefficients)
+  // and, when `se` is not null, sqrt of the diagonal of the unscaled
+  // covariance N^-1 G N^-1 (N = G + lambda S R) times the residual
+  // variance RSS / (S - |cols|) of each channel (|cols| x C).
+  Eigen::MatrixXd FitAll(const std::vector<int>& cols, double lambda, Eigen::MatrixXd* se = nullptr) const;
+  // BRDF values of every sample predicted by the fit of `cols` without its
+  // fold (S x C).
+  Eigen::MatrixXd HeldOutBrdf(const std::vector<int>& cols, double lambda) const;
+
+  // The weighted normal equations of the columns `cols` over all samples.
+  Eigen::MatrixXd Gram(const std::vector<int>& cols) const;
+  Eigen::MatrixXd Rhs(const std::vector<int>& cols) const;
+  const Eigen::VectorXd& yy() const { return yy_; }
+  bool weighted() const { return weighted_; }
+  const std::vector<hsh::BasisIndex>& index() const { return index_; }
+  // Column of each function of `keep` (throws hsh::Error for one not in the basis).
+  std::vector<int> ColumnsOf(const std::vector<hsh::BasisIndex>& keep) const;
+
+ private:
+  double HeldOutError(int k, const std::vector<int>& cols, const Eigen::MatrixXd& c) const;
+
+  const ScoreSetup& setup_;
+  Target target_;
+  bool weighted_ = false;
+  Eigen::VectorXd w_;   // row weights 1/sigma in target units (empty: none)
+  Eigen::VectorXd cc_;  // cos theta_i cos theta_o (clamped)
+  Eigen::VectorXd R_;   // smoothness weights of every column
+  std::vector<hsh::BasisIndex> index_;
+  Eigen::MatrixXd G_, B_;
+  Eigen::VectorXd yy_;
+  std::vector<Eigen::MatrixXd> Gk_, Bk_, Ak_;  // per fold (Ak_: held-out weighted design rows)
+  std::vector<Eigen::VectorXd> yyk_;
+  Eigen::Index S_ = 0;
+};
+
+// Columns 0 .. n-1.
+std::vector<int> FirstColumns(int n);
+
+// (G + diag(penalty))^-1 B for symmetric positive semi-definite G: Cholesky
+// when its pivots are healthy, else a truncated eigen pseudo-inverse (eigenvalues below 1e-13 of the largest
+// dropped, as RegularisationPath does). When `inverse` is not null it
+// receives the (pseudo-)inverse itself.
+Eigen::MatrixXd SolvePenalised(const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty, const Eigen::MatrixXd& B,
+                               Eigen::MatrixXd* inverse = nullptr);
+
+}  // namespace hshfit::internal

@@ -65,7 +65,7 @@ plt.rcParams.update({"font.size": 9, "axes.titlesize": 9.5, "axes.labelsize": 9,
                      "figure.dpi": 100, "savefig.dpi": 100, "axes.grid": False})
 
 # Resolutions: (sphere pixels, polar theta_o x dphi cells, in-plane curve points, dpi).
-FULL = {"sphere": 200, "polar": (45, 120), "curve": 181, "dpi": 100}
+FULL = {"sphere": 240, "polar": (45, 120), "curve": 181, "dpi": 100}
 QUICK = {"sphere": 40, "polar": (8, 16), "curve": 37, "dpi": 50}
 
 
@@ -182,10 +182,11 @@ class Plotter:
 
 
 def save_png(fig, path, dpi, quantise=True):
-    """Saves a figure as PNG; `quantise`: as an adaptive 256-colour PNG (a
-    third to a half of the size of the RGB file; right for plots, which have
-    few distinct colours, not for rendered images, whose smooth shading would
-    band)."""
+    """Saves a figure as PNG. quantise=True: an adaptive 256-colour palette (a
+    third to a half of the RGB size; right for plots, which have few distinct
+    colours). quantise=False (rendered images, whose smooth shading would band
+    under an adaptive palette): greys snapped to 128 levels, then an exact
+    palette when at most 256 colours remain, else plain RGB."""
     import io
 
     from PIL import Image
@@ -195,10 +196,26 @@ def save_png(fig, path, dpi, quantise=True):
     plt.close(fig)
     buf.seek(0)
     img = Image.open(buf).convert("RGB")
-    if not quantise:
-        img.save(path, optimize=True)
+    if quantise:
+        img.quantize(colors=256, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE).save(path, optimize=True)
         return
-    img.quantize(colors=256, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE).save(path, optimize=True)
+    a = np.asarray(img).astype(np.int32)
+    grey = (a.max(axis=2) - a.min(axis=2)) <= 2
+    level = np.round(a.mean(axis=2) / 255 * (GREY_LEVELS - 1)) * 255 / (GREY_LEVELS - 1)
+    a[grey] = np.round(level[grey])[:, None]
+    a = a.astype(np.uint8)
+    flat = a.reshape(-1, 3)
+    colours, index = np.unique(flat, axis=0, return_inverse=True)
+    if len(colours) > 256:
+        Image.fromarray(a).save(path, optimize=True)
+        return
+    out = Image.fromarray(index.reshape(a.shape[:2]).astype(np.uint8), mode="P")
+    out.putpalette(colours.astype(np.uint8).ravel().tolist())
+    out.save(path, optimize=True)
+
+
+GREY_LEVELS = 112  # tone-mapped sphere and anti-aliased text: steps of 0.9 %, hardly visible
+DIFF_LEVELS = 40   # colour steps of the sphere difference map (drawn as iso-bands)
 
 
 def _grid(n, ncols_max=3):
@@ -436,20 +453,20 @@ def figure_sphere(p, path):
         else:
             white = sphere.white_level(Lm)
         ax = axes[k][0]
-        ax.imshow(sphere.tone_map(Lm, white), interpolation="antialiased")
+        ax.imshow(sphere.tone_map(Lm, white), interpolation="nearest")
         ax.set_title("model" if k == 0 else None)
         ax.set_ylabel(f"light {a:g}° from view\nazimuth {b:g}°", fontsize=8)
         if has_truth:
-            axes[k][1].imshow(sphere.tone_map(Lt, white), interpolation="antialiased")
+            axes[k][1].imshow(sphere.tone_map(Lt, white), interpolation="nearest")
             if k == 0:
                 axes[k][1].set_title("truth" if p.truth_kind == "analytic" else "nearest measured sample")
             diff = (Lm - Lt) / white
-            m = np.isfinite(diff)
+            m = g["lit"] & np.isfinite(diff)  # unlit pixels are 0 in both: drawn as background
             dmax = float(np.max(np.abs(diff[m]))) if m.any() else 0.0
             # Colour limit from the 99th percentile, so that a few pixels at the
             # silhouette (grazing view or light) do not wash out the rest.
             lim = _nice(max(float(np.percentile(np.abs(diff[m]), 99)) if m.any() else 0.0, 1e-9))
-            im = axes[k][2].imshow(np.where(m, diff, np.nan), cmap="RdBu_r", vmin=-lim, vmax=lim,
+            im = axes[k][2].imshow(np.where(m, diff, np.nan), cmap=plt.get_cmap("RdBu_r", DIFF_LEVELS), vmin=-lim, vmax=lim,
                                    interpolation="nearest")
             axes[k][2].set_facecolor("0.12")
             if k == 0:

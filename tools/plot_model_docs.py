@@ -165,8 +165,13 @@ def _document(results, notes, sizes):
         if s["truth"].startswith("cook-torrance") and worst > 0.5 and worst > 10 * s["rel_rms"]:
             w(f"**What this shows:** the fit follows the samples at the six measured incidences (in-plane, polar "
               f"and residual figures, rel_rms {_pct(s['rel_rms'])}), but the model is not determined between "
-              f"them: the sphere needs every incidence angle, and there the model is off by a factor "
-              f"{worst:.3g} (relative L2 of the radiance). Only the rendering exposes this.\n")
+              f"them: the sphere needs every incidence angle, and there the error of the rendered radiance is "
+              f"{worst:.3g} times the truth's (relative L2). Only the rendering exposes this; the "
+              f"smoothness penalty below removes it.\n")
+        if rows and s["truth"] == "nearest measured sample":
+            w("Against the nearest measured samples the sphere difference mixes the model's error with the "
+              "nearest-sample picture's own (it is piecewise constant between the six measured incidences); "
+              "it bounds how far the model strays from the measurements, not its accuracy.\n")
         for kind in ("inplane", "polar", "residuals", "sphere"):
             f = f"pictures_{name}_{kind}.png"
             w(f"![{name} {kind}](figures/{f})\n")

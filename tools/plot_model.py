@@ -43,6 +43,7 @@ import os
 import shutil
 import sys
 import tempfile
+import textwrap
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
@@ -437,7 +438,7 @@ def figure_sphere(p, path):
     has_truth = p.truth_kind != "none"
     ncols = 3 if has_truth else 1
     size = p.res["sphere"]
-    fig, axes = plt.subplots(len(lights), ncols, figsize=(2.6 * ncols + (0.6 if has_truth else 0), 3.0 * len(lights) + 0.6),
+    fig, axes = plt.subplots(len(lights), ncols, figsize=(8.4 if has_truth else 5.0, 3.0 * len(lights) + 0.6),
                              squeeze=False)
     rows = []
     for k, (a, b) in enumerate(lights):
@@ -494,9 +495,12 @@ def figure_sphere(p, path):
             for s in ax.spines.values():
                 s.set_visible(False)
     ref = "truth" if has_truth else "model"
-    fig.suptitle(f"Sphere under a point light: {p.title()}\nL = f cos θi, orthographic view; one tone map per row "
-                 f"(white = 99.5th pct. of the {ref}, gamma 1/2.2)" + ("\ndifference colours clipped at its 99th pct."
-                                                                     if has_truth else ""), fontsize=8.5)
+    lines = [f"Sphere under a point light: {p.title()}",
+             f"L = f cos θi, orthographic view; one tone map per row (white = 99.5th pct. of the {ref}, gamma 1/2.2)"]
+    if has_truth:
+        lines.append("difference colours clipped at its 99th pct.")
+    width = int(fig.get_figwidth() * 15)  # characters per line at 8.5 pt
+    fig.suptitle("\n".join(textwrap.fill(t, width) for t in lines), fontsize=8.5)
     fig.tight_layout()
     p.save(fig, path, quantise=False)
     p.summary["sphere"] = rows

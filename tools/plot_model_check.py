@@ -148,6 +148,15 @@ def check_in_span(c, h, out):
         d = max(row["max_abs_diff_over_white"], row["rel_l2"])
         c.expect(d <= IN_SPAN_TOL, f"sphere model = truth, light {row['light_deg']}", f"max diff {d:.2e}")
     check_pngs(c, s)
+    # The same truth given explicitly, and no truth at all.
+    s = _plot(h, model, data, os.path.join(out, "lambert"), "--truth", "oren-nayar", "--sigma", "0", "--rho", "0.8",
+              "--prefix", "explicit_")
+    d = max(max(r["max_abs_diff_over_white"], r["rel_l2"]) for r in s["sphere"])
+    c.expect(d <= IN_SPAN_TOL, "explicit --truth oren-nayar --sigma 0 --rho 0.8: sphere model = truth", f"{d:.2e}")
+    s = _plot(h, model, data, os.path.join(out, "lambert"), "--truth", "none", "--prefix", "none_")
+    c.expect(s["truth"] == "none" and all("rel_l2" not in r for r in s["sphere"]), "--truth none: model only",
+             s["truth"])
+    check_pngs(c, s)
 
 
 def check_cook_torrance(c, h, out):

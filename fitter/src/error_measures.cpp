@@ -8,25 +8,44 @@
 namespace hshfit {
 
 ErrorMeasures MeasureErrors(const Eigen::VectorXd& predicted, const Eigen::VectorXd& truth) {
+  ErrorSums sums;
+  sums.Add(predicted, truth);
+  return sums.Measures();
+}
+
+void ErrorSums::Add(const Eigen::VectorXd& predicted, const Eigen::VectorXd& truth) {
   HSH_CHECK(predicted.size() == truth.size(), "predictions and truth differ in length");
-  ErrorMeasures e;
-  e.n = truth.size();
-  if (e.n == 0) return e;
   const Eigen::VectorXd d = predicted - truth;
-  e.rms = std::sqrt(d.squaredNorm() / double(e.n));
-  const double tn = truth.norm();
-  e.nrmse = tn > 0 ? d.norm() / tn : 0.0;
-  double rel2 = 0;
-  Eigen::Index npos = 0;
-  for (Eigen::Index s = 0; s < e.n; ++s) {
+  d2 += d.squaredNorm();
+  t2 += truth.squaredNorm();
+  n += truth.size();
+  for (Eigen::Index s = 0; s < truth.size(); ++s) {
     if (truth[s] > 0) {
       const double r = d[s] / truth[s];
       rel2 += r * r;
-      e.max_rel = std::max(e.max_rel, std::abs(r));
-      ++npos;
+      max_rel = std::max(max_rel, std::abs(r));
+      ++n_positive;
     }
   }
-  e.rel_rms = npos ? std::sqrt(rel2 / double(npos)) : 0.0;
+}
+
+void ErrorSums::Add(const ErrorSums& part) {
+  d2 += part.d2;
+  t2 += part.t2;
+  rel2 += part.rel2;
+  max_rel = std::max(max_rel, part.max_rel);
+  n += part.n;
+  n_positive += part.n_positive;
+}
+
+ErrorMeasures ErrorSums::Measures() const {
+  ErrorMeasures e;
+  e.n = n;
+  if (n == 0) return e;
+  e.rms = std::sqrt(d2 / double(n));
+  e.nrmse = t2 > 0 ? std::sqrt(d2) / std::sqrt(t2) : 0.0;
+  e.rel_rms = n_positive ? std::sqrt(rel2 / double(n_positive)) : 0.0;
+  e.max_rel = max_rel;
   return e;
 }
 

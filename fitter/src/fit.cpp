@@ -64,106 +64,70 @@ Eigen::MatrixXd TargetValues(const Measurements& data, Target target) {
   return y;
 }
 
-FitReport Fit(const Measurements& data, const FitOptions& options) {
-  const auto t0 = Clock::now();
-  if (const std::string why = options.Invalid(); !why.empty()) throw hsh::Error("fit options: " + why);
+namespace {
+
+// Size of the complement the non-reciprocal check fits beside the basis
+// (0: no check).
+int ComplementSize(const FitOptions& options, int P) {
+  const int Pc = hsh::BasisSize(options.family, options.order, hsh::Part::kComplement);
+  return options.nonreciprocal_check && Pc > 0 && P + Pc <= kMaxComplementCheckSize ? Pc : 0;
+}
+
+// Residual sums of weighted predictions fit_target = W A c against the data.
+ResidualSums ResidualsOf(Eigen::MatrixXd fit_target, const Measurements& data, const FitOptions& options,
+                         const Eigen::MatrixXd& Y, const Eigen::VectorXd& w) {
+  const Eigen::MatrixXd Yw = w.size() ? Eigen::MatrixXd(w.asDiagonal() * Y) : Y;
+  ResidualSums r;
+  r.rss = (Yw - fit_target).colwise().squaredNorm().transpose();
+  if (w.size()) fit_target = w.cwiseInverse().asDiagonal() * fit_target;
+  if (options.target == Target::kBrdfCosCos) fit_target = CosCos(data.x).cwiseInverse().asDiagonal() * fit_target;
+  const Eigen::MatrixXd f = data.BrdfValues();
+  r.errors.resize(f.cols());
+  for (Eigen::Index c = 0; c < f.cols(); ++c) r.errors[c].Add(fit_target.col(c), f.col(c));
+  return r;
+}
+
+// The samples-dependent parts of the solve stage, supplied by Fit (the
+// dense solvers and cross-validation need the samples); empty in a fit from
+// sums alone.
+struct SampleHooks {
+  std::function<Solution(const Eigen::VectorXd& penalty, const SolverOptions&)> dense_solve;
+  std::function<CvCurve(const Eigen::VectorXd& R, const std::vector<double>& abs_grid, int* n_folds)> cross_validate;
+};
+
+FitReport Solve(const FitSums& sums_in, const FitOptions& options, const std::vector<std::string>& channels,
+                bool weighted, const std::function<ResidualSums(const Eigen::MatrixXd&)>& residuals,
+                const SampleHooks& hooks) {
   auto progress = [&](const std::string& stage, double f) {
     if (options.progress) options.progress(stage, f);
   };
-  const Eigen::Index S = data.size();
-  const int C = data.n_channels();
+  const Solver solver = sums_in.solver;
+  const auto basis = hsh::MakeBasis(options.family, options.order);
+  const int P = basis->size();
+  const int Pc = sums_in.complement ? ComplementSize(options, P) : 0;
+  const bool complement = Pc > 0;
+  HSH_CHECK(sums_in.complement == complement, "fit sums: complement columns do not match the options");
 
-  // Per-channel sigmas that differ between channels need one weighting each:
-  // fit the channels one by one and merge.
-  if (options.use_sigma && data.sigma.cols() > 1 && C > 1) {
-    FitReport merged;
-    for (int c = 0; c < C; ++c) {
-      FitOptions o = options;
-      FitReport r = Fit(data.Channel(c), o);
-      if (c == 0) {
-        merged = r;
-        continue;
-      }
-      merged.channels.push_back(r.channels[0]);
-      Eigen::MatrixXd coef(r.model.coefficients.rows(), merged.model.coefficients.cols() + 1);
-      coef << merged.model.coefficients, r.model.coefficients;
-      merged.model.coefficients = coef;
-      merged.model.channels.push_back(r.model.channels[0]);
-      Eigen::VectorXd s2(merged.model.sigma2.size() + r.model.sigma2.size());
-      s2 << merged.model.sigma2, r.model.sigma2;
-      merged.model.sigma2 = s2;
-      for (const auto& w : r.warnings) merged.warnings.push_back(data.channels[c] + ": " + w);
-    }
-    merged.warnings.push_back("per-channel sigmas: channels fitted one by one (covariance is channel 0's)");
-    merged.time_total_s = Seconds(t0);
-    return merged;
+  // Normal equations (of [basis, complement] too): accumulated, or from the R factor.
+  NormalEquations tsqr_ne, tsqr_joint;
+  if (solver == Solver::kTsqr) {
+    TsqrNormalEquations(sums_in.tsqr, P, &tsqr_ne.G, &tsqr_ne.B, &tsqr_ne.yy);
+    tsqr_ne.n_samples = sums_in.tsqr.n_rows;
+    if (complement) TsqrNormalEquations(sums_in.tsqr, P + Pc, &tsqr_joint.G, &tsqr_joint.B, &tsqr_joint.yy);
   }
+  const NormalEquations& ne = solver == Solver::kTsqr ? tsqr_ne : sums_in.ne;
+  const Eigen::Index S = ne.n_samples;
+  const int C = static_cast<int>(ne.B.cols());
+  HSH_CHECK(static_cast<int>(channels.size()) == C, "fit sums: channel names do not match the values");
 
   FitReport rep;
   rep.n_samples = S;
-  const auto basis = hsh::MakeBasis(options.family, options.order);
-  const int P = basis->size();
-  const Eigen::MatrixXd Y = TargetValues(data, options.target);
-
-  Eigen::VectorXd w;  // row weights 1/sigma (in target units)
-  const bool weighted = options.use_sigma && data.sigma.size() > 0;
-  if (weighted) {
-    w = data.sigma.col(0).cwiseInverse();
-    if (options.target == Target::kBrdfCosCos) w = w.cwiseQuotient(CosCos(data.x));
-    if (data.quantity == Quantity::kBrdfCos) {
-      // sigma is in the units of the stored values (f cos theta_o).
-      for (Eigen::Index s = 0; s < S; ++s) w[s] *= std::cos(data.x.theta_o[s]);
-    }
-  }
   if (S < P)
     rep.warnings.push_back(std::to_string(S) + " samples for " + std::to_string(P) +
                            " coefficients: the data cannot determine the model without regularisation");
-
-  Solver solver = options.solver.solver;
-  if (solver == Solver::kQr && double(S) * double(P) > kMaxHeldDesign) {
-    solver = Solver::kTsqr;
-    rep.warnings.push_back("solver qr ran as tsqr (the " + std::to_string(S) + " x " + std::to_string(P) +
-                           " design is not held in memory)");
-  }
-  // llt/ldlt stream the normal equations, tsqr the R factor; the others hold A.
-  const bool need_A = !UsesNormalEquations(solver) && solver != Solver::kTsqr;
-
-  // The complement (for the non-reciprocal energy) is streamed in the same
-  // pass as the basis when the fit streams.
-  const int Pc = hsh::BasisSize(options.family, options.order, hsh::Part::kComplement);
-  const bool complement = options.nonreciprocal_check && Pc > 0 && P + Pc <= kMaxComplementCheckSize;
-  const auto comp = complement ? hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement) : nullptr;
-  std::vector<const hsh::Basis*> bases{basis.get()};
-  if (complement) bases.push_back(comp.get());
-
-  // Design (dense solvers) or normal equations / R factor (streaming solvers).
-  progress("building design", 0.0);
-  const auto tb = Clock::now();
-  Eigen::MatrixXd A;
-  NormalEquations ne, joint;  // joint: of [basis, complement] when streamed
-  TsqrFactor tsqr;
-  const Eigen::MatrixXd Yw = weighted ? Eigen::MatrixXd(w.asDiagonal() * Y) : Y;
-  if (need_A) {
-    A = BuildDesignMatrix(*basis, data.x, w);
-    ne.G = Gram(A);
-    ne.B = A.transpose() * Yw;
-    ne.yy = Yw.colwise().squaredNorm().transpose();
-  } else if (solver == Solver::kTsqr) {
-    tsqr = TsqrFactorise(bases, data.x, Y, w);
-    TsqrNormalEquations(tsqr, P, &ne.G, &ne.B, &ne.yy);
-    if (complement) TsqrNormalEquations(tsqr, P + Pc, &joint.G, &joint.B, &joint.yy);
-  } else if (complement) {
-    joint = AccumulateNormalEquations(bases, data.x, Y, w);
-    ne.G = joint.G.topLeftCorner(P, P);
-    ne.B = joint.B.topRows(P);
-    ne.yy = joint.yy;
-  } else {
-    ne = AccumulateNormalEquations(*basis, data.x, Y, w);
-  }
-  ne.n_samples = S;
-  rep.time_build_s = Seconds(tb);
-  if (need_A) rep.design_zero_fraction = double((A.array() == 0.0).count()) / double(std::max<Eigen::Index>(A.size(), 1));
-  progress("building design", 1.0);
+  if (solver != options.solver.solver)
+    rep.warnings.push_back("solver " + ToString(options.solver.solver) + " ran as " + ToString(solver) + " (the " +
+                           std::to_string(S) + " x " + std::to_string(P) + " design is not held in memory)");
 
   // Condition and rank of the weighted design from the Gram eigenvalues
   // (with eigenvectors when there is no penalty: they serve the statistics).
@@ -192,12 +156,11 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
       lambda = rep.lambda_grid[std::min_element(rep.lambda_score.begin(), rep.lambda_score.end()) -
                                rep.lambda_score.begin()];
     } else {
+      if (!hooks.cross_validate) throw hsh::Error("fit: the cv lambda rule needs the samples in one process (use gcv)");
       int n_folds = 0;
-      const auto fold = MakeFolds(data.x, options.fold_kind, options.folds, hsh::IsIsotropic(options.family),
-                                  options.seed, &n_folds);
       std::vector<double> abs_grid;
       for (double l : rep.lambda_grid) abs_grid.push_back(l * S);
-      const CvCurve cv = CrossValidate(*basis, data.x, Y, w, fold, n_folds, R, abs_grid);
+      const CvCurve cv = hooks.cross_validate(R, abs_grid, &n_folds);
       rep.lambda_score = cv.mse;
       lambda = rep.lambda_grid[cv.best];
       rep.lambda_rule += " (" + std::to_string(n_folds) + " " + ToString(options.fold_kind) + " folds)";
@@ -222,9 +185,12 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
   const auto ts = Clock::now();
   SolverOptions solver_options = options.solver;
   solver_options.solver = solver;
-  Solution sol = solver == Solver::kTsqr           ? TsqrSolve(tsqr, P, penalty)
+  const bool dense = solver != Solver::kTsqr && !UsesNormalEquations(solver);
+  if (dense && !hooks.dense_solve)
+    throw hsh::Error("fit: solver " + ToString(solver) + " needs the design in one process (use llt, ldlt or tsqr)");
+  Solution sol = solver == Solver::kTsqr           ? TsqrSolve(sums_in.tsqr, P, penalty)
                  : UsesNormalEquations(solver) ? SolveNormalEquations(ne.G, ne.B, penalty, solver)
-                                               : SolveLeastSquares(A, Yw, penalty, solver_options);
+                                               : hooks.dense_solve(penalty, solver_options);
   rep.time_solve_s = Seconds(ts);
   rep.solver_rank = sol.rank;
   if (!sol.coefficients.allFinite())
@@ -258,14 +224,11 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
       if (inv[k] > 0) rep.dof += 1.0 - inv[k] * qdq[k];
   }
 
-  Eigen::MatrixXd fit_target = need_A ? Eigen::MatrixXd(A * sol.coefficients)
-                                      : PredictRows(*basis, data.x, sol.coefficients, w);
-  // fit_target is weighted; residuals in weighted units for energies.
-  const Eigen::MatrixXd resid_w = Yw - fit_target;
-  rep.residual_energy_fraction = resid_w.squaredNorm() / std::max(Yw.squaredNorm(), 1e-300);
-  if (weighted) fit_target = w.cwiseInverse().asDiagonal() * fit_target;
-  Eigen::MatrixXd f_hat = fit_target, f = data.BrdfValues();
-  if (options.target == Target::kBrdfCosCos) f_hat = CosCos(data.x).cwiseInverse().asDiagonal() * f_hat;
+  // Residuals over all samples (weighted units for energies).
+  const ResidualSums res = residuals(sol.coefficients);
+  HSH_CHECK(res.rss.size() == C && static_cast<int>(res.errors.size()) == C, "residual sums: one per channel");
+  const double yy_total = std::max(ne.yy.sum(), 1e-300);
+  rep.residual_energy_fraction = res.rss.sum() / yy_total;
 
   Model& m = rep.model;
   m.family = options.family;
@@ -273,15 +236,15 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
   m.target = options.target;
   m.index = basis->index();
   m.coefficients = sol.coefficients;
-  m.channels = data.channels;
+  m.channels = channels;
   m.lambda = lambda;
   m.solver = ToString(solver);
   m.sigma2.resize(C);
   for (int c = 0; c < C; ++c) {
     ChannelFit ch;
-    ch.name = data.channels[c];
-    ch.train = MeasureErrors(f_hat.col(c), f.col(c));
-    const double rss = resid_w.col(c).squaredNorm();
+    ch.name = channels[c];
+    ch.train = res.errors[c].Measures();
+    const double rss = res.rss[c];
     const double dfree = double(S) - rep.dof;
     ch.sigma2 = dfree > 0 ? rss / dfree : std::numeric_limits<double>::quiet_NaN();
     // Known sigmas: the covariance is absolute (scale 1); otherwise scaled by
@@ -306,13 +269,14 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
   // Energy the non-reciprocal complement would add (what the projection removed).
   if (complement) {
     progress("complement check", 0.0);
-    // Normal equations of [B, complement] (streamed with the fit, or here
-    // for the dense solvers); the residual of the joint fit is
+    // Normal equations of [B, complement] (streamed with the fit, or
+    // accumulated beside the held design); the residual of the joint fit is
     // yy - b^T N^+ b, with N^+ a truncated eigen pseudo-inverse (eigenvalues
     // below 1e-12 of the largest dropped). An estimate accurate to ~1e-12
     // cond^2 of ||y||^2, far below the energies it reports.
-    if (need_A) joint = AccumulateNormalEquations(bases, data.x, Y, w);
-    Eigen::MatrixXd& Nf = joint.G;
+    const auto comp = hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement);
+    const NormalEquations& joint = solver == Solver::kTsqr ? tsqr_joint : sums_in.joint;
+    Eigen::MatrixXd Nf = joint.G;
     Nf.diagonal().head(P) += penalty;
     Nf.diagonal().tail(Pc) += (lambda * double(S)) * PenaltyWeights(comp->index(), options.regulariser);
     const Eigen::MatrixXd& Bf = joint.B;
@@ -323,33 +287,108 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
     for (Eigen::Index k = 0; k < evf.size(); ++k)
       if (evf[k] > 1e-12 * evf.maxCoeff()) explained_full += z.row(k).squaredNorm() / evf[k];
     const double rss_full = std::max(0.0, ne.yy.sum() - explained_full);
-    rep.nonreciprocal_energy_fraction =
-        std::max(0.0, resid_w.squaredNorm() - rss_full) / std::max(Yw.squaredNorm(), 1e-300);
+    rep.nonreciprocal_energy_fraction = std::max(0.0, res.rss.sum() - rss_full) / yy_total;
     progress("complement check", 1.0);
   }
+  m.strings["weighted"] = weighted ? "sigma" : "none";
+  return rep;
+}
 
-  if (options.validate) {
-    progress("validating", 0.0);
-    int n_folds = 0;
-    const auto fold = MakeFolds(data.x, options.fold_kind, options.folds, hsh::IsIsotropic(options.family),
-                                options.seed, &n_folds);
-    Eigen::MatrixXd held = CrossValidatedPredictions(*basis, data.x, Y, w, fold, n_folds, R, lambda * double(S));
-    if (options.target == Target::kBrdfCosCos) held = CosCos(data.x).cwiseInverse().asDiagonal() * held;
-    for (int c = 0; c < C; ++c) rep.validation.push_back(MeasureErrors(held.col(c), f.col(c)));
-    rep.validation_folds = std::to_string(n_folds) + " " + ToString(options.fold_kind) + " folds";
-    m.numbers["validation_rel_rms"] = 0;
-    m.numbers["validation_nrmse"] = 0;
-    for (const auto& e : rep.validation) {
-      m.numbers["validation_rel_rms"] += e.rel_rms / C;
-      m.numbers["validation_nrmse"] += e.nrmse / C;
-    }
-    m.strings["validation_folds"] = rep.validation_folds;
-    progress("validating", 1.0);
+}  // namespace
+
+Eigen::VectorXd FitRowWeights(const Measurements& data, const FitOptions& options) {
+  Eigen::VectorXd w;
+  if (!options.use_sigma || data.sigma.size() == 0) return w;
+  w = data.sigma.col(0).cwiseInverse();
+  if (options.target == Target::kBrdfCosCos) w = w.cwiseQuotient(CosCos(data.x));
+  if (data.quantity == Quantity::kBrdfCos) {
+    // sigma is in the units of the stored values (f cos theta_o).
+    for (Eigen::Index s = 0; s < data.size(); ++s) w[s] *= std::cos(data.x.theta_o[s]);
   }
+  return w;
+}
 
-  if (options.physical_checks) {
-    progress("physical checks", 0.0);
-    rep.physics = CheckPhysics(m, data);
+Solver FitSolver(const FitOptions& options, Eigen::Index S, bool streaming) {
+  Solver solver = options.solver.solver;
+  const double P = hsh::BasisSize(options.family, options.order, hsh::Part::kReciprocal);
+  if (solver == Solver::kQr && double(S) * P > kMaxHeldDesign) solver = Solver::kTsqr;
+  if (streaming && solver != Solver::kTsqr && !UsesNormalEquations(solver))
+    throw hsh::Error("solver " + ToString(solver) + " holds the whole design: a fit from sums needs llt, ldlt or tsqr");
+  return solver;
+}
+
+FitSums AccumulateFitSums(const Measurements& data, const FitOptions& options, Solver solver) {
+  HSH_CHECK(solver == Solver::kTsqr || UsesNormalEquations(solver), "fit sums: solver must stream (llt, ldlt, tsqr)");
+  const auto basis = hsh::MakeBasis(options.family, options.order);
+  const int P = basis->size();
+  const int Pc = ComplementSize(options, P);
+  const auto comp = Pc > 0 ? hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement) : nullptr;
+  std::vector<const hsh::Basis*> bases{basis.get()};
+  if (comp) bases.push_back(comp.get());
+  const Eigen::MatrixXd Y = TargetValues(data, options.target);
+  const Eigen::VectorXd w = FitRowWeights(data, options);
+  FitSums sums;
+  sums.solver = solver;
+  sums.complement = Pc > 0;
+  if (solver == Solver::kTsqr) {
+    sums.tsqr = TsqrFactorise(bases, data.x, Y, w);
+  } else if (comp) {
+    sums.joint = AccumulateNormalEquations(bases, data.x, Y, w);
+    sums.ne.G = sums.joint.G.topLeftCorner(P, P);
+    sums.ne.B = sums.joint.B.topRows(P);
+    sums.ne.yy = sums.joint.yy;
+  } else {
+    sums.ne = AccumulateNormalEquations(*basis, data.x, Y, w);
+  }
+  sums.ne.n_samples = sums.joint.n_samples = data.size();
+  return sums;
+}
+
+void CombineFitSums(FitSums* sums, const FitSums& other) {
+  HSH_CHECK(sums->solver == other.solver && sums->complement == other.complement, "fit sums of different fits");
+  if (sums->solver == Solver::kTsqr) {
+    TsqrCombine(&sums->tsqr, other.tsqr);
+  } else {
+    for (auto [a, b] : {std::pair{&sums->ne, &other.ne}, std::pair{&sums->joint, &other.joint}}) {
+      if (b->G.size() == 0) continue;
+      a->G += b->G;
+      a->B += b->B;
+      a->yy += b->yy;
+    }
+  }
+  sums->ne.n_samples += other.ne.n_samples;
+  sums->joint.n_samples += other.joint.n_samples;
+}
+
+void ResidualSums::Add(const ResidualSums& part) {
+  if (rss.size() == 0) {
+    *this = part;
+    return;
+  }
+  HSH_CHECK(rss.size() == part.rss.size(), "residual sums of different channel counts");
+  rss += part.rss;
+  for (size_t c = 0; c < errors.size(); ++c) errors[c].Add(part.errors[c]);
+}
+
+ResidualSums FitResiduals(const Measurements& data, const FitOptions& options, const Eigen::MatrixXd& coefficients) {
+  const auto basis = hsh::MakeBasis(options.family, options.order);
+  const Eigen::VectorXd w = FitRowWeights(data, options);
+  return ResidualsOf(PredictRows(*basis, data.x, coefficients, w), data, options, TargetValues(data, options.target), w);
+}
+
+FitReport SolveFitSums(const FitSums& sums, const FitOptions& options, const std::vector<std::string>& channels,
+                       bool weighted, const std::function<ResidualSums(const Eigen::MatrixXd&)>& residuals) {
+  if (const std::string why = options.Invalid(); !why.empty()) throw hsh::Error("fit options: " + why);
+  return Solve(sums, options, channels, weighted, residuals, SampleHooks{});
+}
+
+void FinishFitReport(FitReport* report, const FitOptions& options, const PhysicalCheck* physics,
+                     double total_seconds) {
+  FitReport& rep = *report;
+  Model& m = rep.model;
+  const int C = static_cast<int>(rep.channels.size());
+  if (physics) {
+    rep.physics = *physics;
     rep.physics_checked = true;
     if (rep.physics.min_value < 0)
       rep.warnings.push_back("model is negative somewhere (min " + Format(rep.physics.min_value) + " sr^-1 on " +
@@ -357,11 +396,10 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
     if (rep.physics.albedo_max > 1)
       rep.warnings.push_back("directional albedo exceeds 1 (max " + Format(rep.physics.albedo_max) +
                              " at theta_i = " + Format(rep.physics.albedo_max_theta_i * 180 / hsh::kPi) + " deg)");
-    progress("physical checks", 1.0);
   }
 
   // Provenance and statistics in the model file.
-  m.numbers["n_samples"] = double(S);
+  m.numbers["n_samples"] = double(rep.n_samples);
   m.numbers["condition"] = rep.condition;
   m.numbers["rank"] = rep.rank;
   if (rep.solver_rank >= 0) m.numbers["solver_rank"] = rep.solver_rank;
@@ -383,15 +421,133 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
   }
   m.strings["regulariser"] = ToString(options.regulariser);
   m.strings["lambda_rule"] = rep.lambda_rule;
-  m.strings["weighted"] = weighted ? "sigma" : "none";
   if (options.solver.loss != Loss::kNone) m.strings["loss"] = ToString(options.solver.loss);
   std::string warn;
   for (const auto& s : rep.warnings) warn += (warn.empty() ? "" : "; ") + s;
   if (!warn.empty()) m.strings["warnings"] = warn;
-  rep.time_total_s = Seconds(t0);
+  rep.time_total_s = total_seconds;
   m.numbers["time_build_s"] = rep.time_build_s;
   m.numbers["time_solve_s"] = rep.time_solve_s;
   m.numbers["time_s"] = rep.time_total_s;
+}
+
+FitReport Fit(const Measurements& data, const FitOptions& options) {
+  const auto t0 = Clock::now();
+  if (const std::string why = options.Invalid(); !why.empty()) throw hsh::Error("fit options: " + why);
+  auto progress = [&](const std::string& stage, double f) {
+    if (options.progress) options.progress(stage, f);
+  };
+  const int C = data.n_channels();
+
+  // Per-channel sigmas that differ between channels need one weighting each:
+  // fit the channels one by one and merge.
+  if (options.use_sigma && data.sigma.cols() > 1 && C > 1) {
+    FitReport merged;
+    for (int c = 0; c < C; ++c) {
+      FitOptions o = options;
+      FitReport r = Fit(data.Channel(c), o);
+      if (c == 0) {
+        merged = r;
+        continue;
+      }
+      merged.channels.push_back(r.channels[0]);
+      Eigen::MatrixXd coef(r.model.coefficients.rows(), merged.model.coefficients.cols() + 1);
+      coef << merged.model.coefficients, r.model.coefficients;
+      merged.model.coefficients = coef;
+      merged.model.channels.push_back(r.model.channels[0]);
+      Eigen::VectorXd s2(merged.model.sigma2.size() + r.model.sigma2.size());
+      s2 << merged.model.sigma2, r.model.sigma2;
+      merged.model.sigma2 = s2;
+      for (const auto& w : r.warnings) merged.warnings.push_back(data.channels[c] + ": " + w);
+    }
+    merged.warnings.push_back("per-channel sigmas: channels fitted one by one (covariance is channel 0's)");
+    merged.time_total_s = Seconds(t0);
+    return merged;
+  }
+
+  const auto basis = hsh::MakeBasis(options.family, options.order);
+  const int P = basis->size();
+  const Eigen::MatrixXd Y = TargetValues(data, options.target);
+  const Eigen::VectorXd w = FitRowWeights(data, options);
+  const bool weighted = w.size() > 0;
+  const Solver solver = FitSolver(options, data.size(), false);
+  // llt/ldlt stream the normal equations, tsqr the R factor; the others hold A.
+  const bool need_A = !UsesNormalEquations(solver) && solver != Solver::kTsqr;
+
+  // Design (dense solvers) or normal equations / R factor (streaming solvers).
+  progress("building design", 0.0);
+  const auto tb = Clock::now();
+  Eigen::MatrixXd A;
+  FitSums sums;
+  double zero_fraction = -1;
+  if (need_A) {
+    A = BuildDesignMatrix(*basis, data.x, w);
+    const Eigen::MatrixXd Yw = weighted ? Eigen::MatrixXd(w.asDiagonal() * Y) : Y;
+    sums.solver = solver;
+    sums.ne.G = Gram(A);
+    sums.ne.B = A.transpose() * Yw;
+    sums.ne.yy = Yw.colwise().squaredNorm().transpose();
+    sums.ne.n_samples = data.size();
+    const int Pc = ComplementSize(options, P);
+    if (Pc > 0) {
+      const auto comp = hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement);
+      sums.complement = true;
+      sums.joint = AccumulateNormalEquations({basis.get(), comp.get()}, data.x, Y, w);
+    }
+    zero_fraction = double((A.array() == 0.0).count()) / double(std::max<Eigen::Index>(A.size(), 1));
+  } else {
+    sums = AccumulateFitSums(data, options, solver);
+  }
+  const double time_build = Seconds(tb);
+  progress("building design", 1.0);
+
+  SampleHooks hooks;
+  hooks.dense_solve = [&](const Eigen::VectorXd& penalty, const SolverOptions& so) {
+    const Eigen::MatrixXd Yw = weighted ? Eigen::MatrixXd(w.asDiagonal() * Y) : Y;
+    return SolveLeastSquares(A, Yw, penalty, so);
+  };
+  hooks.cross_validate = [&](const Eigen::VectorXd& R, const std::vector<double>& abs_grid, int* n_folds) {
+    const auto fold = MakeFolds(data.x, options.fold_kind, options.folds, hsh::IsIsotropic(options.family),
+                                options.seed, n_folds);
+    return CrossValidate(*basis, data.x, Y, w, fold, *n_folds, R, abs_grid);
+  };
+  auto residuals = [&](const Eigen::MatrixXd& c) {
+    return need_A ? ResidualsOf(A * c, data, options, Y, w) : FitResiduals(data, options, c);
+  };
+  FitReport rep = Solve(sums, options, data.channels, weighted, residuals, hooks);
+  rep.time_build_s = time_build;
+  rep.design_zero_fraction = zero_fraction;
+  const double lambda = rep.lambda;
+  Model& m = rep.model;
+
+  if (options.validate) {
+    progress("validating", 0.0);
+    int n_folds = 0;
+    const auto fold = MakeFolds(data.x, options.fold_kind, options.folds, hsh::IsIsotropic(options.family),
+                                options.seed, &n_folds);
+    const Eigen::VectorXd R = PenaltyWeights(basis->index(), options.regulariser);
+    Eigen::MatrixXd held = CrossValidatedPredictions(*basis, data.x, Y, w, fold, n_folds, R, lambda * double(data.size()));
+    if (options.target == Target::kBrdfCosCos) held = CosCos(data.x).cwiseInverse().asDiagonal() * held;
+    const Eigen::MatrixXd f = data.BrdfValues();
+    for (int c = 0; c < C; ++c) rep.validation.push_back(MeasureErrors(held.col(c), f.col(c)));
+    rep.validation_folds = std::to_string(n_folds) + " " + ToString(options.fold_kind) + " folds";
+    m.numbers["validation_rel_rms"] = 0;
+    m.numbers["validation_nrmse"] = 0;
+    for (const auto& e : rep.validation) {
+      m.numbers["validation_rel_rms"] += e.rel_rms / C;
+      m.numbers["validation_nrmse"] += e.nrmse / C;
+    }
+    m.strings["validation_folds"] = rep.validation_folds;
+    progress("validating", 1.0);
+  }
+
+  PhysicalCheck physics;
+  if (options.physical_checks) {
+    progress("physical checks", 0.0);
+    physics = CheckPhysics(m, data);
+    progress("physical checks", 1.0);
+  }
+  FinishFitReport(&rep, options, options.physical_checks ? &physics : nullptr, Seconds(t0));
   return rep;
 }
 

@@ -345,6 +345,26 @@ Eigen::MatrixXd File::ReadDoubles(const std::string& obj) const {
   return m;
 }
 
+Eigen::MatrixXd File::ReadDoubleRows(const std::string& obj, hsize_t begin, hsize_t end) const {
+  hsize_t rows = 0, cols = 0;
+  Handle d = OpenTyped(*this, file_.get(), obj, H5T_FLOAT, 8, "float64", &rows, &cols);
+  if (begin > end || end > rows)
+    Fail(obj, "rows [" + std::to_string(begin) + ", " + std::to_string(end) + ") outside the " +
+                  std::to_string(rows) + " rows of the dataset");
+  RowMajor m(static_cast<Eigen::Index>(end - begin), static_cast<Eigen::Index>(cols));
+  if (m.size() == 0) return m;
+  const int rank = static_cast<int>(Shape(obj).size());
+  Handle file_space(H5Dget_space(d.get()), H5Sclose);
+  const hsize_t start[2] = {begin, 0}, count[2] = {end - begin, cols};
+  Handle mem_space(H5Screate_simple(rank, count, nullptr), H5Sclose);
+  if (!file_space.valid() || !mem_space.valid() ||
+      H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr) < 0 ||
+      H5Dread(d.get(), H5T_NATIVE_DOUBLE, mem_space.get(), file_space.get(), H5P_DEFAULT, m.data()) < 0)
+    Fail(obj, "cannot read rows [" + std::to_string(begin) + ", " + std::to_string(end) +
+                  ") (truncated or corrupt file)");
+  return m;
+}
+
 IntMatrix File::ReadIntegers(const std::string& obj) const {
   hsize_t rows = 0, cols = 0;
   Handle d = OpenTyped(*this, file_.get(), obj, H5T_INTEGER, 0, "an integer type", &rows, &cols);

@@ -89,6 +89,9 @@ class File {
   // Reads a float64 dataset of rank 1 (as a column) or 2; throws naming the
   // dataset when it is missing, not float64, or of another rank.
   Eigen::MatrixXd ReadDoubles(const std::string& obj) const;
+  // Rows [begin, end) of the same (a hyperslab read: only those rows are
+  // read from the file); throws when the range is outside the dataset.
+  Eigen::MatrixXd ReadDoubleRows(const std::string& obj, hsize_t begin, hsize_t end) const;
   // Reads an integer dataset of rank 1 or 2 into int (range-checked).
   Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic> ReadIntegers(const std::string& obj) const;
   // Writes `m` as float64 [rows] when `rank` is 1 (m must be one column) or

@@ -14,30 +14,42 @@ std::string Samples(const std::string& name) { return "/samples/" + name; }
 
 }  // namespace
 
-Measurements ReadMeasurements(const std::string& path) {
+namespace {
+
+// Rows [begin, end) of the file (end < 0: all rows), checked as described
+// in the header.
+Measurements ReadRows(const std::string& path, Eigen::Index begin, Eigen::Index end) {
   const h5::File f = h5::File::OpenRead(path);
   h5::CheckFormat(f, kFormat, kFormatVersion);
   Measurements m;
 
   // Direction pairs: four float64 [S] of one length S > 0.
-  Eigen::VectorXd* angles[4] = {&m.x.theta_i, &m.x.phi_i, &m.x.theta_o, &m.x.phi_o};
+  std::vector<hsize_t> shape[4];
   for (int k = 0; k < 4; ++k) {
     const std::string name = Samples(kAngles[k]);
-    if (f.Shape(name).size() != 1) f.Fail(name, "expected a 1-D dataset [S]");
-    *angles[k] = f.ReadDoubles(name).col(0);
-    if (angles[k]->size() == 0) f.Fail(name, "empty dataset (no samples)");
-    if (angles[k]->size() != angles[0]->size())
-      f.Fail(name, "length " + std::to_string(angles[k]->size()) + " differs from " +
-                       Samples(kAngles[0]) + " (" + std::to_string(angles[0]->size()) + ")");
+    shape[k] = f.Shape(name);
+    if (shape[k].size() != 1) f.Fail(name, "expected a 1-D dataset [S]");
+    if (shape[k][0] == 0) f.Fail(name, "empty dataset (no samples)");
+    if (shape[k][0] != shape[0][0])
+      f.Fail(name, "length " + std::to_string(shape[k][0]) + " differs from " + Samples(kAngles[0]) + " (" +
+                       std::to_string(shape[0][0]) + ")");
   }
-  const Eigen::Index n = m.x.theta_i.size();
+  const Eigen::Index n = static_cast<Eigen::Index>(shape[0][0]);
+  if (end < 0) end = n;
+  if (begin < 0 || begin >= end || end > n)
+    f.Fail(Samples(kAngles[0]), "rows [" + std::to_string(begin) + ", " + std::to_string(end) +
+                                    ") are not a non-empty range of the " + std::to_string(n) + " samples");
+  const hsize_t b = static_cast<hsize_t>(begin), e = static_cast<hsize_t>(end);
+  Eigen::VectorXd* angles[4] = {&m.x.theta_i, &m.x.phi_i, &m.x.theta_o, &m.x.phi_o};
+  for (int k = 0; k < 4; ++k) *angles[k] = f.ReadDoubleRows(Samples(kAngles[k]), b, e).col(0);
 
   const std::string value = Samples("value");
-  if (f.Shape(value).size() != 2) f.Fail(value, "expected a 2-D dataset [S, C]");
-  m.value = f.ReadDoubles(value);
-  if (m.value.rows() != n)
-    f.Fail(value, std::to_string(m.value.rows()) + " rows, expected S = " + std::to_string(n));
-  if (m.value.cols() == 0) f.Fail(value, "no channels (C = 0)");
+  const std::vector<hsize_t> vshape = f.Shape(value);
+  if (vshape.size() != 2) f.Fail(value, "expected a 2-D dataset [S, C]");
+  if (static_cast<Eigen::Index>(vshape[0]) != n)
+    f.Fail(value, std::to_string(vshape[0]) + " rows, expected S = " + std::to_string(n));
+  if (vshape[1] == 0) f.Fail(value, "no channels (C = 0)");
+  m.value = f.ReadDoubleRows(value, b, e);
   if (!f.HasAttribute(value, "channels")) f.Fail(value + " attribute channels", "missing");
   m.channels = f.ReadStrings(value, "channels");
   if (static_cast<Eigen::Index>(m.channels.size()) != m.value.cols())
@@ -46,10 +58,13 @@ Measurements ReadMeasurements(const std::string& path) {
 
   const std::string sigma = Samples("sigma");
   if (f.HasObject(sigma)) {
-    m.sigma = f.ReadDoubles(sigma);
-    if (m.sigma.rows() != n || (m.sigma.cols() != 1 && m.sigma.cols() != m.value.cols()))
+    const std::vector<hsize_t> sshape = f.Shape(sigma);
+    const hsize_t scols = sshape.size() == 2 ? sshape[1] : 1;
+    if (sshape.empty() || sshape.size() > 2 || static_cast<Eigen::Index>(sshape[0]) != n ||
+        (scols != 1 && scols != vshape[1]))
       f.Fail(sigma, "shape must be [S] or [S, C] with S = " + std::to_string(n) +
-                        ", C = " + std::to_string(m.value.cols()));
+                        ", C = " + std::to_string(vshape[1]));
+    m.sigma = f.ReadDoubleRows(sigma, b, e);
   }
 
   if (!f.HasAttribute("/", "quantity")) f.Fail("attribute quantity", "missing");
@@ -60,8 +75,25 @@ Measurements ReadMeasurements(const std::string& path) {
     f.Fail("attribute quantity", e.what());
   }
   if (f.HasAttribute("/", "source")) m.source = f.ReadString("/", "source");
-  m.Validate(path);
+  m.Validate(path, begin);
   return m;
+}
+
+}  // namespace
+
+Measurements ReadMeasurements(const std::string& path) { return ReadRows(path, 0, -1); }
+
+Measurements ReadMeasurements(const std::string& path, Eigen::Index begin, Eigen::Index end) {
+  return ReadRows(path, begin, end);
+}
+
+Eigen::Index CountMeasurements(const std::string& path) {
+  const h5::File f = h5::File::OpenRead(path);
+  h5::CheckFormat(f, kFormat, kFormatVersion);
+  const std::string name = Samples(kAngles[0]);
+  const std::vector<hsize_t> shape = f.Shape(name);
+  if (shape.size() != 1) f.Fail(name, "expected a 1-D dataset [S]");
+  return static_cast<Eigen::Index>(shape[0]);
 }
 
 void WriteMeasurements(const std::string& path, const Measurements& m) {

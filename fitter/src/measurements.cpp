@@ -68,7 +68,7 @@ Eigen::MatrixXd Measurements::BrdfValues() const {
   return f;
 }
 
-void Measurements::Validate(const std::string& where) const {
+void Measurements::Validate(const std::string& where, Eigen::Index first_row) const {
   auto fail = [&](const std::string& what) { throw hsh::Error(where + ": " + what); };
   const Eigen::Index n = x.size();
   if (n == 0) fail("no samples");
@@ -90,23 +90,23 @@ void Measurements::Validate(const std::string& where) const {
     const double a[4] = {x.theta_i[s], x.phi_i[s], x.theta_o[s], x.phi_o[s]};
     const char* names[4] = {"theta_i", "phi_i", "theta_o", "phi_o"};
     for (int k = 0; k < 4; ++k) {
-      if (!std::isfinite(a[k])) fail("row " + std::to_string(s) + ": " + names[k] + " is not finite");
+      if (!std::isfinite(a[k])) fail("row " + std::to_string(first_row + s) + ": " + names[k] + " is not finite");
     }
     for (int k : {0, 2}) {
       if (a[k] < -hsh::kThetaTolerance || a[k] > tmax) {
         std::ostringstream os;
-        os << "row " << s << ": " << names[k] << " = " << a[k]
+        os << "row " << first_row + s << ": " << names[k] << " = " << a[k]
            << " rad is outside [0, pi/2] (angles must be in radians)";
         fail(os.str());
       }
     }
     for (Eigen::Index c = 0; c < value.cols(); ++c) {
       if (!std::isfinite(value(s, c)))
-        fail("row " + std::to_string(s) + ", channel " + channels[c] + ": value is not finite");
+        fail("row " + std::to_string(first_row + s) + ", channel " + channels[c] + ": value is not finite");
     }
     for (Eigen::Index c = 0; c < sigma.cols(); ++c) {
       if (!std::isfinite(sigma(s, c)) || sigma(s, c) <= 0)
-        fail("row " + std::to_string(s) + ": sigma must be finite and > 0");
+        fail("row " + std::to_string(first_row + s) + ": sigma must be finite and > 0");
     }
   }
 }

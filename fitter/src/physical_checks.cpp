@@ -33,7 +33,24 @@ std::array<double, 6> Embed(hsh::Direction in, hsh::Direction out, bool isotropi
 
 }  // namespace
 
+// At most kMaxCoverageSamples samples (an even stride) enter the coverage
+// tree: the coverage question is answered at 15 degrees, far coarser than
+// the spacing of that many samples, and the tree stays bounded in memory.
+constexpr Eigen::Index kMaxCoverageSamples = 200000;
+
+Eigen::Index CoverageStride(Eigen::Index n_samples) {
+  return std::max<Eigen::Index>(1, (n_samples + kMaxCoverageSamples - 1) / kMaxCoverageSamples);
+}
+
 PhysicalCheck CheckPhysics(const Model& model, const Measurements& data, double far_angle_deg) {
+  const Eigen::Index stride = CoverageStride(data.size());
+  hsh::DirectionPairs coverage((data.size() + stride - 1) / stride);
+  for (Eigen::Index s = 0, k = 0; s < data.size(); s += stride, ++k) coverage.set(k, data.x.in(s), data.x.out(s));
+  return CheckPhysics(model, coverage, data.BrdfValues().cwiseAbs().maxCoeff(), far_angle_deg);
+}
+
+PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& coverage, double max_abs_value,
+                           double far_angle_deg) {
   PhysicalCheck r;
   r.far_angle = far_angle_deg;
   const bool iso = hsh::IsIsotropic(model.family);
@@ -92,22 +109,17 @@ PhysicalCheck CheckPhysics(const Model& model, const Measurements& data, double 
   }
 
   // Coverage: nearest sample (or swapped sample) in combined chord distance.
-  // At most kMaxCoverageSamples samples (an even stride) enter the tree: the
-  // coverage question is answered at 15 degrees, far coarser than the
-  // spacing of that many samples, and the tree stays bounded in memory.
-  constexpr Eigen::Index kMaxCoverageSamples = 200000;
-  const Eigen::Index stride = std::max<Eigen::Index>(1, (data.size() + kMaxCoverageSamples - 1) / kMaxCoverageSamples);
   PairCloud cloud;
-  cloud.pts.reserve(static_cast<size_t>(2 * (data.size() / stride + 1)));
-  for (Eigen::Index s = 0; s < data.size(); s += stride) {
-    cloud.pts.push_back(Embed(data.x.in(s), data.x.out(s), iso));
-    cloud.pts.push_back(Embed(data.x.out(s), data.x.in(s), iso));
+  cloud.pts.reserve(static_cast<size_t>(2 * coverage.size()));
+  for (Eigen::Index s = 0; s < coverage.size(); ++s) {
+    cloud.pts.push_back(Embed(coverage.in(s), coverage.out(s), iso));
+    cloud.pts.push_back(Embed(coverage.out(s), coverage.in(s), iso));
   }
   using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PairCloud>, PairCloud, 6>;
   Tree tree(6, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   tree.buildIndex();
   const double chord = 2 * std::sin(0.5 * far_angle_deg * deg);
-  const double fmax = data.BrdfValues().cwiseAbs().maxCoeff();
+  const double fmax = max_abs_value;
   Eigen::Index far = 0;
   double far_max = 0;
   for (Eigen::Index s = 0; s < grid.size(); ++s) {

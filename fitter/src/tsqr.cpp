@@ -99,6 +99,17 @@ TsqrFactor TsqrFactorise(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y) {
   });
 }
 
+void TsqrCombine(TsqrFactor* f, const TsqrFactor& other) {
+  HSH_CHECK(f->R.rows() == other.R.rows() && f->R.cols() == other.R.cols() && f->n_columns == other.n_columns,
+            "TSQR: factors of different shapes cannot be combined");
+  Eigen::MatrixXd below = other.R;
+  const int n = static_cast<int>(below.rows());
+  TpqrtWork w;
+  Absorb(f->R, below.data(), n, n, n, w);
+  f->R.triangularView<Eigen::StrictlyLower>().setZero();
+  f->n_rows += other.n_rows;
+}
+
 Solution TsqrSolve(const TsqrFactor& f, Eigen::Index P, const Eigen::VectorXd& penalty) {
   const Eigen::Index K = f.n_columns, C = f.R.cols() - K;
   HSH_CHECK(P >= 1 && P <= K, "TSQR: P must be in [1, K]");

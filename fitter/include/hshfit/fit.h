@@ -13,12 +13,14 @@
 #include <vector>
 
 #include "hshfit/cross_validation.h"
+#include "hshfit/design_matrix.h"
 #include "hshfit/error_measures.h"
 #include "hshfit/measurements.h"
 #include "hshfit/model.h"
 #include "hshfit/physical_checks.h"
 #include "hshfit/regularisation.h"
 #include "hshfit/solver.h"
+#include "hshfit/tsqr.h"
 
 namespace hshfit {
 
@@ -85,5 +87,55 @@ FitReport Fit(const Measurements& data, const FitOptions& options);
 
 // Target values y for a fit: BRDF values of `data`, times cos cos for brdf-coscos.
 Eigen::MatrixXd TargetValues(const Measurements& data, Target target);
+
+// --- The same fit in stages, for samples spread over several processes ---
+// Fit of the streaming solvers (llt, ldlt, tsqr) is AccumulateFitSums over
+// the samples followed by SolveFitSums. Sums over disjoint row sets combine
+// by addition (normal equations) or TsqrCombine (R factors), so a
+// distributed fit (fitter/mpi) accumulates each process's rows, combines,
+// and calls the same SolveFitSums: one solve and one set of statistics.
+
+// Row weights w_s = 1/sigma_s in target units (empty when unweighted).
+Eigen::VectorXd FitRowWeights(const Measurements& data, const FitOptions& options);
+
+// What a streaming fit accumulates over the samples (rows weighted by w_s).
+struct FitSums {
+  Solver solver = Solver::kLlt;  // llt, ldlt or tsqr
+  bool complement = false;       // joint / tsqr include the complement columns (non-reciprocal check)
+  NormalEquations ne;            // of the basis (llt, ldlt)
+  NormalEquations joint;         // of [basis, complement] (llt, ldlt, when complement)
+  TsqrFactor tsqr;               // tsqr: R factor of [basis, complement, Y]
+};
+// The solver a fit of S samples runs (qr of a design too big to hold runs
+// as tsqr); throws unless it streams (llt, ldlt, tsqr) when `streaming`.
+Solver FitSolver(const FitOptions& options, Eigen::Index S, bool streaming);
+// Sums over all rows of `data` for `solver`.
+FitSums AccumulateFitSums(const Measurements& data, const FitOptions& options, Solver solver);
+// Adds the sums of other rows (same options) into *sums.
+void CombineFitSums(FitSums* sums, const FitSums& other);
+
+// Per-channel sums of the residuals of coefficients c over samples:
+// rss_c = sum_s w_s^2 (y_sc - B(u_s) c_c)^2 (target units), and the error
+// sums of the predicted BRDF against the measured one.
+struct ResidualSums {
+  Eigen::VectorXd rss;
+  std::vector<ErrorSums> errors;
+  void Add(const ResidualSums& part);
+};
+ResidualSums FitResiduals(const Measurements& data, const FitOptions& options, const Eigen::MatrixXd& coefficients);
+
+// Lambda (fixed or GCV), solve, condition, rank, dof, covariance and the
+// non-reciprocal energy from the sums; the training errors through
+// `residuals`, called once with the coefficients and returning the sums over
+// all samples. `channels` names the columns of Y; `weighted` says whether
+// rows carry 1/sigma weights. Throws for the cv lambda rule (it needs the
+// samples). Validation and physical checks are left to the caller, then
+// FinishFitReport.
+FitReport SolveFitSums(const FitSums& sums, const FitOptions& options, const std::vector<std::string>& channels,
+                       bool weighted, const std::function<ResidualSums(const Eigen::MatrixXd&)>& residuals);
+// Records physical checks (when given: their warnings too), the statistics
+// and `total_seconds` in the model's attributes.
+void FinishFitReport(FitReport* report, const FitOptions& options, const PhysicalCheck* physics,
+                     double total_seconds);
 
 }  // namespace hshfit

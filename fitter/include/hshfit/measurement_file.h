@@ -15,6 +15,16 @@ namespace hshfit {
 // attribute or row that is wrong (never a partial result).
 Measurements ReadMeasurements(const std::string& path);
 
+// Rows [begin, end) of the file, for a fit whose processes each read their
+// share of the samples (HDF5 hyperslab reads: only those rows leave the
+// disk). Shapes and attributes are checked for the whole file, values for
+// the rows read; row numbers in messages count from the start of the file.
+Measurements ReadMeasurements(const std::string& path, Eigen::Index begin, Eigen::Index end);
+
+// The number of samples S (the length of /samples/theta_i) after checking
+// the format attributes; the rest is checked when rows are read.
+Eigen::Index CountMeasurements(const std::string& path);
+
 // Validates, writes to a temporary file beside `path` and renames it over
 // `path` only on success: on any error nothing at `path` changes.
 void WriteMeasurements(const std::string& path, const Measurements& m);

@@ -37,8 +37,9 @@ struct Measurements {
   Eigen::MatrixXd BrdfValues() const;
   // Checks the invariants (sizes agree, finite values, theta in range,
   // channel names unique and as many as columns, sigma > 0); throws
-  // hsh::Error naming `where` (a file name) and the first bad row.
-  void Validate(const std::string& where) const;
+  // hsh::Error naming `where` (a file name) and the first bad row, counted
+  // from `first_row` (for a row range read from a larger file).
+  void Validate(const std::string& where, Eigen::Index first_row = 0) const;
 };
 
 }  // namespace hshfit

@@ -29,4 +29,13 @@ struct PhysicalCheck {
 
 PhysicalCheck CheckPhysics(const Model& model, const Measurements& data, double far_angle_deg = 15.0);
 
+// The coverage check uses every k-th sample (rows 0, k, 2k, ...) with
+// k = CoverageStride(S), at most 200k samples; these and the largest
+// measured |f| are all the checks need of the data.
+Eigen::Index CoverageStride(Eigen::Index n_samples);
+// The same checks from those coverage samples and that largest |f| (for
+// samples spread over several processes).
+PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& coverage, double max_abs_value,
+                           double far_angle_deg = 15.0);
+
 }  // namespace hshfit

@@ -38,6 +38,12 @@ TsqrFactor TsqrFactorise(const std::vector<const hsh::Basis*>& bases, const hsh:
 // The same for a held matrix A (rows already weighted).
 TsqrFactor TsqrFactorise(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y);
 
+// Combines the factor of another set of rows (e.g. another process's share
+// of the samples) into *f: f->R <- R factor of [f->R; other.R] (dtpqrt, as
+// the worker threads' factors are merged), rows added. Both must have the
+// same columns.
+void TsqrCombine(TsqrFactor* f, const TsqrFactor& other);
+
 // Least squares (1) of solver.h on the first P columns of the factor (P <= K),
 // with the Tikhonov rows diag(sqrt(penalty)) absorbed into R (penalty may be
 // empty). Throws hsh::Error when R11 is singular.

@@ -30,6 +30,7 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(libhsh)
 add_subdirectory(fitter)
+add_subdirectory(fitter/mpi)
 
 if(HSH_BUILD_TESTS)
   enable_testing()

@@ -40,7 +40,7 @@ def read_model_attributes(path):
             a = dict(f.attrs)
             has_cov = "model/covariance" in f
     except OSError as e:
-        raise ToolError(f"{path}: not an HDF5 file ({e})")
+        raise ToolError(f"{path}: not a readable HDF5 file ({e})")
     if _text(a.get("format", "")) != "hsh-model":
         raise ToolError(f"{path}: attribute format is '{_text(a.get('format', ''))}', expected 'hsh-model' "
                         "(a model file from hshfit fit)")

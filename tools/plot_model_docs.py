@@ -144,7 +144,8 @@ def _document(results, notes, sizes):
       "for scattered data. Bad input gets one line on stderr, exit status 1 and no output.\n")
     w("Self-test (ctest `tools.plot_model_quick`): `tools/plot_model.py --check -o OUTDIR` checks the numpy "
       "BRDFs against `hshfit synth`, that an Oren-Nayar sigma = 0 sample set fitted at isotropic-hsh order 0 "
-      "renders equal to its truth to 1e-6, that every figure is a valid PNG, and the bad-input behaviour.\n")
+      "renders equal to its truth to 1e-6, the renderer's local frames (to 1e-12), that every figure is a valid "
+      "PNG, and the bad-input behaviour (one line on stderr, exit status 1, no output directory).\n")
     for name, desc, fit, s, fit_cmd, plot_cmd in results:
         w(f"## {desc}\n")
         w(f"```sh\n{fit_cmd}\n{plot_cmd}\n```\n")
@@ -163,7 +164,7 @@ def _document(results, notes, sizes):
             w("Sphere: " + "; ".join(rows) + ".\n")
         worst = max((r.get("rel_l2", 0) for r in s["sphere"]), default=0)
         if s["truth"].startswith("cook-torrance") and worst > 0.5 and worst > 10 * s["rel_rms"]:
-            w(f"**What this shows:** the fit follows the samples at the six measured incidences (in-plane, polar "
+            w(f"**What this shows:** the fit follows the samples at the {len(s['incidences_deg'])} measured incidences (in-plane, polar "
               f"and residual figures, rel_rms {_pct(s['rel_rms'])}), but the model is not determined between "
               f"them: the sphere needs every incidence angle, and there the error of the rendered radiance is "
               f"{worst:.3g} times the truth's (relative L2). Only the rendering exposes this; the "

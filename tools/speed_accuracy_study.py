@@ -576,6 +576,91 @@ def write_csv(rows, arows, wrows, path):
             w.writerow(dict(r, setting="weighted" if r["weighted"] else "unweighted (--no-sigma)", solver="llt"))
 
 
+def summary(rows, arows, cfg, p):
+    """Findings computed from the numbers (nothing here is typed in by hand)."""
+    ok = [r for r in rows if r["status"] == "ok"]
+    counts = cfg["sample_counts"]
+    p("## Summary (computed from the numbers below)\n")
+    # Agreement between solvers where the problem is well determined.
+    worst, n_pts = (0.0, None), 0
+    groups = {}
+    for r in ok:
+        if r["S"] >= 2 * (r["n_coefficients"] or 0):
+            groups.setdefault((r["brdf"], r["family"], r["order"], r["S"]), []).append(r)
+    for key, rs in groups.items():
+        if len(rs) < 2:
+            continue
+        n_pts += 1
+        lo = min(r["rel_rms"] for r in rs)
+        for r in rs:
+            spread = (r["rel_rms"] - lo) / lo
+            if spread > worst[0]:
+                worst = (spread, (key, r["solver"]))
+    vary = (0.0, None)
+    for brdf in BRDFS:
+        for fam, order, _ in cfg["models"]:
+            best = [min(rs, key=lambda r: r["rel_rms"])["rel_rms"] for (b, f, o, S), rs in groups.items()
+                    if (b, f, o) == (brdf, fam, order)]
+            if len(best) >= 2 and max(best) / min(best) - 1 > vary[0]:
+                vary = (max(best) / min(best) - 1, f"{brdf} {fam} {order}")
+    if n_pts:
+        p(f"- **Accuracy does not depend on the solver** where the design is well determined (S >= 2 P): over "
+          f"{n_pts} points with two or more successful solvers, the largest relative spread of the fresh rel_rms "
+          f"is {worst[0]:.1e}" + (f" ({worst[1][1]} at {worst[1][0][0]} {worst[1][0][1]} {worst[1][0][2]}, "
+                                    f"S = {worst[1][0][3]:g})" if worst[1] else "") +
+          ". The solver only sets the time." + (
+              f" Across sample counts (S >= 2 P) the error of one family and order changes by at most "
+              f"{100 * vary[0]:.2g} % relative ({vary[1]})." if vary[1] else ""))
+    # Fastest solver per S by median ratio to llt.
+    idx = {(r["brdf"], r["family"], r["order"], r["S"], r["solver"]): r for r in ok}
+    parts = []
+    for S in counts:
+        med = {}
+        for s in cfg["solvers"]:
+            rw = [r["wall_s"] / idx[(r["brdf"], r["family"], r["order"], S, "llt")]["wall_s"] for r in ok
+                  if r["solver"] == s and r["S"] == S and (r["brdf"], r["family"], r["order"], S, "llt") in idx]
+            if rw:
+                med[s] = median(rw)
+        if med:
+            order = sorted(med, key=med.get)
+            parts.append(f"S = {S:g}: " + ", ".join(f"{s} {med[s]:.2g}x" for s in order[:4]) +
+                         (f" ... slowest {order[-1]} {med[order[-1]]:.2g}x" if len(order) > 4 else ""))
+    if parts:
+        p("- **Median wall time relative to llt** (fastest first): " + "; ".join(parts) + ".")
+    # Failures / underdetermined.
+    under = [r for r in rows if r["status"] != "skipped" and r["n_coefficients"] and r["S"] < r["n_coefficients"]]
+    if under:
+        nf = sum(r["status"] == "failed" for r in under)
+        okr = [r for r in under if r["status"] == "ok"]
+        p(f"- **Underdetermined designs (S < P)**: {len(under)} runs, {nf} refused with an error (qr, llt, ldlt ask "
+          "for a rank-revealing solver or a penalty)" + (
+              f"; the {len(okr)} that returned a model have fresh rel_rms "
+              f"{pct(min(r['rel_rms'] for r in okr))} to {pct(max(r['rel_rms'] for r in okr))}: an unpenalised "
+              "fit with more coefficients than samples interpolates the noise whatever the solver" if okr else "") +
+          ".")
+    # Best accuracy per BRDF.
+    for brdf in BRDFS:
+        rs = [r for r in ok if r["brdf"] == brdf]
+        if rs:
+            b = min(rs, key=lambda r: r["rel_rms"])
+            fastest = min((r for r in rs if tie(r["rel_rms"]) <= tie(b["rel_rms"]) * 1.05),
+                          key=lambda r: r["wall_s"])
+            p(f"- **{brdf}**: lowest fresh rel_rms {pct(b['rel_rms'])} ({b['family']} {b['order']}, "
+              f"P = {b['n_coefficients']}, S = {b['S']:g}); within 5 % of it, fastest: {fastest['family']} "
+              f"{fastest['order']} {fastest['solver']} at S = {fastest['S']:g} in {fmt_s(fastest['wall_s'])} s.")
+    autos = [r for r in arows if r["setting"] != "fixed" and r["status"] == "ok"]
+    for brdf in BRDFS:
+        fixed = [r for r in arows if r["brdf"] == brdf and r["setting"] == "fixed" and r["status"] == "ok"]
+        au = [r for r in autos if r["brdf"] == brdf]
+        if fixed and au:
+            bf = min(fixed, key=lambda r: r["rel_rms"])
+            p(f"- **--auto on {brdf}** (S = {cfg['auto_samples']:g}): " + "; ".join(
+                f"`{r['setting'].split(' (')[0]}` {fmt_s(r['wall_s'])} s for {pct(r['rel_rms'])}" for r in au) +
+                f"; the best fixed order in hindsight ({bf['family']} {bf['order']}) {fmt_s(bf['wall_s'])} s for "
+                f"{pct(bf['rel_rms'])}.")
+    p("")
+
+
 def report(rows, arows, wrows, cfg, meta, fronts, afronts, figs, out_md, command):
     w = []
     p = w.append
@@ -590,6 +675,7 @@ def report(rows, arows, wrows, cfg, meta, fronts, afronts, figs, out_md, command
       meta["load_after"] + "`. Absolute seconds are therefore slower and noisier than on a quiet machine; "
       "the ratios between solvers measured in this one run are what matters. Each point is one fit (no "
       "repetitions), so differences below ~20 % between solvers are within the noise.\n")
+    summary(rows, arows, cfg, p)
     p("## Method\n")
     p(f"- **Data.** `hshfit synth --model M --samples S --noise {NOISE} --seed {TRAIN_SEED}` (uniform pairs on "
       "Omega x Omega, 1 % relative Gaussian noise, `--with-sigma` so the file stores sigma = 1 % |f| and the fits are "

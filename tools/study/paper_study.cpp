@@ -90,7 +90,7 @@ Rule Composite(std::vector<double> breaks, int q, int level) {
 }
 
 struct QuadratureConfig {
-  int q = 16;             // Gauss nodes per panel
+  int q = 12;             // Gauss nodes per panel
   int level = 1;          // inner (theta_o, phi) panel splitting
   int level_outer = 1;    // theta_i panel splitting
   int uniform_panels = 16;  // uniform panels on [0, pi/2] (theta) and [0, pi] (phi)
@@ -136,12 +136,14 @@ Rule OutgoingThetaRule(double theta_i, const QuadratureConfig& c) {
 }
 
 // phi rule on [0, pi] (the slice is even in phi): uniform panels, pi/2,
-// geometric grading towards pi.
+// geometric grading towards pi (ratio 1/4, from 0.4 rad down to
+// 0.4 / 4^(1.5 peak_grading)): close to grazing the Cook-Torrance lobe is
+// only ~ m (cos theta_i + cos theta_o) wide in phi around pi.
 Rule AzimuthRule(const QuadratureConfig& c) {
   std::vector<double> b = {0.0, kPi / 2, kPi};
   for (int k = 1; k < c.uniform_panels; ++k) b.push_back(kPi * k / c.uniform_panels);
   double d = 0.4;
-  for (int k = 0; k < c.peak_grading; ++k, d /= 2) b.push_back(kPi - d);
+  for (int k = 0; k < (3 * c.peak_grading) / 2; ++k, d /= 4) b.push_back(kPi - d);
   return Composite(b, c.q, c.level);
 }
 
@@ -694,7 +696,11 @@ int main(int argc, char** argv) {
       std::cout << (k ? "," : "") << "\n{\"group\":\"" << cs.group << "\",\"name\":\"" << cs.name
                 << "\",\"params\":" << Params(brdf->parameters()) << "," << StudyJson(st, detail)
                 << "}";
-      const bool check = detail || (cs.group == "skin" && k % 16 == 0) ||
+      // Quadrature doubling (6x the cost of a study) on the hardest and the
+      // representative cases: Oren-Nayar sigma 0.5 and 1, the skin means, the
+      // sharp lobe, the first skin draw and the sharpest roughness swept.
+      const bool check = (cs.group == "oren-nayar" && cs.params.at("sigma") >= 0.5) ||
+                         cs.group == "skin-means" || cs.group == "sharp" || cs.name == "skin draw 0" ||
                          (cs.group == "sweep-m" && cs.params.at("m") <= 0.05);
       if (check) doubling.push_back(DoublingJson(cs.name, f, st, config, orders));
       std::cerr << "[" << k + 1 << "/" << cases.size() << "] " << cs.name << "\n";

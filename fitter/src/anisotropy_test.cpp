@@ -1,4 +1,4 @@
-// The anisotropy test: isotropic-hsh vs helmholtz-hsh of the same order,
+// The anisotropy test: halfdiff-hsh vs halfdiff-hsh with phi_h harmonics,
 // nested-model F test (anisotropy_test.h).
 #include "hshfit/anisotropy_test.h"
 
@@ -9,8 +9,11 @@
 #include <limits>
 #include <sstream>
 
+#include "cv_problem.h"
 #include "hsh/basis.h"
 #include "hsh/error.h"
+#include "hsh/halfdiff.h"
+#include "hshfit/cross_validation.h"
 #include "hshfit/design_matrix.h"
 #include "hshfit/model_evaluation.h"
 
@@ -21,25 +24,65 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kDegree = 3.14159265358979323846 / 180;
 // Incidences closer to the normal than this have no meaningful azimuth.
 constexpr double kMinAzimuthTheta = 1.0 * kDegree;
-// Azimuths within this are the same incidence azimuth.
+// Incidence azimuths within this of each other count as one.
 constexpr double kAzimuthTolerance = 1.0 * kDegree;
 
-// Distinct incidence azimuths (circular clusters of width kAzimuthTolerance).
-int CountIncidenceAzimuths(const hsh::DirectionPairs& x) {
-  std::vector<double> phi;
-  for (Eigen::Index s = 0; s < x.size(); ++s)
-    if (x.theta_i[s] > kMinAzimuthTheta) {
-      double p = std::fmod(x.phi_i[s], 2 * hsh::kPi);
-      if (p < 0) p += 2 * hsh::kPi;
-      phi.push_back(p);
+// The largest circular distance (radians, in [0, pi]) of an incidence
+// azimuth from the first one, over incidences with theta_i above
+// kMinAzimuthTheta; 0 when there is none.
+double IncidenceAzimuthSpread(const hsh::DirectionPairs& x) {
+  double first = 0, spread = 0;
+  bool have = false;
+  for (Eigen::Index s = 0; s < x.size(); ++s) {
+    if (x.theta_i[s] <= kMinAzimuthTheta) continue;
+    if (!have) {
+      first = x.phi_i[s];
+      have = true;
+      continue;
     }
-  if (phi.empty()) return 0;
-  std::sort(phi.begin(), phi.end());
-  int n = 1;
-  for (size_t k = 1; k < phi.size(); ++k)
-    if (phi[k] - phi[k - 1] > kAzimuthTolerance) ++n;
-  if (n > 1 && phi.front() + 2 * hsh::kPi - phi.back() <= kAzimuthTolerance) --n;  // wrap-around
-  return n;
+    spread = std::max(spread, std::abs(std::remainder(x.phi_i[s] - first, 2 * hsh::kPi)));
+  }
+  return spread;
+}
+
+// Held-out weighted squared errors, per sample, of the least-squares fit
+// of Aw to yw (pseudo-inverse of the training normal equations), added
+// into *err (S).
+void HeldOutErrors(const Eigen::MatrixXd& Aw, const Eigen::VectorXd& yw, const std::vector<int>& fold, int n_folds,
+                   Eigen::VectorXd* err) {
+  const Eigen::Index S = Aw.rows(), P = Aw.cols();
+  std::vector<std::vector<Eigen::Index>> rows(n_folds);
+  for (Eigen::Index s = 0; s < S; ++s) rows[fold[s]].push_back(s);
+  std::vector<Eigen::MatrixXd> G(n_folds, Eigen::MatrixXd::Zero(P, P)), a(n_folds);
+  std::vector<Eigen::VectorXd> b(n_folds), y(n_folds);
+  Eigen::MatrixXd Gt = Eigen::MatrixXd::Zero(P, P);
+  Eigen::VectorXd bt = Eigen::VectorXd::Zero(P);
+  for (int k = 0; k < n_folds; ++k) {
+    a[k].resize(rows[k].size(), P);
+    y[k].resize(rows[k].size());
+    for (size_t r = 0; r < rows[k].size(); ++r) {
+      a[k].row(r) = Aw.row(rows[k][r]);
+      y[k][r] = yw[rows[k][r]];
+    }
+    G[k].selfadjointView<Eigen::Lower>().rankUpdate(a[k].transpose());
+    G[k].triangularView<Eigen::StrictlyUpper>() = G[k].transpose();
+    b[k] = a[k].transpose() * y[k];
+    Gt += G[k];
+    bt += b[k];
+  }
+  for (int k = 0; k < n_folds; ++k) {
+    const Eigen::VectorXd c = internal::SolvePenalised(Gt - G[k], Eigen::VectorXd::Zero(P), bt - b[k]);
+    const Eigen::VectorXd e = y[k] - a[k] * c;
+    for (size_t r = 0; r < rows[k].size(); ++r) (*err)[rows[k][r]] += e[r] * e[r];
+  }
+}
+
+// Size of H at order n.
+int HarmonicSize(int n, const AnisotropyOptions& o) {
+  const auto b = hsh::MakeBasis(hsh::Family::kHalfDiffHsh, n);
+  int m = 0;
+  for (const auto& i : b->index()) m += i.p <= o.harmonic_max_p;
+  return b->size() + 2 * o.harmonics * m;
 }
 
 double FisherUpperTail(double f, double d1, double d2) {
@@ -65,28 +108,54 @@ AnisotropyTest TestAnisotropy(const Measurements& data, const AnisotropyOptions&
   t.order = options.order;
   if (t.order < 0) {
     for (int n = options.max_order; n >= 1; --n)
-      if (hsh::BasisSize(hsh::Family::kHelmholtzHsh, n) <= S / 10) {
+      if (HarmonicSize(n, options) <= S / 10) {
         t.order = n;
         break;
       }
     if (t.order < 0)
-      throw hsh::Error("anisotropy test: " + std::to_string(S) + " samples are too few (helmholtz-hsh order 1 has " +
-                       std::to_string(hsh::BasisSize(hsh::Family::kHelmholtzHsh, 1)) +
+      throw hsh::Error("anisotropy test: " + std::to_string(S) + " samples are too few (order 1 has " +
+                       std::to_string(HarmonicSize(1, options)) +
                        " functions and needs at least 10 samples per function)");
   }
-  const auto iso = hsh::MakeBasis(hsh::Family::kIsotropicHsh, t.order);
-  const auto aniso = hsh::MakeBasis(hsh::Family::kHelmholtzHsh, t.order);
+  const auto iso = hsh::MakeBasis(hsh::Family::kHalfDiffHsh, t.order);
   t.n_isotropic = iso->size();
-  t.n_anisotropic = aniso->size();
-  if (S <= t.n_anisotropic)
-    throw hsh::Error("anisotropy test: " + std::to_string(S) + " samples for " + aniso->name());
-  t.n_incidence_azimuths = CountIncidenceAzimuths(data.x);
+  t.azimuth_spread = IncidenceAzimuthSpread(data.x);
 
   // The tested quantity y = f cos t_i cos t_o and its sigma.
   const Eigen::VectorXd cc = CosCos(data.x);
   const Eigen::MatrixXd y = cc.asDiagonal() * data.BrdfValues();
   const bool weighted = options.use_sigma && data.sigma.size() > 0;
-  const Eigen::MatrixXd I = BuildDesignMatrix(*iso, data.x), H = BuildDesignMatrix(*aniso, data.x);
+  const Eigen::MatrixXd I = BuildDesignMatrix(*iso, data.x);
+  // H = [I, M sin^k(theta_h) cos(k phi_h), M sin^k(theta_h) sin(k phi_h), k = 1..K]
+  // with M the functions of I of theta_d order p <= harmonic_max_p.
+  std::vector<int> mult;
+  for (int j = 0; j < iso->size(); ++j)
+    if (iso->index()[j].p <= options.harmonic_max_p) mult.push_back(j);
+  const Eigen::Index P = I.cols(), Pm = static_cast<Eigen::Index>(mult.size());
+  Eigen::MatrixXd H(S, P + 2 * options.harmonics * Pm);
+  {
+    const hsh::HalfDiffBatch hd = hsh::ToHalfDiff(data.x);
+    H.leftCols(P) = I;
+    for (int k = 1; k <= options.harmonics; ++k) {
+      for (Eigen::Index s = 0; s < S; ++s) {
+        const double a = std::pow(std::sin(hd.theta_h[s]), k);
+        const double c = a * std::cos(k * hd.phi_h[s]), sn = a * std::sin(k * hd.phi_h[s]);
+        for (Eigen::Index j = 0; j < Pm; ++j) {
+          H(s, P + (2 * (k - 1)) * Pm + j) = c * I(s, mult[j]);
+          H(s, P + (2 * (k - 1) + 1) * Pm + j) = sn * I(s, mult[j]);
+        }
+      }
+    }
+  }
+  t.n_anisotropic = static_cast<int>(H.cols());
+  if (S <= t.n_anisotropic)
+    throw hsh::Error("anisotropy test: " + std::to_string(S) + " samples for " + std::to_string(t.n_anisotropic) +
+                     " functions");
+
+  // Random folds for the held-out comparison.
+  int n_folds = 0;
+  const std::vector<int> fold = MakeFolds(data.x, FoldKind::kRandom, options.folds, false, options.seed, &n_folds);
+  Eigen::VectorXd e_i = Eigen::VectorXd::Zero(S), e_h = Eigen::VectorXd::Zero(S);
 
   double d2 = 0, yy2 = 0, p_min = 2, f_at_min = kNaN;
   for (int c = 0; c < C; ++c) {
@@ -99,6 +168,8 @@ AnisotropyTest TestAnisotropy(const Measurements& data, const AnisotropyOptions&
       }
     }
     const Eigen::VectorXd yw = w.cwiseProduct(y.col(c));
+    HeldOutErrors(w.asDiagonal() * I, yw, fold, n_folds, &e_i);
+    HeldOutErrors(w.asDiagonal() * H, yw, fold, n_folds, &e_h);
     Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> ci, ch;
     ci.setThreshold(options.rank_tolerance);
     ch.setThreshold(options.rank_tolerance);
@@ -131,29 +202,40 @@ AnisotropyTest TestAnisotropy(const Measurements& data, const AnisotropyOptions&
     }
   }
   t.anisotropy_l2 = yy2 > 0 ? std::sqrt(d2 / yy2) : 0.0;
-  t.f_statistic = f_at_min;
-  t.p_value = p_min <= 1 ? std::min(1.0, double(C) * p_min) : kNaN;
-
+  {
+    // Paired comparison over samples: delta_s = e_I,s - e_H,s (held-out
+    // squared errors summed over channels), z = mean / (sd / sqrt(S)).
+    const double si = e_i.sum(), sh = e_h.sum();
+    t.cv_gain = si > 0 ? 1.0 - sh / si : 0.0;
+    const Eigen::VectorXd delta = e_i - e_h;
+    const double mean = delta.mean();
+    const double sd = std::sqrt((delta.array() - mean).square().sum() / double(std::max<Eigen::Index>(S - 1, 1)));
+    t.cv_z = sd > 0 ? mean / (sd / std::sqrt(double(S))) : (mean > 0 ? std::numeric_limits<double>::infinity() : 0.0);
+    t.cv_p_value = 0.5 * std::erfc(t.cv_z / std::sqrt(2.0));
+    t.n_folds = n_folds;
+  }
   std::ostringstream why;
-  if (t.n_incidence_azimuths < 2) {
+  if (t.azimuth_spread <= kAzimuthTolerance) {
     t.determined = false;
     why << "undetermined (treated as isotropic): every incidence direction has the same azimuth, so no two "
            "samples differ by a rotation about the normal and isotropy cannot be tested";
   } else if (t.df1 <= 0 || std::isnan(t.p_value)) {
     t.determined = false;
     why << "undetermined (treated as isotropic): the samples do not determine the anisotropic functions of "
-           "helmholtz-hsh order "
+           "order "
         << t.order << " beyond the isotropic ones (rank " << t.rank_anisotropic << " vs " << t.rank_isotropic << ")";
   } else {
     t.determined = true;
-    t.anisotropic = t.p_value < options.alpha && t.anisotropy_l2 >= options.min_effect;
+    t.anisotropic = t.cv_p_value < options.alpha && t.cv_gain >= options.min_gain;
     why.precision(3);
-    why << (t.anisotropic ? "anisotropic" : "isotropic") << ": anisotropy_l2 " << Pct(t.anisotropy_l2)
-        << ", F test of the " << t.df1 << " anisotropic functions of helmholtz-hsh order " << t.order << " p = "
-        << t.p_value;
+    why << (t.anisotropic ? "anisotropic" : "isotropic") << ": the " << t.df1
+        << " anisotropic functions (halfdiff-hsh order " << t.order << " times phi_h harmonics <= "
+        << options.harmonics << ") lower the held-out error energy by " << Pct(t.cv_gain) << " (" << t.n_folds
+        << "-fold, paired z " << t.cv_z << ", p = " << t.cv_p_value << ")";
     if (!t.anisotropic)
-      why << (t.p_value >= options.alpha ? " (not significant at " : " (significant, but below the effect size ")
-          << (t.p_value >= options.alpha ? options.alpha : options.min_effect) << ")";
+      why << (t.cv_p_value >= options.alpha ? ", not significant at " : ", below the effect size ")
+          << (t.cv_p_value >= options.alpha ? options.alpha : options.min_gain);
+    why << "; in-sample anisotropy_l2 " << Pct(t.anisotropy_l2) << ", F test p = " << t.p_value;
   }
   if (!t.determined) {
     t.f_statistic = kNaN;

@@ -190,15 +190,28 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
     st.zero_score = std::sqrt(z / (double(setup.n_scored) * C));
     st.supported = rep.best.score + rep.best.score_se < st.zero_score;
     const double fmax = setup.f.cwiseAbs().maxCoeff();
+    // The albedo the data's own level implies: that of their least-squares
+    // constant (brdf target).
+    {
+      Candidate c0;
+      c0.family = hsh::Family::kIsotropicHsh;
+      c0.target = Target::kBrdf;
+      c0.order = 0;
+      c0.n_coefficients = 1;
+      st.data_albedo = CheckPhysics(FitCandidate(data, setup, c0, options.use_sigma), data).albedo_max;
+    }
+    st.albedo_limit = std::max(options.max_albedo, options.max_albedo * st.data_albedo);
     auto passes = [&](const Candidate& c, PhysicalCheck* out) {
       const PhysicalCheck p = CheckPhysics(FitCandidate(data, setup, c, options.use_sigma), data);
       if (out) *out = p;
-      return p.min_value >= -options.max_negative * fmax && p.albedo_max <= options.max_albedo;
+      return p.min_value >= -options.max_negative * fmax && p.albedo_max <= st.albedo_limit &&
+             p.far_max_ratio <= options.max_far_ratio;
     };
     auto physics_text = [&](const PhysicalCheck& p) {
       std::ostringstream os;
       os.precision(3);
-      os << "min f " << p.min_value << " sr^-1, albedo max " << p.albedo_max;
+      os << "min f " << p.min_value << " sr^-1, albedo max " << p.albedo_max << ", far from the samples up to "
+         << p.far_max_ratio << " x the largest measured value";
       return os.str();
     };
     const std::string held = rep.fold_kind == FoldKind::kIncidence ? "incidences" : "samples";

@@ -3,10 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "hsh/basis.h"
 #include "hshfit/analytic_brdf.h"
+#include "hshfit/coefficient_pruning.h"
 #include "hshfit/corruption.h"
 #include "hshfit/error_measures.h"
 #include "hshfit/fit.h"
@@ -64,6 +66,10 @@ TEST(ModelSelection, LambertianDataGetsOneCoefficient) {
   // The score is the 1 % noise (the constant is exact): 1e-3 allows the
   // sampling error of a 2000-sample rms estimate (~1.6 %) several times.
   EXPECT_NEAR(r.chosen.score, 0.01, 1e-3);
+  EXPECT_EQ(r.pruning.n_after, 1);  // nothing left to prune
+  EXPECT_TRUE(r.stability.supported) << r.stability.verdict;
+  EXPECT_TRUE(r.stability.physics_pass) << "min f " << r.stability.physics.min_value << ", albedo "
+                                        << r.stability.physics.albedo_max << " (limit " << r.stability.albedo_limit << ")";
 }
 
 TEST(ModelSelection, IsotropicDataGetsAnIsotropicFamilyOfTheRightSize) {
@@ -73,6 +79,10 @@ TEST(ModelSelection, IsotropicDataGetsAnIsotropicFamilyOfTheRightSize) {
   o.max_coefficients = 200;
   const AutoReport r = SelectModel(m, o);
   EXPECT_TRUE(hsh::IsIsotropic(r.chosen.family)) << hsh::ToString(r.chosen.family);
+  ASSERT_TRUE(r.anisotropy_tested);
+  EXPECT_TRUE(r.anisotropy.determined) << r.anisotropy.reason;
+  EXPECT_FALSE(r.anisotropy.anisotropic) << r.anisotropy.reason;
+  EXPECT_TRUE(r.rejected.empty());
   // On fresh samples, compare the chosen model with every order of its
   // family and quantity (each at its own CV lambda).
   const auto truth = MakeAnalyticBrdf("cook-torrance", p);
@@ -99,6 +109,46 @@ TEST(ModelSelection, IsotropicDataGetsAnIsotropicFamilyOfTheRightSize) {
   EXPECT_LE(r.chosen.order, needed + 1);
 }
 
+TEST(ModelSelection, AnisotropicDataGetsAnAnisotropicFamily) {
+  const Measurements m = Synth("cook-torrance-aniso", {}, 3000, 3, 0.01);  // m_x 0.2, m_y 0.4
+  AutoOptions o;
+  o.max_coefficients = 120;
+  const AutoReport r = SelectModel(m, o);
+  ASSERT_TRUE(r.anisotropy_tested);
+  EXPECT_TRUE(r.anisotropy.anisotropic) << r.anisotropy.reason;
+  EXPECT_FALSE(hsh::IsIsotropic(r.chosen.family)) << hsh::ToString(r.chosen.family);
+  // Every isotropic family is reported as rejected, none was scored.
+  int n_iso = 0;
+  for (hsh::Family f : hsh::AllFamilies()) n_iso += hsh::IsIsotropic(f);
+  EXPECT_EQ(static_cast<int>(r.rejected.size()), n_iso);
+  for (const Candidate& c : r.candidates) EXPECT_FALSE(hsh::IsIsotropic(c.family)) << hsh::ToString(c.family);
+}
+
+TEST(ModelSelection, PruningShrinksTheModelWithinOneStandardError) {
+  const Measurements m = Synth("cook-torrance", {}, 3000, 4, 0.01);
+  int n_folds = 0;
+  const std::vector<int> fold = MakeFolds(m.x, FoldKind::kRandom, 5, false, 1, &n_folds);
+  // isotropic-hsh order 6 brdf-coscos (84 functions) at a light smoothing:
+  // more functions than Cook-Torrance's lobe needs at this noise.
+  const Pruning p = PruneCoefficients(m, hsh::Family::kIsotropicHsh, 6, Target::kBrdfCosCos, 1e-7, fold, n_folds);
+  EXPECT_EQ(p.n_before, 84);
+  EXPECT_LT(p.n_after, p.n_before);
+  EXPECT_EQ(static_cast<int>(p.kept.size()), p.n_after);
+  // The rule: never more than one standard error of CV error for the saving.
+  EXPECT_LE(p.score_after, p.score_before + p.score_se_before);
+  ASSERT_GE(p.path.size(), 2u);
+  EXPECT_EQ(p.path.front().n_coefficients, 84);
+  // The fit of the kept functions predicts fresh data as well as the CV
+  // score says: its held-out rel_rms over all samples is finite and the
+  // model has exactly the kept functions.
+  const FitReport f = FitKept(m, hsh::Family::kIsotropicHsh, 6, Target::kBrdfCosCos, 1e-7, p.kept, fold, n_folds,
+                              true, false);
+  EXPECT_EQ(f.model.n_coefficients(), p.n_after);
+  ASSERT_EQ(f.validation.size(), 1u);
+  EXPECT_TRUE(std::isfinite(f.validation[0].rel_rms));
+  for (int k = 0; k < p.n_after; ++k) EXPECT_EQ(f.model.index[k], p.kept[k]);
+}
+
 TEST(ModelSelection, PtfeAt532nmReachesTheReferenceLeaveOneIncidenceOutError) {
   const std::string path = std::string(HSH_SHARED_DATA) + "/ptfe-nist/PTFE.data.csv";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data absent: " << path;
@@ -119,6 +169,33 @@ TEST(ModelSelection, PtfeAt532nmReachesTheReferenceLeaveOneIncidenceOutError) {
   // No blow-up between the measured incidences: positive everywhere, albedo < 1.
   EXPECT_GT(f.physics.min_value, 0.0);
   EXPECT_LT(f.physics.albedo_max, 1.0);
+  EXPECT_TRUE(r.stability.supported) << r.stability.verdict;
+  EXPECT_FALSE(r.anisotropy.determined);  // every incidence at phi_i = 0
+  EXPECT_LE(r.pruning.score_after, r.pruning.score_before + r.pruning.score_se_before);
+}
+
+TEST(ModelSelection, RetroReflectiveTapeStaysSmallAndSaysTheDataCannotSupportAHighOrder) {
+  const std::string path = std::string(HSH_SHARED_DATA) + "/alta-retro/retro-3M-jaune.dat";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data absent: " << path;
+  const Measurements all = Import(path);
+  // Every 3rd sample (about 2400 at the 3 incidences) keeps the test at a
+  // few seconds; the verdict is the same on all samples (docs/MODEL_SELECTION.md).
+  std::vector<Eigen::Index> rows;
+  for (Eigen::Index s = 0; s < all.size(); s += 3) rows.push_back(s);
+  const Measurements m = all.Rows(rows);
+  AutoOptions o;
+  o.max_coefficients = 220;
+  const AutoReport r = SelectModel(m, o);
+  EXPECT_EQ(r.fold_kind, FoldKind::kIncidence);
+  EXPECT_FALSE(r.stability.supported);
+  EXPECT_NE(r.stability.verdict.find("cannot support a high order"), std::string::npos) << r.stability.verdict;
+  EXPECT_TRUE(r.stability.fallback);
+  // Stable: a small model that passes the physical checks.
+  EXPECT_LE(r.chosen.n_coefficients, 10) << hsh::ToString(r.chosen.family) << " order " << r.chosen.order;
+  EXPECT_TRUE(r.stability.physics_pass) << "min f " << r.stability.physics.min_value << ", albedo "
+                                        << r.stability.physics.albedo_max << " (limit " << r.stability.albedo_limit
+                                        << "), far ratio " << r.stability.physics.far_max_ratio << ": "
+                                        << r.stability.verdict;
 }
 
 }  // namespace

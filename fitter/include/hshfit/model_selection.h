@@ -21,7 +21,7 @@
 // whose score is within one standard error of the best (one-SE rule).
 //
 // Anisotropy (anisotropy_test.h): before the scan the data are tested for
-// anisotropy (isotropic-hsh vs helmholtz-hsh at a modest order). Anisotropic
+// anisotropy (halfdiff-hsh with and without phi_h harmonics, held out). Anisotropic
 // data: the isotropic families are not scored and are listed in `rejected`
 // with the reason. Isotropic or undetermined data (e.g. every incidence at
 // one azimuth): every family competes; none is preferred, the one-SE rule
@@ -35,8 +35,14 @@
 //   support a high order", and the chosen model is the smallest candidate
 //   (fewest coefficients, then best score) that passes the physical checks.
 // - physical checks (physical_checks.h) of the one-SE choice, fitted on all
-//   samples: it passes when min f >= -max_negative max |f_measured| on the
-//   dense grid and the directional albedo <= max_albedo. If it fails, the
+//   samples: it passes (is "stable") when on the dense grid
+//   min f >= -max_negative max |f_measured| (no negative lobes), the
+//   directional albedo <= max_albedo max(1, A_0), A_0 the albedo of the
+//   data's least-squares constant (data whose own level implies more than
+//   1, e.g. a retro-reflector's peak-dominated samples, are not blamed on
+//   the model; 5 % slack for noise and calibration), and far from every
+//   sample |f| <= max_far_ratio max |f_measured| (no blow-up between the
+//   measured incidences). If it fails, the
 //   smallest passing candidate within one standard error of the best is
 //   chosen instead; if none passes the choice stands and the verdict says
 //   the data cannot support a physically plausible model of that size.
@@ -50,7 +56,7 @@
 // JSON of `fit --auto` (key "auto"): chosen, best, candidates[] (basis,
 // target, order, n_coefficients, lambda, cv_rel_rms, cv_rel_rms_se), rule,
 // folds {kind, n, reason}, n_scored, time_s, anisotropy {tested, order,
-// anisotropy_l2, f_statistic, p_value, df1, df2, n_incidence_azimuths,
+// cv_gain, cv_z, cv_p_value, anisotropy_l2, f_statistic, p_value, df1, df2, azimuth_spread_deg,
 // determined, anisotropic, reason}, rejected[] {basis, reason}, stability
 // {supported, zero_score, verdict, physics_pass, min_value, albedo_max,
 // fallback}, pruning {n_before, n_after, n_dropped, cv_rel_rms_before,
@@ -86,7 +92,8 @@ struct AutoOptions {
   AnisotropyOptions anisotropy;
   bool check_stability = true;   // zero-score support test and physical checks
   double max_negative = 0.01;    // of max |f_measured|
-  double max_albedo = 1.0;
+  double max_albedo = 1.05;      // times max(1, the data's own albedo level)
+  double max_far_ratio = 2.0;    // max |f| far from every sample / max |f_measured|
   bool prune = true;
   PruningOptions pruning;        // use_sigma and score_max_theta are taken from here
 };
@@ -113,6 +120,8 @@ struct Stability {
   bool physics_checked = false;
   bool physics_pass = true;   // of the chosen model
   PhysicalCheck physics;      // of the chosen model (fitted on all samples, before pruning)
+  double data_albedo = 0;     // albedo of the data's least-squares constant
+  double albedo_limit = 0;    // max_albedo * max(1, data_albedo)
   bool fallback = false;      // the choice is not the one-SE rule's
   std::string verdict;        // one sentence; "" when nothing to say
 };

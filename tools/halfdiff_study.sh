@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Regenerates docs/HALFDIFF.md: the half/difference family halfdiff-hsh
-# against the standard isotropic families (issue 9, items 4 and 5), through
-# the hshfit command line only.
+# against the standard isotropic families (issue 9, items 4 and 5), and its
+# anisotropic variant halfdiff-hsh-aniso against helmholtz-hsh, zernike-aniso
+# and halfdiff-hsh on anisotropic Cook-Torrance (item 2), through the hshfit
+# command line only.
 #
 #   BUILD_DIR=build-hd tools/halfdiff_study.sh      # default BUILD_DIR=build
 #
-# Cook-Torrance (skin means; a sharp lobe): 30 000 uniform training pairs
+# Cook-Torrance (skin means; a sharp lobe; anisotropic, m_x 0.2, m_y 0.4):
+# 30 000 uniform training pairs
 # (seed 1), plain least squares (qr, lambda 0) on --target brdf-coscos,
 # scored as rel_rms of f at fresh uniform pairs (seed 2; 29 400 drawn, about
 # 20 000 with theta_i, theta_o <= 80 degrees), split into non-grazing
@@ -13,7 +16,7 @@
 # (../shared/data, or HSH_SHARED_DATA): NIST PTFE at 532 nm and the ALTA
 # retro-reflective tape, train and held-out (--validate --fold-kind
 # incidence) rel_rms, plain and with --regulariser smoothness --lambda-rule
-# cv; skipped when the data is absent. Needs jq and awk. Takes ~2 minutes.
+# cv; skipped when the data is absent. Needs jq and awk. Takes ~5 minutes.
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -28,13 +31,13 @@ command -v jq >/dev/null || { echo "jq is needed" >&2; exit 1; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-# Family orders swept for the analytic BRDFs.
-declare -A ORDERS=(
-  [halfdiff-hsh]="2 3 4 5 6 7 8"
-  [isotropic-hsh]="4 5 6 7 8 9 10"
-  [zernike-iso]="6 8 10 12 14 16"
-)
-FAMILIES="halfdiff-hsh isotropic-hsh zernike-iso"
+# Families and orders swept for the analytic BRDFs: "family=o1,o2,..."
+# words, the first family being the one the equal-size table compares.
+ISOTROPIC_SWEEP="halfdiff-hsh=2,3,4,5,6,7,8 isotropic-hsh=4,5,6,7,8,9,10 zernike-iso=6,8,10,12,14,16"
+# Comparable sizes: halfdiff-hsh-aniso 45/128/325/648, helmholtz-hsh
+# 45/136/325/666, zernike-aniso 55/120/231/406/666, halfdiff-hsh
+# 45/112/225/396/637 coefficients.
+ANISOTROPIC_SWEEP="halfdiff-hsh-aniso=2,3,4,5 helmholtz-hsh=2,3,4,5 zernike-aniso=3,4,5,6,7 halfdiff-hsh=4,6,8,10,12"
 
 # pct X: X as a percentage with 3 significant digits.
 pct() { awk -v x="$1" 'BEGIN { printf "%.3g %%", 100 * x }'; }
@@ -50,18 +53,20 @@ score() {
     } END { printf "%.6g %.6g %.6g %d\n", sqrt(a / na), sqrt(n / nn), sqrt(g / ng), na }' "$work/pred.csv"
 }
 
-# analytic NAME SYNTH_ARGS...: the sweep table, and rows "family order K all"
-# in $work/NAME.rows.
+# analytic NAME SWEEP SYNTH_ARGS...: the sweep table, and rows "family order
+# K all" in $work/NAME.rows.
 analytic() {
-  local name=$1
-  shift
+  local name=$1 sweep=$2
+  shift 2
   "$HSHFIT" synth -o "$work/$name.train.h5" --samples 30000 --seed 1 "$@" >/dev/null
   "$HSHFIT" synth -o "$work/$name.test.h5" --samples 29400 --seed 2 "$@" >/dev/null
   : >"$work/$name.rows"
   echo "| family | order | coefficients | condition | rel_rms, theta <= 80 deg | non-grazing | grazing (theta_i > 70 deg) |"
   echo "| --- | --- | --- | --- | --- | --- | --- |"
-  for fam in $FAMILIES; do
-    for n in ${ORDERS[$fam]}; do
+  local spec fam n
+  for spec in $sweep; do
+    fam=${spec%%=*}
+    for n in $(tr , ' ' <<<"${spec#*=}"); do
       local fit
       fit=$("$HSHFIT" fit "$work/$name.train.h5" -o "$work/m.h5" --basis "$fam" --order "$n" \
         --target brdf-coscos --solver qr --json -q)
@@ -77,14 +82,15 @@ analytic() {
   echo "Scored at $count fresh samples."
 }
 
-# equal_size NAME: for each halfdiff-hsh order, the standard model (other
-# family, any tested order) nearest in size, and the best one with at most as
-# many coefficients, with the ratios of their errors to halfdiff-hsh's.
+# equal_size NAME FAMILY [OTHERS]: for each FAMILY order, the other model
+# (other family, any tested order) nearest in size, and the best one with at
+# most as many coefficients, with the ratios of their errors to FAMILY's.
 equal_size() {
-  echo "| halfdiff-hsh order (K) | rel_rms | nearest-size standard model | its rel_rms | ratio | best standard with <= K | its rel_rms | ratio |"
+  local ref=$2 others=${3:-standard}
+  echo "| $ref order (K) | rel_rms | nearest-size $others model | its rel_rms | ratio | best $others with <= K | its rel_rms | ratio |"
   echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
-  awk '$1 == "halfdiff-hsh" { hk[++n] = $3; he[n] = $4; ho[n] = $2 }
-       $1 != "halfdiff-hsh" { fam[++m] = $1; o[m] = $2; k[m] = $3; e[m] = $4 }
+  awk -v ref="$ref" '$1 == ref { hk[++n] = $3; he[n] = $4; ho[n] = $2 }
+       $1 != ref { fam[++m] = $1; o[m] = $2; k[m] = $3; e[m] = $4 }
        function d(x) { return x < 0 ? -x : x }
        END {
          for (i = 1; i <= n; i++) {
@@ -144,7 +150,7 @@ measured_data() {
 
 {
   cat <<'EOF'
-# Half/difference reciprocal HSH (halfdiff-hsh): measurements
+# Half/difference reciprocal HSH (halfdiff-hsh, halfdiff-hsh-aniso): measurements
 
 Generated by `tools/halfdiff_study.sh` (do not edit by hand; rerun it).
 The family, its coordinates and its numerics are described in
@@ -164,17 +170,30 @@ and ldlt square it) or regularise.
 ## Cook-Torrance at the paper's skin means (rho_s 0.3753, m 0.3032, n 1.4433)
 
 EOF
-  analytic skin --model cook-torrance
+  analytic skin "$ISOTROPIC_SWEEP" --model cook-torrance
   echo
-  equal_size skin
+  equal_size skin halfdiff-hsh
   cat <<'EOF'
 
 ## Sharp lobe (rho_s 0.458, m 0.125)
 
 EOF
-  analytic sharp --model cook-torrance --rho-s 0.458 --m 0.125
+  analytic sharp "$ISOTROPIC_SWEEP" --model cook-torrance --rho-s 0.458 --m 0.125
   echo
-  equal_size sharp
+  equal_size sharp halfdiff-hsh
+  cat <<'EOF'
+
+## Anisotropic Cook-Torrance (m_x 0.2, m_y 0.4, phi_a 0; skin rho_s, n)
+
+The defaults of `hshfit synth --model cook-torrance-aniso`. halfdiff-hsh-aniso
+(full HSH products in h and d, basis.h) against the anisotropic standard
+families and the isotropic halfdiff-hsh at comparable sizes; "other" in the
+second table means any other family in the sweep, halfdiff-hsh included.
+
+EOF
+  analytic aniso "$ANISOTROPIC_SWEEP" --model cook-torrance-aniso
+  echo
+  equal_size aniso halfdiff-hsh-aniso other
   echo
   echo "## Measured data"
   echo

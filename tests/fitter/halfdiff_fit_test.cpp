@@ -1,7 +1,8 @@
-// The half/difference family through the fitter (issue 9, item 4): the
-// reference Cook-Torrance computation of docs/HALFDIFF.md at the paper's skin
-// means, and the fitter paths (smoothness weights, physical checks, the
-// complement fit, BRDF predictions) on halfdiff-hsh.
+// The half/difference families through the fitter (issue 9, items 2 and 4):
+// the reference Cook-Torrance computation of docs/HALFDIFF.md at the paper's
+// skin means, and the fitter paths (smoothness weights, physical checks, the
+// complement fit, BRDF predictions) on halfdiff-hsh; the anisotropic
+// Cook-Torrance comparison and the isotropic subspace on halfdiff-hsh-aniso.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -92,6 +93,114 @@ TEST(HalfDiffFit, SmoothnessWeightsUseBothDegrees) {
     const auto& e = b->index()[j];
     EXPECT_EQ(w[j], double(e.n) * (e.n + 1) + double(e.p) * (e.p + 1)) << j;
   }
+}
+
+// Data in the span of a fitted halfdiff-hsh model (its own predictions) is
+// fitted by halfdiff-hsh-aniso of the same order with the same predictions:
+// the isotropic family is a subspace of the anisotropic one.
+TEST(HalfDiffFit, AnisotropicFamilyReproducesIsotropicModels) {
+  const auto ct = MakeAnalyticBrdf("cook-torrance");
+  SamplingOptions tr;
+  tr.count = 4000;
+  tr.seed = 3;
+  Measurements m;
+  m.x = Sample(Sampling::kUniform, tr);
+  m.value = ct->Evaluate(m.x);
+  m.channels = {"value"};
+  FitOptions o = CosCosQr(hsh::Family::kHalfDiffHsh, 4);
+  o.physical_checks = false;
+  o.nonreciprocal_check = false;
+  const FitReport iso = Fit(m, o);
+  m.value = PredictBrdf(iso.model, m.x);  // exactly in the span (target f cos cos)
+  o.family = hsh::Family::kHalfDiffHshAniso;
+  const FitReport aniso = Fit(m, o);
+  ASSERT_EQ(aniso.model.n_coefficients(), 325);
+  tr.seed = 4;
+  tr.count = 2000;
+  const hsh::DirectionPairs fresh = Sample(Sampling::kUniform, tr);
+  const Eigen::MatrixXd want = PredictBrdf(iso.model, fresh), got = PredictBrdf(aniso.model, fresh);
+  const double err = ((got - want).array() / want.array()).abs().maxCoeff();
+  // Exact data: ~eps times the design condition (2.8e3 for halfdiff-hsh-aniso
+  // order 4 at uniform pairs, docs/HALFDIFF.md), divided by
+  // cos t_i cos t_o >= ~1e-4 here; measured 2.7e-11.
+  EXPECT_LT(err, 1e-8);
+  std::printf("halfdiff-hsh-aniso refit of a halfdiff-hsh model: max rel diff %.2g\n", err);
+}
+
+// The anisotropic signal f(u_i, u_o) - f(R u_i, R u_o), R a rotation by 90
+// degrees about the normal, at the pairs of `fresh` within 80 degrees (both
+// pairs): nrmse of a model's prediction of it. An isotropic model predicts 0
+// (nrmse 1).
+double AnisotropyNrmse80(const Model& model, const AnalyticBrdf& brdf, const hsh::DirectionPairs& fresh) {
+  std::vector<Eigen::Index> keep;
+  const double limit = 80 * hsh::kPi / 180;
+  for (Eigen::Index s = 0; s < fresh.size(); ++s)
+    if (fresh.theta_i[s] <= limit && fresh.theta_o[s] <= limit) keep.push_back(s);
+  hsh::DirectionPairs x(static_cast<Eigen::Index>(keep.size())), r(x.size());
+  for (size_t k = 0; k < keep.size(); ++k) {
+    const hsh::Direction in = fresh.in(keep[k]), out = fresh.out(keep[k]);
+    x.set(static_cast<Eigen::Index>(k), in, out);
+    r.set(static_cast<Eigen::Index>(k), {in.theta, std::fmod(in.phi + hsh::kPi / 2, 2 * hsh::kPi)},
+          {out.theta, std::fmod(out.phi + hsh::kPi / 2, 2 * hsh::kPi)});
+  }
+  const Eigen::VectorXd truth = brdf.Evaluate(x) - brdf.Evaluate(r);
+  const Eigen::VectorXd pred = PredictBrdf(model, x).col(0) - PredictBrdf(model, r).col(0);
+  return (pred - truth).norm() / truth.norm();
+}
+
+// Anisotropic Cook-Torrance (m_x 0.2, m_y 0.4, phi_a 0: the defaults of
+// `hshfit synth --model cook-torrance-aniso`), the reference set-up of
+// docs/HALFDIFF.md (30 000 uniform pairs, seed 1; plain least squares on
+// f cos t_i cos t_o; rel_rms of f at fresh pairs, seed 2, within 80 degrees)
+// = tools/halfdiff_study.sh. Measured rel_rms: halfdiff-hsh-aniso order 4
+// (325 coefficients) 5.04 %, helmholtz-hsh order 4 (325) 14.0 %, halfdiff-hsh
+// order 4 (45) 5.64 % and order 9 (300) 3.93 %. So at comparable size the
+// anisotropic family beats helmholtz-hsh (2.8x) but NOT the isotropic
+// halfdiff-hsh: this lobe needs theta_h resolution, which halfdiff-hsh-aniso
+// buys at (N+1)^2 functions per order; halfdiff-hsh levels off at ~3.9 %
+// (orders 8-12, the part of f it cannot represent), which the anisotropic
+// family reaches at order 5 (648, 3.91 %). What only the anisotropic family
+// captures is the phi_h dependence: the anisotropic signal (see
+// AnisotropyNrmse80) is predicted with nrmse 0.734 (helmholtz-hsh 0.834;
+// halfdiff-hsh 1: nothing). Guards: the measured ratios with margin (the
+// computation is deterministic; the margins cover rounding differences
+// across compilers and BLAS, not regressions).
+TEST(HalfDiffFit, AnisotropicCookTorranceNeedsTheAnisotropicFamily) {
+  const auto ct = MakeAnalyticBrdf("cook-torrance-aniso");
+  SamplingOptions tr, te;
+  tr.count = 30000;
+  tr.seed = 1;
+  te.count = 29400;
+  te.seed = 2;
+  Measurements m;
+  m.x = Sample(Sampling::kUniform, tr);
+  m.value = ct->Evaluate(m.x);
+  m.channels = {"value"};
+  const hsh::DirectionPairs fresh = Sample(Sampling::kUniform, te);
+
+  FitOptions o = CosCosQr(hsh::Family::kHalfDiffHshAniso, 4);
+  o.physical_checks = true;      // CheckPhysics accepts the family
+  o.nonreciprocal_check = true;  // and fits its odd-q complement
+  const FitReport a = Fit(m, o);
+  ASSERT_EQ(a.model.n_coefficients(), 325);
+  EXPECT_TRUE(a.physics_checked);
+  EXPECT_GE(a.nonreciprocal_energy_fraction, 0.0);
+  const Model h = Fit(m, CosCosQr(hsh::Family::kHelmholtzHsh, 4)).model;
+  const Model i4 = Fit(m, CosCosQr(hsh::Family::kHalfDiffHsh, 4)).model;
+  const double e_a = RelRms80(a.model, *ct, fresh), e_h = RelRms80(h, *ct, fresh), e_i4 = RelRms80(i4, *ct, fresh);
+  const double s_a = AnisotropyNrmse80(a.model, *ct, fresh), s_h = AnisotropyNrmse80(h, *ct, fresh),
+               s_i4 = AnisotropyNrmse80(i4, *ct, fresh);
+  std::printf("rel_rms (theta <= 80 deg): halfdiff-hsh-aniso 4 %.4f %%, helmholtz-hsh 4 %.4f %%, halfdiff-hsh 4 %.4f %%\n",
+              100 * e_a, 100 * e_h, 100 * e_i4);
+  std::printf("anisotropic signal nrmse: halfdiff-hsh-aniso 4 %.4f, helmholtz-hsh 4 %.4f, halfdiff-hsh 4 %.4f\n", s_a,
+              s_h, s_i4);
+  EXPECT_LT(e_a, e_h / 2);      // measured 2.8x
+  EXPECT_LT(e_a, 0.95 * e_i4);  // measured 0.89x at equal order
+  EXPECT_LT(s_a, 0.8);          // measured 0.734
+  EXPECT_LT(s_a, 0.95 * s_h);   // measured 0.88x
+  // An isotropic model's prediction does not change under the rotation (up
+  // to the rounding of the rotated azimuths, ~1e-13 relative).
+  EXPECT_NEAR(s_i4, 1.0, 1e-9);
 }
 
 }  // namespace

@@ -18,7 +18,8 @@
 //   d basis_eval     T_n^m and R_n^l by the recurrences and by the factorial
 //                    formulas against a 50/100-digit reference.
 //   e outliers       plain least squares against Huber and Cauchy losses.
-//   f grazing        fresh error by theta_i bin, training with and without
+//   f grazing        fresh error by bin of theta_i (of the pair ordered so
+//                    that theta_i >= theta_o), training with and without
 //                    grazing samples.
 #include <Eigen/Dense>
 #include <Eigen/SVD>
@@ -387,7 +388,7 @@ void RegularisationStudy(const Config& cfg) {
   }
   const std::vector<std::string> brdfs = cfg.quick ? std::vector<std::string>{"cook-torrance"}
                                                    : std::vector<std::string>{"cook-torrance", "oren-nayar"};
-  const std::vector<double> rel = hshfit::LogSpace(1e-12, 1e1, cfg.quick ? 14 : 40);
+  const std::vector<double> rel = hshfit::LogSpace(1e-12, 1e3, cfg.quick ? 16 : 46);
   const double noise = 0.01;
   Meta("regularisation_family", hsh::ToString(family));
   Meta("regularisation_order", std::to_string(order));
@@ -698,6 +699,9 @@ void GrazingStudy(const Config& cfg) {
   // would otherwise learn grazing incidence from grazing outgoing pairs).
   const DirectionPairs x_ng = CappedUniform(S, 70 * kDeg, 42);
   const DirectionPairs fresh = Uniform(cfg.quick ? 6000 : 40000, 79);
+  // Bins of theta_i after ordering each pair so that theta_i >= theta_o,
+  // i.e. of max(theta_i, theta_o): a reciprocal model has f(a, b) = f(b, a),
+  // so a pair with a grazing outgoing direction is a grazing-incidence pair.
   const std::vector<std::pair<double, double>> bins = {{0, 70}, {70, 80}, {80, 90}};
   Section("grazing", "brdf,family,order,P,training,lambda_rule,bin,n,rel_rms,median_rel,nrmse");
   for (const std::string& bname : brdfs) {
@@ -718,8 +722,10 @@ void GrazingStudy(const Config& cfg) {
           const VectorXd pred = hshfit::PredictBrdf(rep.model, fresh).col(0);
           for (const auto& [lo, hi] : bins) {
             VectorXd mask(fresh.size());
-            for (Eigen::Index s = 0; s < fresh.size(); ++s)
-              mask[s] = (fresh.theta_i[s] >= lo * kDeg && fresh.theta_i[s] < hi * kDeg + 1e-12) ? 1.0 : 0.0;
+            for (Eigen::Index s = 0; s < fresh.size(); ++s) {
+              const double t = std::max(fresh.theta_i[s], fresh.theta_o[s]);
+              mask[s] = (t >= lo * kDeg && t < hi * kDeg + 1e-12) ? 1.0 : 0.0;
+            }
             std::printf("%s,%s,%d,%d,%s,%s,%g-%g,%ld,%s,%s,%s\n", bname.c_str(), hsh::ToString(fo.family).c_str(),
                         fo.order, rep.model.n_coefficients(), tname.c_str(), rname.c_str(), lo, hi,
                         static_cast<long>(mask.sum()), G(RelRms(pred, f, mask)).c_str(),

@@ -4,14 +4,17 @@
 //   [--loss none|huber|cauchy] [--loss-scale X] [--rcond R] [--no-sigma]
 //   [--channel NAME] [--seed S] [--no-checks] [--no-complement] [--no-covariance]
 //   [--quiet] [--json]
+//   [--auto [--families F,...] [--max-order N] [--max-coefficients K] [--score-max-theta-deg T] [--no-prune]]
 // CONVENTIONS 7: JSON keys basis, order, n_coefficients, lambda, solver,
 // train.{rms,nrmse,rel_rms}, time_s (mean over channels) and per channel.
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
 #include "cli.h"
 #include "cli_data.h"
 #include "hsh/error.h"
+#include "hshfit/coefficient_pruning.h"
 #include "hshfit/fit.h"
 #include "hshfit/model_file.h"
 #include "hshfit/model_selection.h"
@@ -27,7 +30,7 @@ struct FitCliOptions {
   int order = 4, folds = 5;
   double lambda = 0, loss_scale = 0, rcond = 1e-12;
   std::uint64_t seed = 1;
-  bool no_sigma = false, no_checks = false, no_complement = false, no_covariance = false, quiet = false, json = false, validate = false, autoselect = false;
+  bool no_sigma = false, no_checks = false, no_prune = false, no_complement = false, no_covariance = false, quiet = false, json = false, validate = false, autoselect = false;
   std::vector<std::string> families;
   int max_order = 16, max_coefficients = 600;
   double score_max_theta_deg = 85;
@@ -35,6 +38,88 @@ struct FitCliOptions {
 
 nlohmann::json ErrorsJson(const ErrorMeasures& e) {
   return {{"rms", e.rms}, {"nrmse", e.nrmse}, {"rel_rms", e.rel_rms}, {"max_rel", e.max_rel}};
+}
+
+// The --auto part of the report (model_selection.h lists the JSON keys).
+void AutoJson(const AutoReport& ar, nlohmann::json* jout, std::ostringstream* hout) {
+  nlohmann::json& jauto = *jout;
+  std::ostringstream& hauto = *hout;
+  auto cand = [](const Candidate& c) {
+    return nlohmann::json{{"basis", hsh::ToString(c.family)}, {"target", ToString(c.target)}, {"order", c.order},
+                          {"n_coefficients", c.n_coefficients}, {"lambda", c.lambda}, {"cv_rel_rms", c.score},
+                          {"cv_rel_rms_se", c.score_se}};
+  };
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  jauto["chosen"] = cand(ar.chosen);
+  jauto["chosen"]["n_kept"] = ar.pruning.n_after;
+  jauto["best"] = cand(ar.best);
+  jauto["rule"] = ar.rule;
+  jauto["folds"] = {{"kind", ToString(ar.fold_kind)}, {"n", ar.n_folds}, {"reason", ar.fold_reason}};
+  jauto["time_s"] = ar.time_s;
+  for (const auto& c : ar.candidates) jauto["candidates"].push_back(cand(c));
+  jauto["n_scored"] = ar.n_scored;
+  const AnisotropyTest& t = ar.anisotropy;
+  jauto["anisotropy"] = {{"tested", ar.anisotropy_tested}};
+  if (ar.anisotropy_tested) {
+    jauto["anisotropy"].update({{"order", t.order}, {"anisotropy_l2", t.anisotropy_l2}, {"cv_gain", t.cv_gain}, {"cv_z", num(t.cv_z)}, {"cv_p_value", num(t.cv_p_value)},
+                                {"f_statistic", num(t.f_statistic)},
+                                {"p_value", num(t.p_value)}, {"df1", t.df1}, {"df2", t.df2},
+                                {"azimuth_spread_deg", t.azimuth_spread * 180 / hsh::kPi}, {"determined", t.determined},
+                                {"anisotropic", t.anisotropic}, {"reason", t.reason}});
+  } else {
+    jauto["anisotropy"]["reason"] = ar.anisotropy_note;
+  }
+  if (!ar.anisotropy_note.empty()) jauto["anisotropy"]["note"] = ar.anisotropy_note;
+  jauto["rejected"] = nlohmann::json::array();
+  for (const auto& rj : ar.rejected) jauto["rejected"].push_back({{"basis", hsh::ToString(rj.family)}, {"reason", rj.reason}});
+  const Stability& st = ar.stability;
+  if (st.checked)
+    jauto["stability"] = {{"supported", st.supported}, {"zero_score", st.zero_score}, {"verdict", st.verdict},
+                          {"physics_pass", st.physics_pass}, {"min_value", st.physics.min_value},
+                          {"albedo_max", st.physics.albedo_max}, {"fallback", st.fallback}};
+  const Pruning& p = ar.pruning;
+  jauto["pruning"] = {{"ran", ar.pruned}, {"n_before", p.n_before}, {"n_after", p.n_after},
+                      {"n_dropped", p.n_before - p.n_after}, {"cv_rel_rms_before", p.score_before},
+                      {"cv_rel_rms_se_before", p.score_se_before}, {"cv_rel_rms_after", p.score_after},
+                      {"cv_rel_rms_se_after", p.score_se_after}};
+  jauto["pruning"]["path"] = nlohmann::json::array();
+  for (const auto& s : p.path)
+    jauto["pruning"]["path"].push_back({{"n_coefficients", s.n_coefficients}, {"cv_rel_rms", s.score}, {"cv_rel_rms_se", s.score_se}});
+  if (ar.best.score > 0.25) {
+    const std::string w = "no candidate predicts held-out " +
+                          std::string(ar.fold_kind == FoldKind::kIncidence ? "incidences" : "samples") +
+                          " to better than " + std::to_string(int(100 * ar.best.score + 0.5)) +
+                          " % rel_rms: the data cannot support a model that is trustworthy away from the measured samples";
+    jauto["warning"] = w;
+    hauto << "  warning: " << w << "\n";
+  }
+  hauto.precision(4);
+  hauto << "model selection (" << ar.candidates.size() << " candidates, " << ar.time_s << " s): "
+        << ar.fold_reason << "\n";
+  hauto << "  anisotropy: " << (ar.anisotropy_tested ? t.reason : ar.anisotropy_note);
+  if (ar.anisotropy_tested && !ar.anisotropy_note.empty()) hauto << " (" << ar.anisotropy_note << ")";
+  hauto << "\n";
+  for (const auto& rj : ar.rejected) hauto << "  rejected " << hsh::ToString(rj.family) << ": " << rj.reason << "\n";
+  hauto << "  chosen by the " << ar.rule << " rule" << (st.fallback ? " and the stability checks" : "") << ": "
+        << hsh::ToString(ar.chosen.family) << " order " << ar.chosen.order << " (" << ar.chosen.n_coefficients
+        << " coefficients, target " << ToString(ar.chosen.target) << ", lambda " << ar.chosen.lambda << "), CV rel_rms "
+        << ar.chosen.score << " +- " << ar.chosen.score_se << "\n";
+  if (st.checked) {
+    hauto << "  stability: " << (st.supported ? "supported" : "not supported") << " (f = 0 scores " << st.zero_score
+          << "), physical checks of the choice " << (st.physics_pass ? "pass" : "fail") << " (min f "
+          << st.physics.min_value << ", albedo max " << st.physics.albedo_max << ")\n";
+    if (!st.verdict.empty()) hauto << "  verdict: " << st.verdict << "\n";
+  }
+  if (ar.pruned)
+    hauto << "  pruning: kept " << p.n_after << " of " << p.n_before << " functions (dropped " << p.n_before - p.n_after
+          << "), CV rel_rms " << p.score_before << " +- " << p.score_se_before << " -> " << p.score_after << " +- "
+          << p.score_se_after << "\n";
+  hauto << "  runner-ups:\n";
+  for (size_t k = 0; k < ar.candidates.size() && k < 8; ++k) {
+    const auto& c = ar.candidates[k];
+    hauto << "    " << hsh::ToString(c.family) << " order " << c.order << " " << ToString(c.target) << ": "
+          << c.n_coefficients << " coefficients, CV rel_rms " << c.score << " +- " << c.score_se << "\n";
+  }
 }
 
 int RunFit(const FitCliOptions& o) {
@@ -67,6 +152,7 @@ int RunFit(const FitCliOptions& o) {
   f.progress = [&bar](const std::string& stage, double x) { bar.Update(stage, x); };
   nlohmann::json jauto;
   std::ostringstream hauto;
+  AutoReport ar;
   if (o.autoselect) {
     AutoOptions a;
     for (const auto& name : o.families) a.families.push_back(hsh::FamilyFromString(name));
@@ -75,8 +161,10 @@ int RunFit(const FitCliOptions& o) {
     a.score_max_theta = o.score_max_theta_deg * hsh::kPi / 180;
     a.seed = o.seed;
     a.use_sigma = !o.no_sigma;
+    a.prune = !o.no_prune;
+    a.check_stability = !o.no_checks;
     bar.Update("model selection", 0.0);
-    const AutoReport ar = SelectModel(data, a);
+    ar = SelectModel(data, a);
     bar.Update("model selection", 1.0);
     f.family = ar.chosen.family;
     f.order = ar.chosen.order;
@@ -88,39 +176,17 @@ int RunFit(const FitCliOptions& o) {
     f.folds = ar.n_folds;
     f.validate = true;
     if (ar.chosen.n_coefficients > 1 && f.solver.solver == Solver::kQr) f.solver.solver = Solver::kCod;
-    auto cand = [](const Candidate& c) {
-      return nlohmann::json{{"basis", hsh::ToString(c.family)}, {"target", ToString(c.target)}, {"order", c.order},
-                            {"n_coefficients", c.n_coefficients}, {"lambda", c.lambda}, {"cv_rel_rms", c.score},
-                            {"cv_rel_rms_se", c.score_se}};
-    };
-    jauto["chosen"] = cand(ar.chosen);
-    jauto["best"] = cand(ar.best);
-    jauto["rule"] = ar.rule;
-    jauto["folds"] = {{"kind", ToString(ar.fold_kind)}, {"n", ar.n_folds}, {"reason", ar.fold_reason}};
-    jauto["time_s"] = ar.time_s;
-    for (const auto& c : ar.candidates) jauto["candidates"].push_back(cand(c));
-    jauto["n_scored"] = ar.n_scored;
-    if (ar.chosen.score > 0.25) {
-      const std::string w = "no candidate predicts held-out " +
-                            std::string(ar.fold_kind == FoldKind::kIncidence ? "incidences" : "samples") +
-                            " to better than " + std::to_string(int(100 * ar.best.score + 0.5)) +
-                            " % rel_rms: the data cannot support a model that is trustworthy away from the measured samples";
-      jauto["warning"] = w;
-      hauto << "  warning: " << w << "\n";
-    }
-    hauto.precision(4);
-    hauto << "model selection (" << ar.candidates.size() << " candidates, " << ar.time_s << " s): "
-          << ar.fold_reason << "\n  chosen by the " << ar.rule << " rule: " << hsh::ToString(ar.chosen.family)
-          << " order " << ar.chosen.order << " (" << ar.chosen.n_coefficients << " coefficients, target "
-          << ToString(ar.chosen.target) << ", lambda " << ar.chosen.lambda << "), CV rel_rms "
-          << ar.chosen.score << " +- " << ar.chosen.score_se << "\n  runner-ups:\n";
-    for (size_t k = 0; k < ar.candidates.size() && k < 8; ++k) {
-      const auto& c = ar.candidates[k];
-      hauto << "    " << hsh::ToString(c.family) << " order " << c.order << " " << ToString(c.target) << ": "
-            << c.n_coefficients << " coefficients, CV rel_rms " << c.score << " +- " << c.score_se << "\n";
-    }
+    AutoJson(ar, &jauto, &hauto);
   }
-  FitReport r = Fit(data, f);
+  const bool pruned = o.autoselect && ar.pruning.n_after < ar.pruning.n_before;
+  FitReport r = pruned ? FitKept(data, f.family, f.order, f.target, f.lambda, ar.pruning.kept, ar.fold, ar.n_folds,
+                                 f.use_sigma, f.physical_checks)
+                       : Fit(data, f);
+  if (pruned) {
+    r.validation_folds = std::to_string(ar.n_folds) + " " + ToString(ar.fold_kind) + " folds";
+    r.model.strings["validation_folds"] = r.validation_folds;
+    f.solver.solver = Solver::kLlt;
+  }
   bar.Clear();
 
   Model& m = r.model;
@@ -245,7 +311,9 @@ void RegisterFit(CLI::App& app, Runner* run) {
   sub->add_flag("--no-covariance", o->no_covariance, "do not store the coefficient covariance in the model file");
   sub->add_flag("--validate", o->validate, "report held-out errors over --folds / --fold-kind folds");
   sub->add_flag("--auto", o->autoselect,
-                "choose family, fitted quantity, order and lambda by cross-validation (one-SE rule)");
+                "choose family, fitted quantity, order and lambda by cross-validation (one-SE rule), test for "
+                "anisotropy, check stability and prune coefficients (model_selection.h)");
+  sub->add_flag("--no-prune", o->no_prune, "--auto: keep every function of the chosen order (no coefficient pruning)");
   sub->add_option("--families", o->families, "--auto: families to consider (default: all)")->delimiter(',');
   sub->add_option("--max-order", o->max_order, "--auto: largest order")->capture_default_str();
   sub->add_option("--max-coefficients", o->max_coefficients, "--auto: largest model size")->capture_default_str();

@@ -80,7 +80,8 @@ Pruning PruneCoefficients(const Measurements& data, hsh::Family family, int orde
   size_t best = 0;
   for (size_t k = 1; k < p.path.size(); ++k)
     if (p.path[k].score < p.path[best].score) best = k;
-  const double threshold = std::min(p.path[best].score + p.path[best].score_se, p.path[0].score + p.path[0].score_se);
+  const double threshold = std::min(p.path[best].score + p.path[best].score_se,
+                                    p.path[0].score + options.tolerance_se * p.path[0].score_se);
   size_t chosen = 0;
   for (size_t k = 0; k < p.path.size(); ++k)
     if (p.path[k].score <= threshold && p.path[k].n_coefficients < p.path[chosen].n_coefficients) chosen = k;

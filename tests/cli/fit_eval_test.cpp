@@ -110,6 +110,40 @@ TEST_F(FitEval, RankDeficientFitWarnsOnStderr) {
   EXPECT_NE(r.err.find("rank deficient"), std::string::npos) << r.err;
 }
 
+TEST_F(FitEval, AutoReportsAnisotropyStabilityAndPruningAndEvalReadsThePrunedModel) {
+  const std::string model = dir_ / "auto.h5";
+  const auto r = RunHshfit({"fit", data_, "-o", model, "--auto", "--max-coefficients", "60", "--json"}, dir_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  // CONVENTIONS 7 keys stay; the auto report adds its own (model_selection.h).
+  for (const char* k : {"basis", "order", "n_coefficients", "lambda", "solver", "train", "time_s", "auto"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  const auto& a = j["auto"];
+  for (const char* k : {"chosen", "candidates", "anisotropy", "rejected", "stability", "pruning", "folds"})
+    EXPECT_TRUE(a.contains(k)) << k;
+  // synth's default Cook-Torrance is isotropic, sampled uniformly.
+  EXPECT_EQ(a["anisotropy"]["tested"], true);
+  EXPECT_EQ(a["anisotropy"]["determined"], true);
+  EXPECT_EQ(a["anisotropy"]["anisotropic"], false) << a["anisotropy"]["reason"];
+  EXPECT_EQ(a["stability"]["supported"], true);
+  // The model file holds exactly the kept functions.
+  EXPECT_EQ(j["n_coefficients"], a["pruning"]["n_after"]);
+  EXPECT_EQ(a["pruning"]["n_dropped"].get<int>(),
+            a["pruning"]["n_before"].get<int>() - a["pruning"]["n_after"].get<int>());
+  EXPECT_LE(a["pruning"]["cv_rel_rms_after"].get<double>(),
+            a["pruning"]["cv_rel_rms_before"].get<double>() + a["pruning"]["cv_rel_rms_se_before"].get<double>());
+  const auto e = RunHshfit({"eval", model, data_, "--json"}, dir_);
+  ASSERT_EQ(e.status, 0) << e.err;
+  // eval at the training samples reproduces the fit's training error
+  // (same predictions; 1e-10 allows the streamed vs direct summation order).
+  const double train = j["train"]["rms"].get<double>();
+  EXPECT_NEAR(nlohmann::json::parse(e.out)["rms"].get<double>(), train, 1e-10 * train);
+  // The human report names the three verdicts.
+  const auto h = RunHshfit({"fit", data_, "-o", model, "--auto", "--max-coefficients", "60", "-q"}, dir_);
+  ASSERT_EQ(h.status, 0) << h.err;
+  for (const char* k : {"anisotropy: ", "stability: ", "pruning: kept"}) EXPECT_NE(h.out.find(k), std::string::npos) << k;
+}
+
 TEST_F(FitEval, BasisCsvHeaderNamesFunctions) {
   const std::string csv = dir_ / "dirs.csv", out = dir_ / "b.csv";
   {

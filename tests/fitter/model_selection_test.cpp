@@ -172,6 +172,12 @@ TEST(ModelSelection, PtfeAt532nmReachesTheReferenceLeaveOneIncidenceOutError) {
   EXPECT_TRUE(r.stability.supported) << r.stability.verdict;
   EXPECT_FALSE(r.anisotropy.determined);  // every incidence at phi_i = 0
   EXPECT_LE(r.pruning.score_after, r.pruning.score_before + r.pruning.score_se_before);
+  // The auto model is the pruned one: it meets the target too.
+  const FitReport kept = FitKept(m, r.chosen.family, r.chosen.order, r.chosen.target, r.chosen.lambda, r.pruning.kept,
+                                 r.fold, r.n_folds, true, true);
+  EXPECT_LE(kept.validation[0].rel_rms, 0.0125) << r.pruning.n_after << " of " << r.pruning.n_before << " functions";
+  EXPECT_GT(kept.physics.min_value, 0.0);
+  EXPECT_LT(kept.physics.albedo_max, 1.0);
 }
 
 TEST(ModelSelection, RetroReflectiveTapeStaysSmallAndSaysTheDataCannotSupportAHighOrder) {

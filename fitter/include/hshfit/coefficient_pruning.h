@@ -15,8 +15,12 @@
 //     that in practice: dropping further functions loses signal);
 //   choose the smallest kept set on the path whose score is within one
 //     standard error of the best score on the path and no worse than the
-//     start's score plus its standard error (so pruning never costs more
-//     than one standard error of CV error).
+//     start's score plus tolerance_se of its standard errors. The default
+//     0 drops only functions whose removal costs no CV error at all: with
+//     few folds the standard error is large (NIST PTFE, 6 incidence folds:
+//     0.27 % on 1.24 %), and a one-SE tolerance (tolerance_se = 1) prunes
+//     zernike-iso 6 from 30 to 16 functions at 1.36 %, above the 1.25 %
+//     target of issue 6.
 // Cost per step: K_folds + 1 Cholesky (or, at lambda = 0, eigen pseudo-
 // inverse) solves of K x K systems from the fold Gram matrices, which are
 // built once.
@@ -37,6 +41,7 @@ namespace hshfit {
 struct PruningOptions {
   double drop_fraction = 0.1;
   double stop_se = 3.0;
+  double tolerance_se = 0.0;
   bool use_sigma = true;
   double score_max_theta = 85.0 * 3.14159265358979323846 / 180.0;  // radians, as AutoOptions
 };

@@ -51,7 +51,7 @@
 //
 // Pruning (coefficient_pruning.h): finally the functions of the chosen
 // order that do not pay for themselves are dropped by backward elimination
-// scored by the same CV (never costing more than one standard error).
+// scored by the same CV (by default only while the CV error does not rise).
 //
 // JSON of `fit --auto` (key "auto"): chosen, best, candidates[] (basis,
 // target, order, n_coefficients, lambda, cv_rel_rms, cv_rel_rms_se), rule,
@@ -93,7 +93,7 @@ struct AutoOptions {
   bool check_stability = true;   // zero-score support test and physical checks
   double max_negative = 0.01;    // of max |f_measured|
   double max_albedo = 1.05;      // times max(1, the data's own albedo level)
-  double max_far_ratio = 2.0;    // max |f| far from every sample / max |f_measured|
+  double max_far_ratio = 10.0;   // max |f| far from every sample / max |f_measured|
   bool prune = true;
   PruningOptions pruning;        // use_sigma and score_max_theta are taken from here
 };

@@ -112,9 +112,9 @@ SOLVER_CAPS = {
     "svd": (10**5, 3e9, "BDCSVD of S x P: several times QR's cost"),
     "ceres-dense-qr": (10**4, None, "Ceres builds one residual block per sample and a dense Jacobian copy"),
     "ceres-sparse-normal-cholesky": (10**4, 1.1e9, "as ceres-dense-qr; the underdetermined helmholtz-hsh 6 at "
-                                     "S = 1e3 (S P^2 = 1.5e9) took 150 s in a trial (CHOLMOD: not positive definite)"),
+                                     "S = 1e3 (S P^2 = 1.5e9) ran for minutes in a trial before this study (CHOLMOD: not positive definite)"),
     "ceres-cgnr": (10**4, 1.1e9, "as ceres-dense-qr, plus up to 10 P CG iterations; helmholtz-hsh 6 at S = 1e3 "
-                   "took 143 s in a trial"),
+                   "ran for minutes in a trial"),
     "lsqr": (10**4, 3e9, "up to 20 P + 100 iterations of two S x P products each"),
     "sparse-qr": (10**4, 1e9, "the design is dense (few zeros): SparseQR does dense work with sparse overhead"),
 }
@@ -157,7 +157,7 @@ SOLVER_COLOURS = {s: c for s, c in zip(ALL_SOLVERS, [
 FAMILY_SHORT = {"isotropic-hsh": "iso HSH", "helmholtz-hsh": "aniso HSH", "zernike-iso": "Zernike",
                 "halfdiff-hsh": "half/diff HSH"}
 OFF_SCALE = 1.0  # errors above 100 % are drawn in a band at the top of the charts
-MODEL_MARKERS = ["o", "s", "^", "v", "D", "P", "X", "*", "h", "<", ">"]
+MODEL_MARKERS = ["o", "s", "^", "v", "D", "P", "p", "*", "h", "<", ">"]
 
 
 # --------------------------------------------------------------------------
@@ -215,7 +215,7 @@ def fit_and_score(runner, data, fresh, fit_args, tag):
     rc, j, err, wall = runner.run(["fit", data, "-o", model, *fit_args, *FIT_FLAGS])
     row = {"wall_s": wall}
     if rc != 0:
-        row.update(status="failed", message=(err.splitlines() or ["exit %d" % rc])[-1].replace("hshfit: ", ""))
+        row.update(status="failed", message=(err.splitlines() or ["exit %d" % rc])[-1].replace("hshfit: ", "").replace("error: ", ""))
         return row, None
     e = fresh_error(runner, model, fresh)
     row.update(status="ok", message="; ".join(j.get("warnings", [])), time_s=j["time_s"],
@@ -392,6 +392,7 @@ def speed_figure(rows, brdf, cfg, path):
         for mi, (key, ylabel) in enumerate(measures):
             ax = axes[mi][ci]
             offscale = any(r[key] > OFF_SCALE for r in ok) or failed
+            vals = [r[key] for r in ok if r[key] <= OFF_SCALE]
             for r in pts:
                 off = r[key] > OFF_SCALE
                 col = SOLVER_COLOURS[r["solver"]]
@@ -403,7 +404,8 @@ def speed_figure(rows, brdf, cfg, path):
                                zorder=3)
             if offscale:
                 ax.axhline(OFF_SCALE, color="0.5", lw=0.6, ls="--")
-                ax.set_ylim(top=OFF_SCALE * 2.6)
+            if vals:  # explicit limits: the same for every panel of a row
+                ax.set_ylim(min(vals) / 1.25, OFF_SCALE * 2.6 if offscale else max(vals) * 1.25)
                 if ci == 0:
                     ax.text(0.02, OFF_SCALE * 1.15, f"hollow: > {OFF_SCALE:g} (drawn at the line); x: failed",
                             transform=ax.get_yaxis_transform(), fontsize=6.5, color="0.3")
@@ -445,7 +447,7 @@ def speed_figure(rows, brdf, cfg, path):
 
 
 def auto_figure(arows, path):
-    fig, axes = plt.subplots(1, len(BRDFS), figsize=(12, 5), squeeze=False)
+    fig, axes = plt.subplots(1, len(BRDFS), figsize=(12, 6.6), squeeze=False)
     fronts = {}
     fams = []
     for r in arows:
@@ -480,7 +482,7 @@ def auto_figure(arows, path):
         ax.set_ylabel(f"fresh rel_rms (theta <= {MAX_THETA_DEG} deg)")
         S = ok[0]["S"] if ok else 0
         ax.set_title(f"{BRDFS[brdf][0].split(',')[0]}{', sigma 0.5' if brdf == 'on' else ''}, S = {S}", fontsize=10)
-        ax.legend(fontsize=6.5, loc="upper right", framealpha=0.85)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False)
     fig.suptitle("Model selection: fit --auto against fixed orders (black rings: Pareto front)", fontsize=11)
     fig.tight_layout()
     label_narrow_axes(fig)
@@ -545,6 +547,20 @@ def run_checks(rows, arows, fronts, cfg):
 # Report
 # --------------------------------------------------------------------------
 
+def fmt_S(S):
+    """Sample counts as 1000, 1e4, 1e5, 1e6."""
+    S = int(S)
+    if S >= 10**4 and S == 10 ** (len(str(S)) - 1):
+        return f"1e{len(str(S)) - 1}"
+    return str(S)
+
+
+def short(msg, n=160):
+    """First clause of a hshfit message, without its 'error: ' prefix."""
+    msg = msg.replace("error: ", "").split("; ")[0]
+    return msg if len(msg) <= n else msg[:n - 3] + "..."
+
+
 def fmt_s(x):
     return f"{x:.3g}"
 
@@ -607,7 +623,7 @@ def summary(rows, arows, cfg, p):
         p(f"- **Accuracy does not depend on the solver** where the design is well determined (S >= 2 P): over "
           f"{n_pts} points with two or more successful solvers, the largest relative spread of the fresh rel_rms "
           f"is {worst[0]:.1e}" + (f" ({worst[1][1]} at {worst[1][0][0]} {worst[1][0][1]} {worst[1][0][2]}, "
-                                    f"S = {worst[1][0][3]:g})" if worst[1] else "") +
+                                    f"S = {fmt_S(worst[1][0][3])})" if worst[1] else "") +
           ". The solver only sets the time." + (
               f" Across sample counts (S >= 2 P) the error of one family and order changes by at most "
               f"{100 * vary[0]:.2g} % relative ({vary[1]})." if vary[1] else ""))
@@ -623,10 +639,18 @@ def summary(rows, arows, cfg, p):
                 med[s] = median(rw)
         if med:
             order = sorted(med, key=med.get)
-            parts.append(f"S = {S:g}: " + ", ".join(f"{s} {med[s]:.2g}x" for s in order[:4]) +
+            parts.append(f"S = {fmt_S(S)}: " + ", ".join(f"{s} {med[s]:.2g}x" for s in order[:4]) +
                          (f" ... slowest {order[-1]} {med[order[-1]]:.2g}x" if len(order) > 4 else ""))
     if parts:
         p("- **Median wall time relative to llt** (fastest first): " + "; ".join(parts) + ".")
+    shares = []
+    for S in counts:
+        llt = [r for r in ok if r["solver"] == "llt" and r["S"] == S]
+        if llt:
+            shares.append(f"{fmt_S(S)}: {100 * median([(r['wall_s'] - r['time_s']) / r['wall_s'] for r in llt]):.0f} %")
+    if shares:
+        p("- **Share of llt's wall time outside the fit** (process start-up, HDF5 read, model write; median): " +
+          ", ".join(shares) + ". Where it is large, every solver pays it and the ratios are compressed towards 1.")
     # Failures / underdetermined.
     under = [r for r in rows if r["status"] != "skipped" and r["n_coefficients"] and r["S"] < r["n_coefficients"]]
     if under:
@@ -646,15 +670,15 @@ def summary(rows, arows, cfg, p):
             fastest = min((r for r in rs if tie(r["rel_rms"]) <= tie(b["rel_rms"]) * 1.05),
                           key=lambda r: r["wall_s"])
             p(f"- **{brdf}**: lowest fresh rel_rms {pct(b['rel_rms'])} ({b['family']} {b['order']}, "
-              f"P = {b['n_coefficients']}, S = {b['S']:g}); within 5 % of it, fastest: {fastest['family']} "
-              f"{fastest['order']} {fastest['solver']} at S = {fastest['S']:g} in {fmt_s(fastest['wall_s'])} s.")
+              f"P = {b['n_coefficients']}, S = {fmt_S(b['S'])}); within 5 % of it, fastest: {fastest['family']} "
+              f"{fastest['order']} {fastest['solver']} at S = {fmt_S(fastest['S'])} in {fmt_s(fastest['wall_s'])} s.")
     autos = [r for r in arows if r["setting"] != "fixed" and r["status"] == "ok"]
     for brdf in BRDFS:
         fixed = [r for r in arows if r["brdf"] == brdf and r["setting"] == "fixed" and r["status"] == "ok"]
         au = [r for r in autos if r["brdf"] == brdf]
         if fixed and au:
             bf = min(fixed, key=lambda r: r["rel_rms"])
-            p(f"- **--auto on {brdf}** (S = {cfg['auto_samples']:g}): " + "; ".join(
+            p(f"- **--auto on {brdf}** (S = {fmt_S(cfg['auto_samples'])}): " + "; ".join(
                 f"`{r['setting'].split(' (')[0]}` {fmt_s(r['wall_s'])} s for {pct(r['rel_rms'])}" for r in au) +
                 f"; the best fixed order in hindsight ({bf['family']} {bf['order']}) {fmt_s(bf['wall_s'])} s for "
                 f"{pct(bf['rel_rms'])}.")
@@ -669,7 +693,8 @@ def report(rows, arows, wrows, cfg, meta, fronts, afronts, figs, out_md, command
       f"{meta['version']}); {meta['elapsed']:.0f} s in total. Raw numbers: "
       f"[`figures/{os.path.basename(figs['csv'])}`](figures/{os.path.basename(figs['csv'])}) and "
       "`figures/speed_accuracy_results.json` (from which `--replot` redraws the figures and this report "
-      "without fitting).\n")
+      "without fitting)" + (f"; this text and the figures were rendered from them with `--replot` on "
+                            f"{meta['replotted']}" if meta.get("replotted") else "") + ".\n")
     p("**Timings are load-dependent.** The machine (2 vCPUs) was shared with other sessions building and "
       "testing while this ran: `/proc/loadavg` before: `" + meta["load_before"] + "`, after: `" +
       meta["load_after"] + "`. Absolute seconds are therefore slower and noisier than on a quiet machine; "
@@ -697,7 +722,8 @@ def report(rows, arows, wrows, cfg, meta, fronts, afronts, figs, out_md, command
       "are not solving; with them on, the ratios between solvers would shrink towards 1. A user who wants them pays "
       "the extra for any solver.")
     p("- **Pareto front.** Within each panel, a point is on the front when no other successful fit in the panel is "
-      "both faster and more accurate (time <= and error <=, one strictly). Drawn as a black staircase with rings. "
+      "both faster and more accurate (time <= and error <=, one strictly; errors equal to 9 significant digits are "
+      "ties, since the solvers agree to ~1e-13). Drawn as a black staircase with rings. "
       "Failed fits are not points; they are listed below.")
     p("")
     # What was run
@@ -706,8 +732,8 @@ def report(rows, arows, wrows, cfg, meta, fronts, afronts, figs, out_md, command
     models = cfg["models"]
     p("Families and orders (P = number of coefficients): " + "; ".join(
         f"{f} {o} ({next((r['n_coefficients'] for r in rows if r['family'] == f and r['order'] == o and r.get('n_coefficients')), '?')})"
-        + (f", S <= {smax:g}" if smax else "") for f, o, smax in models) + ".\n")
-    p("| solver | method | " + " | ".join(f"S = {S:g}" for S in counts) + " | cap and why |")
+        + (f", S <= {fmt_S(smax)}" if smax else "") for f, o, smax in models) + ".\n")
+    p("| solver | method | " + " | ".join(f"S = {fmt_S(S)}" for S in counts) + " | cap and why |")
     p("|---|---|" + "---|" * len(counts) + "---|")
     for s in cfg["solvers"]:
         cells = []
@@ -725,14 +751,16 @@ def report(rows, arows, wrows, cfg, meta, fronts, afronts, figs, out_md, command
         cap_s, cap_w, why = SOLVER_CAPS[s]
         cap = []
         if cap_s < max(counts):
-            cap.append(f"S <= {cap_s:g}")
+            cap.append(f"S <= {fmt_S(cap_s)}")
         if cap_w:
-            cap.append(f"S P^2 <= {cap_w:g}")
+            cap.append(f"S P^2 <= {cap_w:.2g}".replace("e+0", "e").replace("e+", "e"))
         p(f"| {s} | {SOLVER_KIND[s]} | " + " | ".join(cells) + " | " +
           (", ".join(cap) + ": " + why if cap else "none") + " |")
+    n_qt = sum(1 for r in rows if r.get("solver_used") == "qr->tsqr")
     p("\nCounts are over both BRDFs and all family/order pairs; `skipped` = not run because of the cap. "
-      "`qr` above S P = 2e8 held doubles runs as `tsqr` by design (fit.cpp, `kMaxHeldDesign`); such runs are "
-      "marked `qr->tsqr` in the CSV's `solver_used`.\n")
+      "`qr` above S P = 2e8 held doubles runs as `tsqr` by design (fit.cpp, `kMaxHeldDesign`); " +
+      (f"{n_qt} runs did, marked `qr->tsqr` in the CSV's `solver_used`.\n" if n_qt else
+       "with the cap above no run reached that size.\n"))
     # Failures
     fails = [r for r in rows if r["status"] == "failed"]
     p("## Failures\n")
@@ -741,8 +769,8 @@ def report(rows, arows, wrows, cfg, meta, fronts, afronts, figs, out_md, command
         p("| BRDF | family | order | P | S | solver | message |")
         p("|---|---|---|---|---|---|---|")
         for r in fails:
-            p(f"| {r['brdf']} | {r['family']} | {r['order']} | {r.get('n_coefficients') or ''} | {r['S']} | "
-              f"{r['solver']} | {r['message'][:200]} |")
+            p(f"| {r['brdf']} | {r['family']} | {r['order']} | {r.get('n_coefficients') or ''} | {fmt_S(r['S'])} | "
+              f"{r['solver']} | {short(r['message'], 200)} |")
     else:
         p("None of the fits failed.")
     warned = [r for r in rows if r["status"] == "ok" and r.get("message")]
@@ -751,8 +779,8 @@ def report(rows, arows, wrows, cfg, meta, fronts, afronts, figs, out_md, command
         p("| BRDF | family | order | S | solver | fresh rel_rms | warning |")
         p("|---|---|---|---|---|---|---|")
         for r in warned:
-            p(f"| {r['brdf']} | {r['family']} | {r['order']} | {r['S']} | {r['solver']} | {pct(r['rel_rms'])} | "
-              f"{r['message'][:160]} |")
+            p(f"| {r['brdf']} | {r['family']} | {r['order']} | {fmt_S(r['S'])} | {r['solver']} | {pct(r['rel_rms'])} | "
+              f"{short(r['message'])} |")
     p("")
     # Charts
     for brdf in BRDFS:
@@ -765,17 +793,17 @@ def report(rows, arows, wrows, cfg, meta, fronts, afronts, figs, out_md, command
         p("|---|---|---|---|---|---|---|---|---|")
         for S in counts:
             for r in fronts[brdf].get((S, "rel_rms"), []):
-                p(f"| {S:g} | {r['family']} | {r['order']} | {r['n_coefficients']} | {r['solver']} | "
+                p(f"| {fmt_S(S)} | {r['family']} | {r['order']} | {r['n_coefficients']} | {r['solver']} | "
                   f"{fmt_s(r['wall_s'])} | {fmt_s(r['time_s'])} | {pct(r['rel_rms'])} | {pct(r['nrmse'])} |")
         ok = [r for r in rows if r["brdf"] == brdf and r["status"] == "ok"]
         allfront = [ok[i] for i in pareto([(r["wall_s"], r["rel_rms"]) for r in ok])]
         p("\nFront over all sample counts together (more samples are one more way to buy accuracy with time): " +
-          "; ".join(f"{r['family']} {r['order']} {r['solver']} S = {r['S']:g} ({fmt_s(r['wall_s'])} s, "
+          "; ".join(f"{r['family']} {r['order']} {r['solver']} S = {fmt_S(r['S'])} ({fmt_s(r['wall_s'])} s, "
                     f"{pct(r['rel_rms'])})" for r in allfront) + ".\n")
         # Best error per model and S (solver-independent when all agree)
         p("Fresh rel_rms by model and sample count (the best solver's; the spread across successful solvers in "
           "brackets when it exceeds 1e-6 relative):\n")
-        p("| family | order | P | " + " | ".join(f"S = {S:g}" for S in counts) + " |")
+        p("| family | order | P | " + " | ".join(f"S = {fmt_S(S)}" for S in counts) + " |")
         p("|---|---|---|" + "---|" * len(counts))
         for f, o, _ in models:
             cells = []
@@ -795,7 +823,7 @@ def report(rows, arows, wrows, cfg, meta, fronts, afronts, figs, out_md, command
     p("## Which solvers reach the fronts\n")
     p("Number of Pareto-front points per solver, over both BRDFs and both error measures, by sample count "
       "(ties in error count as ties, see the method):\n")
-    p("| solver | " + " | ".join(f"S = {S:g}" for S in counts) + " |")
+    p("| solver | " + " | ".join(f"S = {fmt_S(S)}" for S in counts) + " |")
     p("|---|" + "---|" * len(counts))
     for s in cfg["solvers"]:
         cells = []
@@ -810,7 +838,7 @@ def report(rows, arows, wrows, cfg, meta, fronts, afronts, figs, out_md, command
     p("Median over both BRDFs and all family/order pairs of wall(solver) / wall(llt) at the same point; in brackets "
       "the same for the JSON's time_s (the fit without process start-up, read and write). llt's median wall time "
       "is in the first row.\n")
-    p("| solver | " + " | ".join(f"S = {S:g}" for S in counts) + " |")
+    p("| solver | " + " | ".join(f"S = {fmt_S(S)}" for S in counts) + " |")
     p("|---|" + "---|" * len(counts))
     okrows = [r for r in rows if r["status"] == "ok"]
     idx = {(r["brdf"], r["family"], r["order"], r["S"], r["solver"]): r for r in okrows}
@@ -835,12 +863,12 @@ def report(rows, arows, wrows, cfg, meta, fronts, afronts, figs, out_md, command
         p(f"| {s} | " + " | ".join(cells) + " |")
     over = [r["wall_s"] - r["time_s"] for r in okrows]
     p(f"\nProcess overhead wall - time_s (start-up, read, write): median {fmt_s(median(over))} s over all fits; "
-      "by S: " + ", ".join(f"{S:g}: {fmt_s(median([r['wall_s'] - r['time_s'] for r in okrows if r['S'] == S]))} s"
+      "by S: " + ", ".join(f"{fmt_S(S)}: {fmt_s(median([r['wall_s'] - r['time_s'] for r in okrows if r['S'] == S]))} s"
                            for S in counts) + ".\n")
     # Auto
     p("## Model selection: `fit --auto` against fixed orders\n")
     p(f"![auto](figures/{os.path.basename(figs['auto'])})\n")
-    p(f"S = {cfg['auto_samples']:g} training samples (same data as above), same fresh samples and error domain. "
+    p(f"S = {fmt_S(cfg['auto_samples'])} training samples (same data as above), same fresh samples and error domain. "
       "Fixed orders are `fit --basis F --order N` with the default solver (qr), the same flags as above. `--auto` "
       "runs its cross-validated selection (every candidate family, both fitted quantities, nested orders, 12 "
       "smoothness lambdas; model_selection.h) and then the final fit with `--validate`; its wall time is the whole "
@@ -882,7 +910,7 @@ def report(rows, arows, wrows, cfg, meta, fronts, afronts, figs, out_md, command
       "1 / sigma: the maximum-likelihood fit for relative noise, and the one that minimises relative error. The same "
       f"files fitted with `--no-sigma` ({cfg['weighting']['solver']}), fresh error as above:\n")
     wc = cfg["weighting"]
-    p("| BRDF | family | order | " + " | ".join(f"S = {S:g} weighted / unweighted" for S in wc["sample_counts"]) + " |")
+    p("| BRDF | family | order | " + " | ".join(f"S = {fmt_S(S)} weighted / unweighted" for S in wc["sample_counts"]) + " |")
     p("|---|---|---|" + "---|" * len(wc["sample_counts"]))
     for brdf in BRDFS:
         for fam, order in wc["models"]:
@@ -949,6 +977,7 @@ def main():
             saved = json.load(fh)
         meta, rows, arows, wrows = saved["meta"], saved["rows"], saved["auto"], saved["weighting"]
         cfg = QUICK if meta.get("quick") else FULL
+        meta["replotted"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     else:
         meta = dict(date=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), host=platform.node(),
                     cores=os.cpu_count(), quick=args.quick)

@@ -985,6 +985,10 @@ def main():
         try:
             meta["commit"] = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
                                             text=True).stdout.strip() or "?"
+            dirty = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no"],
+                                   capture_output=True, text=True).stdout.strip()
+            if dirty:  # the hshfit binary may have been built from uncommitted sources
+                meta["commit"] += f" with {len(dirty.splitlines())} modified tracked files"
         except OSError:
             meta["commit"] = "?"
         meta["version"] = subprocess.run([args.hshfit, "--version"], capture_output=True, text=True).stdout.strip() \

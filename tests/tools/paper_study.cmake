@@ -4,7 +4,7 @@
 # build tree (never docs/) and checks the numbers for sanity: Oren-Nayar
 # sigma = 0 gives e_0 = 1 to 1e-12 (constant slice), 0 <= e_N <= 1 and e_N,
 # E_N non-decreasing in N, quadrature doubling changes the averaged e_N by
-# < 1e-4, known-answer E_N of basis-built functions to 1e-10.
+# < 2e-4, known-answer E_N of basis-built functions to 1e-10.
 if(HSH_BUILD_STUDIES)
   add_test(NAME tools.paper_quick
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/paper_study.py --quick

@@ -194,6 +194,21 @@ TEST(HalfDiffFit, AnisotropicCookTorranceNeedsTheAnisotropicFamily) {
               100 * e_a, 100 * e_h, 100 * e_i4);
   std::printf("anisotropic signal nrmse: halfdiff-hsh-aniso 4 %.4f, helmholtz-hsh 4 %.4f, halfdiff-hsh 4 %.4f\n", s_a,
               s_h, s_i4);
+  // Coefficient energy by kind: m != 0 (phi_h dependence) and q < 0
+  // (sin(q phi_d)), which vanish for this model in the limit of exact
+  // projection (a V-cavity microfacet model is even in phi_d, basis.h).
+  double e_all = 0, e_m = 0, e_sin = 0;
+  for (int j = 0; j < a.model.n_coefficients(); ++j) {
+    const double c2 = a.model.coefficients(j, 0) * a.model.coefficients(j, 0);
+    e_all += c2;
+    if (a.model.index[j].m != 0) e_m += c2;
+    if (a.model.index[j].q < 0) e_sin += c2;
+  }
+  std::printf("halfdiff-hsh-aniso 4 coefficient energy: m != 0 %.3g, q < 0 %.3g\n", e_m / e_all, e_sin / e_all);
+  EXPECT_GT(e_m / e_all, 0.005);  // measured 0.0148
+  // Not exactly 0: random pairs are not mirror-symmetric, so the truncation
+  // error leaks into the sin terms; measured 1.3e-4.
+  EXPECT_LT(e_sin / e_all, 1e-3);
   EXPECT_LT(e_a, e_h / 2);      // measured 2.8x
   EXPECT_LT(e_a, 0.95 * e_i4);  // measured 0.89x at equal order
   EXPECT_LT(s_a, 0.8);          // measured 0.734

@@ -349,10 +349,10 @@ if gz:
         a.set_xticks(range(len(fams_f)))
         a.set_xticklabels([f"{f}\nN={int(rows('grazing', family=f)[0]['order'])}" for f in fams_f], fontsize=8)
         a.set_title(b, fontsize=10)
-        a.set_ylabel("fresh rel_rms in theta_i bin")
+        a.set_ylabel("fresh rel_rms in the bin")
         a.grid(alpha=0.3, axis="y")
     h = [plt.Rectangle((0, 0), 1, 1, color=f"C{i}") for i in range(len(bins))]
-    l = [f"theta_i {bn} deg" for bn in bins]
+    l = [f"max(theta_i, theta_o) {bn} deg" for bn in bins]
     for ci, (t, lr) in enumerate(combos):
         h.append(plt.Rectangle((0, 0), 1, 1, facecolor="grey", alpha=[1.0, 0.65, 0.45, 0.25][ci],
                                hatch="" if t == "all" else "//", edgecolor="k", lw=0.3))
@@ -661,9 +661,11 @@ if bev:
               f"{e(max_err(fn, mth, 60))} | {e(max_err(fn, mth))} | "
               + " | ".join(str(first_n(fn, mth, t) or "-") for t in [1e-12, 1e-8, 1e-3]) + " |")
     w("")
-    w("**What it shows.** The recurrences stay within a few hundred eps of the reference through the "
-      "highest order tested (the slow growth is the conditioning of T_n^m in theta, ~n^2 eps, inherited from "
-      "the rounded cos theta). The factorial formulas sum alternating terms far larger than the result, so "
+    w(f"**What it shows.** The recurrences stay below {e(max_err('hsh-T', 'recurrence'))} (HSH) and "
+      f"{e(max_err('zernike-R', 'recurrence'))} (Zernike) of the functions' scale through the highest order "
+      "tested; the slow growth of the HSH error is consistent with the conditioning of T_n^m with respect to "
+      "theta (the library rounds cos theta to double, the reference does not; the Zernike comparison is at "
+      "the same rho on both sides). The factorial formulas sum alternating terms far larger than the result, so "
       "each term's rounding (long double, 64-bit mantissa) is amplified by the ratio of the largest term to "
       "the result: they lose digits steadily with n and are useless beyond the orders in the last columns. "
       "In double precision the factorial normalisation overflows outright at n + m > 170.\n")
@@ -758,18 +760,17 @@ if gz:
             f"{fam} {pct(gv(b, fam, 'no-grazing', 'none', hi_bin, 'median_rel'))} "
             f"({pct(gv(b, fam, 'no-grazing', 'smoothness-gcv', hi_bin, 'median_rel'))} with smoothness-gcv)"
             for fam in fams_f))
-    w("**What it shows.** Trained on all pairs, every family is least accurate at grazing incidence, where "
+    w("**What it shows.** Trained on all pairs, the families lose accuracy towards grazing incidence, where "
       "both BRDFs grow fastest; median relative error from the " + lo_bin + " to the " + hi_bin
       + " degree bin: " + "; ".join(facts_all) + " (halfdiff-hsh, whose coordinates follow the specular "
-      "lobe, loses the least). rel_rms (the worst pairs) grows much faster than the median. Without grazing training pairs the " + hi_bin + " degree bin is pure extrapolation, and it "
+      "lobe, keeps its median error flat). rel_rms (the worst pairs) grows much faster than the median. Without grazing training pairs the " + hi_bin + " degree bin is pure extrapolation, and it "
       "fails: median relative error there " + "; ".join(facts_ng) + ". The high-order HSH families "
       "extrapolate worst, by orders of magnitude in rel_rms, and the low-order helmholtz-hsh (N = 3) best; "
       "a likely reason for the HSH/Zernike difference is their polar variable "
       "x = 2 cos theta - 1, which puts theta in (70, 90] degrees on a third of its range [-1, -0.32), against "
-      "rho = sqrt(2) sin(theta / 2) in (0.81, 1] for Zernike. Even the 0-70 degree bin, the training domain "
-      "itself, has a large rel_rms for these fits: a few pairs dominate it, the median is far smaller. The "
-      "smoothness penalty at the GCV lambda lowers the rel_rms of the HSH fits in the grazing bin by two to "
-      "four orders of magnitude, but their median errors there stay at tens to hundreds of percent: it does "
+      "rho = sqrt(2) sin(theta / 2) in (0.81, 1] for Zernike. Inside the training domain (the 0-70 degree "
+      "bin) the no-grazing fits are accurate. The smoothness penalty at the GCV lambda lowers the rel_rms of "
+      "the HSH fits in the grazing bin by roughly two to four orders of magnitude, but their median errors there stay at tens to hundreds of percent: it does "
       "not make the extrapolation usable.\n")
     w("**Use.** A fit predicts grazing incidence only if its data contain grazing pairs (either direction "
       "beyond 70 degrees); for such data report errors by theta bin, since an all-sample error hides the "

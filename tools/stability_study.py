@@ -495,7 +495,8 @@ if cond:
       "n - l even radial terms, holds out twice as long), and the holed grid only sees theta <= 60 "
       "degrees, so its condition grows geometrically with the order (the functions are extrapolated to the "
       "horizon). The normal matrix squares the condition, and once kappa(A) passes ~1e8 its computed "
-      "condition no longer tracks kappa^2: it saturates near 1/eps"
+      "condition no longer tracks kappa^2: it jumps to ~1/eps or beyond, or the smallest eigenvalue comes out "
+      "<= 0 (inf)"
       + (f" (computed values {e(min(sat))} - {e(max(sat))} where kappa(A) > 1e9)" if sat else "")
       + ", i.e. A^T A is numerically singular although A is not.\n")
     w("**Use.** Check the condition (`hshfit fit` reports it and warns above 1e8) before trusting "
@@ -668,7 +669,8 @@ if bev:
       "the same rho on both sides). The factorial formulas sum alternating terms far larger than the result, so "
       "each term's rounding (long double, 64-bit mantissa) is amplified by the ratio of the largest term to "
       "the result: they lose digits steadily with n and are useless beyond the orders in the last columns. "
-      "In double precision the factorial normalisation overflows outright at n + m > 170.\n")
+      "In double precision the factorial normalisation overflows outright at n + m > 170 (171! exceeds the "
+      "double range).\n")
     w("**Use.** Always the recurrences (the library does); the factorial forms only as low-order test "
       "oracles.\n")
 

@@ -8,7 +8,7 @@ pkgs=(
   libgtest-dev libgmock-dev libbenchmark-dev libboost-math-dev
   libcli11-dev nlohmann-json3-dev libnanoflann-dev libssl-dev
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py
-  libopenmpi-dev openmpi-bin
+  libopenmpi-dev openmpi-bin jq
 )
 missing=()
 for p in "${pkgs[@]}"; do

@@ -33,7 +33,7 @@ struct FitCliOptions {
   bool no_sigma = false, no_checks = false, no_prune = false, no_complement = false, no_covariance = false, quiet = false, json = false, validate = false, autoselect = false;
   std::vector<std::string> families;
   int max_order = 16, max_coefficients = 600;
-  double score_max_theta_deg = 85;
+  double score_max_theta_deg = 85, prune_tolerance_se = 0;
 };
 
 nlohmann::json ErrorsJson(const ErrorMeasures& e) {
@@ -162,6 +162,7 @@ int RunFit(const FitCliOptions& o) {
     a.seed = o.seed;
     a.use_sigma = !o.no_sigma;
     a.prune = !o.no_prune;
+    a.pruning.tolerance_se = o.prune_tolerance_se;
     a.check_stability = !o.no_checks;
     bar.Update("model selection", 0.0);
     ar = SelectModel(data, a);
@@ -314,6 +315,10 @@ void RegisterFit(CLI::App& app, Runner* run) {
                 "choose family, fitted quantity, order and lambda by cross-validation (one-SE rule), test for "
                 "anisotropy, check stability and prune coefficients (model_selection.h)");
   sub->add_flag("--no-prune", o->no_prune, "--auto: keep every function of the chosen order (no coefficient pruning)");
+  sub->add_option("--prune-tolerance-se", o->prune_tolerance_se,
+                  "--auto: pruning may raise the CV error by this many standard errors")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
   sub->add_option("--families", o->families, "--auto: families to consider (default: all)")->delimiter(',');
   sub->add_option("--max-order", o->max_order, "--auto: largest order")->capture_default_str();
   sub->add_option("--max-coefficients", o->max_coefficients, "--auto: largest model size")->capture_default_str();

@@ -265,8 +265,8 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
         }
       }
       if (!found)
-        why << "; no candidate within one standard error passes them: the data cannot support a physically "
-               "plausible model of this accuracy";
+        why << "; no candidate within one standard error passes them, so the choice stands: the data cannot "
+               "support a model of this accuracy that is also physical where it was not scored";
     }
     st.verdict = why.str();
   }

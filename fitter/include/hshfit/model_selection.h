@@ -45,7 +45,8 @@
 //   measured incidences). If it fails, the
 //   smallest passing candidate within one standard error of the best is
 //   chosen instead; if none passes the choice stands and the verdict says
-//   the data cannot support a physically plausible model of that size.
+//   so (typically brdf-coscos models, negative within a few degrees of the
+//   horizon, outside the score domain).
 //   (A lower order "not significantly worse than a high one" is the one-SE
 //   rule itself.)
 //

@@ -5,10 +5,15 @@
 // the half/difference angles of halfdiff.h; anisotropy is dependence on the
 // half vector's azimuth phi_h. With I the halfdiff-hsh basis of order N
 // (isotropic, P_I functions D_j) the anisotropic extension is
-//   H = [D_j, D_j sin^k(theta_h) cos(k phi_h), D_j sin^k(theta_h) sin(k phi_h)],
+//   H = [D_j, D_m sin^k(theta_h) cos(k phi_h), D_m sin^k(theta_h) sin(k phi_h)],
 //   k = 1..K (harmonics, default 2: the two-fold symmetry of brushed or
-//   grooved surfaces and of anisotropic microfacet lobes is k = 2),
-// (2K + 1) P_I functions; sin^k(theta_h) keeps them continuous where h is
+//   grooved surfaces and of anisotropic microfacet lobes is k = 2), D_m the
+//   M functions of I of theta_d order p <= harmonic_max_p (default 1: the
+//   anisotropy of a lobe is a modulation of its theta_h profile; measured
+//   on 3000 uniform samples of anisotropic Cook-Torrance, multiplying all
+//   P_I functions (225 in H at order 4) gains 26 % held out, the 48
+//   harmonics of p <= 1 at order 5 gain 34 %: fewer functions, less variance),
+// P_I + 2 K M functions; sin^k(theta_h) keeps them continuous where h is
 // the normal. Swapping u_i and u_o keeps phi_h and theta_h, so H is
 // reciprocal, and span(I) is exactly a subspace of span(H). (The HSH pair
 // isotropic-hsh / helmholtz-hsh is nested too, but at the orders a test can
@@ -60,7 +65,7 @@
 // - Verdict: anisotropic = determined && cv_p_value < alpha &&
 //   cv_gain >= min_gain (a significant gain too small to matter for a
 //   model is not treated as anisotropy).
-// The order N is the largest of max_order .. 1 with (2K + 1) P_I <= S / 10
+// The order N is the largest of max_order .. 1 with P_I + 2 K M <= S / 10
 // (or the order given); throws hsh::Error when even order 1 does not fit.
 #pragma once
 
@@ -72,8 +77,8 @@
 namespace hshfit {
 
 struct AnisotropyOptions {
-  int order = -1;                // -1: the largest of max_order .. 1 with (2K + 1) P_I <= S / 10
-  int max_order = 5;             // halfdiff-hsh order 5: 72 functions, 360 with K = 2
+  int order = -1;                // -1: the largest of max_order .. 1 with P_I + 2 K M <= S / 10
+  int max_order = 5;             // halfdiff-hsh order 5: 72 functions, 120 with the harmonics
   int harmonics = 2;             // K
   int harmonic_max_p = 1;        // theta_d order of the functions the harmonics multiply
   bool use_sigma = true;
@@ -86,7 +91,7 @@ struct AnisotropyOptions {
 
 struct AnisotropyTest {
   int order = 0;
-  int n_isotropic = 0, n_anisotropic = 0;  // P_I, (2K + 1) P_I
+  int n_isotropic = 0, n_anisotropic = 0;  // P_I, P_I + 2 K M
   int rank_isotropic = 0, rank_anisotropic = 0;
   long long df1 = 0, df2 = 0;
   double azimuth_spread = 0;     // radians: largest incidence azimuth difference (theta_i > 1 degree)

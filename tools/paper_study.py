@@ -136,6 +136,63 @@ if on0:
     dev = max([dev] + [abs(row[0] - 1) for k in ("e_hsh", "e_zer") for row in b[k]])
     check(dev < TOL_LAMBERT, f"Oren-Nayar sigma = 0: |e_0 - 1| = {dev}")
     lambert_dev = dev
+
+
+def reference_slice(sigma, theta_i, order):
+    """Independent slice fractions (scipy lpmv, factorial Zernike sum, numpy
+    Gauss-Legendre split at the kinks theta_o = theta_i and phi = +-90 deg)
+    of Oren-Nayar (rho 1) for orders 0..order: (e_hsh, e_zer)."""
+    from scipy.special import lpmv
+
+    def gl(a, b, n, panels):
+        x, wt = np.polynomial.legendre.leggauss(n)
+        e = np.linspace(a, b, panels + 1)
+        return (np.concatenate([(h - l) / 2 * x + (h + l) / 2 for l, h in zip(e[:-1], e[1:])]),
+                np.concatenate([(h - l) / 2 * wt for l, h in zip(e[:-1], e[1:])]))
+
+    t1, w1 = gl(0, theta_i, 16, 8)
+    t2, w2 = gl(theta_i, math.pi / 2, 16, 16)
+    th, wth = np.concatenate([t1, t2]), np.concatenate([w1, w2])
+    p1, v1 = gl(0, math.pi / 2, 16, 8)
+    p2, v2 = gl(math.pi / 2, 1.5 * math.pi, 16, 16)
+    p3, v3 = gl(1.5 * math.pi, 2 * math.pi, 16, 8)
+    ph, wph = np.concatenate([p1, p2, p3]), np.concatenate([v1, v2, v3])
+    T, P = np.meshgrid(th, ph, indexing="ij")
+    W = np.outer(wth * np.sin(th), wph)
+    A = 1 - 0.5 * sigma**2 / (sigma**2 + 0.33)
+    B = 0.45 * sigma**2 / (sigma**2 + 0.09)
+    F = (A + B * np.maximum(0, np.cos(P)) * np.sin(np.maximum(theta_i, T)) * np.tan(np.minimum(theta_i, T))) / math.pi
+    norm2 = np.sum(W * F * F)
+    az = lambda m: math.sqrt(2) * np.cos(m * P) if m > 0 else (np.ones_like(P) if m == 0 else math.sqrt(2) * np.sin(-m * P))
+
+    def zr(n, l, r):
+        return sum((-1)**k * math.factorial(n - k) / (math.factorial(k) * math.factorial((n + l) // 2 - k) *
+                   math.factorial((n - l) // 2 - k)) * r**(n - 2 * k) for k in range((n - l) // 2 + 1))
+
+    eh, ez, sh, sz = [], [], 0.0, 0.0
+    for n in range(order + 1):
+        for m in range(-n, n + 1):
+            nn = math.sqrt((2 * n + 1) * math.factorial(n - abs(m)) / (2 * math.pi * math.factorial(n + abs(m))))
+            sh += np.sum(W * F * nn * lpmv(abs(m), n, 2 * np.cos(T) - 1) * az(m))**2
+        for l in range(-n, n + 1, 2):
+            zf = math.sqrt((n + 1) / (2 * math.pi)) * zr(n, abs(l), math.sqrt(2) * np.sin(T / 2))
+            sz += np.sum(W * F * zf * az(l))**2
+        eh.append(sh / norm2)
+        ez.append(sz / norm2)
+    return eh, ez
+
+
+# Independent reference at one slice: paper_study against scipy, orders <= 6.
+# Both quadratures are split at the kinks; the HSH functions of odd m carry
+# sqrt(cos theta), non-smooth at the horizon, where the plain scipy rule
+# converges only algebraically (doubling its panels moves its HSH e_N by
+# ~2e-8, its Zernike e_N by < 1e-12). 1e-6 is 1 % of the smallest residual
+# compared (1 - e_6 ~ 1e-4).
+TOL_REFERENCE = 1e-6
+rs = S["checks"]["reference_slice"]
+ref_h, ref_z = reference_slice(rs["sigma"], math.radians(rs["theta_i_deg"]), 6)
+ref_dev = max(max(abs(a - b) for a, b in zip(ref_h, rs["e_hsh"])), max(abs(a - b) for a, b in zip(ref_z, rs["e_zer"])))
+check(ref_dev < TOL_REFERENCE, f"reference slice: paper_study and scipy differ by {ref_dev}")
 for d in S["doubling"]:
     for key in ("inner_de_avg", "outer_de_avg"):
         check(d[key] < TOL_DOUBLING, f"doubling {d['name']} {key} = {d[key]}")
@@ -751,9 +808,7 @@ w("**Why Zernike wins here.** Every HSH function with m != 0 vanishes on the hor
   "variation at the rim, while the slices of both test BRDFs vary with phi_o there (Oren-Nayar through "
   "max(0, cos dphi) sin theta_o tan theta_i, Cook-Torrance through its lobe, which moves to the rim as "
   "theta_i grows). The Zernike functions are R_n^l(rho) with R_n^l(1) = 1 at the rim, so they carry that "
-  "variation. This costs HSH most at grazing incidence and for Cook-Torrance, as the tables show. (An "
-  "independent brute-force check with scipy's lpmv and the factorial Zernike formula, Oren-Nayar sigma 0.5 "
-  "at theta_i = 30 deg, agreed with paper_study to the 0.3 % of the interpolation between its nodes.)\n")
+  "variation. This costs HSH most at grazing incidence and for Cook-Torrance, as the tables show.\n")
 w("**7. Both bases degrade at grazing incidence** (the limitation the paper names). Rule: supported when the "
   "grazing residual exceeds the non-grazing one for every BRDF (HSH order 4).\n")
 w(f"- Grazing / non-grazing residual ratio at HSH order 4: median {np.median(gr):.1f}, range "
@@ -784,6 +839,10 @@ w("- Known answers: a random combination of isotropic-hsh (order 3) or zernike-i
   "E_N = the sum of its squared coefficients of order <= N (measured relative error "
   + ", ".join(f"{k['family']} {k['max_rel_err_E']:.1e}" for k in S["checks"]["known_answer"]) +
   ") and slice fraction 1 from its order on; the function counts equal `BasisSize`.")
+w(f"- An independent reference: the slice of Oren-Nayar sigma {rs['sigma']:g} at theta_i = {rs['theta_i_deg']:g} deg "
+  "recomputed in this script with scipy's `lpmv` (Condon-Shortley sign squared away), the factorial Zernike "
+  f"sum and numpy Gauss-Legendre; e_0..e_6 of both families agree with paper_study to {ref_dev:.1e} "
+  f"(tolerance {TOL_REFERENCE:g}).")
 w("")
 claims_path = os.path.join(out_dir, "PAPER.md")
 with open(claims_path, "w") as fh:

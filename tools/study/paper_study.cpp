@@ -128,6 +128,10 @@ Rule OutgoingThetaRule(double theta_i, const QuadratureConfig& c) {
   }
   const double eps = kPi / 2 - theta_i;
   for (double s = eps; s < 0.4 && theta_i - s > 0; s *= 2) b.push_back(theta_i - s);
+  // Towards the horizon (ratio 1/4): the HSH functions with odd m carry a
+  // factor sqrt(cos theta), whose derivatives blow up at theta = pi/2.
+  double h = 0.2;
+  for (int k = 0; k < c.horizon_grading; ++k, h /= 4) b.push_back(kPi / 2 - h);
   std::vector<double> kept;
   for (double v : b) {
     if (v >= 0 && v <= kPi / 2) kept.push_back(v);
@@ -682,6 +686,17 @@ int main(int argc, char** argv) {
       Orders ko{4, 6};
       std::cout << ",\"known_answer\":[" << KnownAnswerJson(hsh::Family::kIsotropicHsh, 3, kc, ko)
                 << "," << KnownAnswerJson(hsh::Family::kZernikeIso, 4, kc, ko) << "]";
+    }
+    // One slice for an independent reference (tools/paper_study.py recomputes
+    // it with scipy's lpmv and the factorial Zernike sum): Oren-Nayar
+    // sigma 0.5, theta_i = 30 degrees.
+    {
+      std::shared_ptr<hshfit::AnalyticBrdf> on =
+          hshfit::MakeAnalyticBrdf(BrdfModel::kOrenNayar, {{"rho", 1.0}, {"sigma", 0.5}});
+      // The full-study rule in both modes (one slice is cheap).
+      const Slice s = SliceEngine(QuadratureConfig{}, orders).Compute(FromAnalytic(on), 30 * kDeg);
+      std::cout << ",\"reference_slice\":{\"model\":\"oren-nayar\",\"sigma\":0.5,\"theta_i_deg\":30"
+                << ",\"e_hsh\":" << Arr(s.e_hsh) << ",\"e_zer\":" << Arr(s.e_zer) << "}";
     }
     std::cout << "}";
     // The studies.

@@ -202,6 +202,9 @@ AnisotropyTest TestAnisotropy(const Measurements& data, const AnisotropyOptions&
     }
   }
   t.anisotropy_l2 = yy2 > 0 ? std::sqrt(d2 / yy2) : 0.0;
+  // The most significant channel's F test (none when no channel had df1, df2 > 0).
+  t.p_value = p_min <= 1 ? p_min : kNaN;
+  t.f_statistic = p_min <= 1 ? f_at_min : kNaN;
   {
     // Paired comparison over samples: delta_s = e_I,s - e_H,s (held-out
     // squared errors summed over channels), z = mean / (sd / sqrt(S)).

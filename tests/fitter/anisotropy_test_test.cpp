@@ -34,6 +34,10 @@ TEST(AnisotropyTest, AnisotropicCookTorranceIsAnisotropic) {
   // held-out samples much better (a gain far above the 5 % effect size).
   EXPECT_LT(t.cv_p_value, 1e-3) << t.reason;
   EXPECT_GT(t.cv_gain, 0.2) << t.reason;
+  // The in-sample F test of the same block is reported too (descriptive
+  // only); for an effect this strong it must reject at any usual level.
+  EXPECT_LT(t.p_value, 1e-6) << t.reason;
+  EXPECT_GT(t.f_statistic, 1.0) << t.reason;
   // The default largest order, 5: halfdiff-hsh has 72 functions, 12 of them
   // with p <= 1, times 2 harmonics x (cos, sin): 72 + 48 = 120 <= 4000 / 10.
   EXPECT_EQ(t.order, 5);

@@ -120,7 +120,9 @@ TEST(Corruption, NonReciprocityHasTheRequestedViolation) {
         // absolute for eps = 0) with margin.
         EXPECT_NEAR(v, eps, 1e-12 * eps + 1e-15) << brdf->name() << " " << ToString(s);
         EXPECT_GE(c, 0.0);
-        if (eps == 0) EXPECT_EQ(c, 0.0);
+        if (eps == 0) {
+          EXPECT_EQ(c, 0.0);
+        }
       }
     }
   }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "hsh/basis.h"
 #include "hshfit/analytic_brdf.h"
@@ -72,11 +73,13 @@ TEST(ModelSelection, LambertianDataGetsOneCoefficient) {
                                         << r.stability.physics.albedo_max << " (limit " << r.stability.albedo_limit << ")";
 }
 
-TEST(ModelSelection, IsotropicDataGetsAnIsotropicFamilyOfTheRightSize) {
-  const BrdfParameters p = {};  // skin means
-  const Measurements m = Synth("cook-torrance", p, 4000, 2, 0.01);
+// Issue 6 target on synthetic isotropic data with known noise: an isotropic
+// family, whose fresh error is within 5 % of the best order's and whose order
+// is at most one above the smallest order that gets there.
+void ExpectIsotropicFamilyOfTheRightSize(const std::string& model, const BrdfParameters& p, int max_coefficients) {
+  const Measurements m = Synth(model, p, 4000, 2, 0.01);
   AutoOptions o;
-  o.max_coefficients = 200;
+  o.max_coefficients = max_coefficients;
   const AutoReport r = SelectModel(m, o);
   EXPECT_TRUE(hsh::IsIsotropic(r.chosen.family)) << hsh::ToString(r.chosen.family);
   ASSERT_TRUE(r.anisotropy_tested);
@@ -85,7 +88,7 @@ TEST(ModelSelection, IsotropicDataGetsAnIsotropicFamilyOfTheRightSize) {
   EXPECT_TRUE(r.rejected.empty());
   // On fresh samples, compare the chosen model with every order of its
   // family and quantity (each at its own CV lambda).
-  const auto truth = MakeAnalyticBrdf("cook-torrance", p);
+  const auto truth = MakeAnalyticBrdf(model, p);
   SamplingOptions so;
   so.count = 8000;
   so.seed = 77;
@@ -106,7 +109,22 @@ TEST(ModelSelection, IsotropicDataGetsAnIsotropicFamilyOfTheRightSize) {
   int needed = 1000;
   for (const auto& [order, e] : by_order)
     if (e <= 1.05 * best) needed = std::min(needed, order);
-  EXPECT_LE(r.chosen.order, needed + 1);
+  EXPECT_LE(r.chosen.order, needed + 1) << [&] {
+    std::ostringstream os;
+    os << hsh::ToString(r.chosen.family) << " " << ToString(r.chosen.target) << " chosen order " << r.chosen.order
+       << " CV " << r.chosen.score << "; fresh rel_rms by order:";
+    for (const auto& [order, e] : by_order) os << " " << order << ": " << e;
+    return os.str();
+  }();
+}
+
+TEST(ModelSelection, IsotropicDataGetsAnIsotropicFamilyOfTheRightSize) {
+  EXPECT_NO_FATAL_FAILURE(ExpectIsotropicFamilyOfTheRightSize("cook-torrance", {}, 200));  // skin means
+}
+
+TEST(ModelSelection, OrenNayarGetsAnIsotropicFamilyOfTheRightSize) {
+  // Defaults: rho 1, sigma 0.5, the issue's Oren-Nayar.
+  EXPECT_NO_FATAL_FAILURE(ExpectIsotropicFamilyOfTheRightSize("oren-nayar", {}, 200));
 }
 
 TEST(ModelSelection, AnisotropicDataGetsAnAnisotropicFamily) {

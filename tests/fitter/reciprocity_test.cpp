@@ -444,7 +444,9 @@ TEST(Reciprocity, OneSidedAzimuthConventionsAreDiagnosed) {
     EXPECT_TRUE(r.diagnosis.mixup_found);
     EXPECT_EQ(r.diagnosis.best, convention);
     for (const auto& v : r.diagnosis.variants)
-      if (v.name == convention) EXPECT_LT(v.violation_l2, 1e-10);  // exact data, rounding only
+      if (v.name == convention) {
+        EXPECT_LT(v.violation_l2, 1e-10);  // exact data, rounding only
+      }
   }
 }
 

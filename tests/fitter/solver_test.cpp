@@ -43,7 +43,9 @@ TEST_P(EverySolver, RecoversKnownCoefficients) {
   // normal equations square the condition (~1e-13); iterative solvers stop at
   // their 1e-14 relative tolerance. 1e-10 is the bar.
   EXPECT_LT((s.coefficients - p.c).cwiseAbs().maxCoeff(), 1e-10) << ToString(GetParam());
-  if (IsRankRevealing(GetParam())) EXPECT_EQ(s.rank, p.A.cols());
+  if (IsRankRevealing(GetParam())) {
+    EXPECT_EQ(s.rank, p.A.cols());
+  }
 }
 
 TEST_P(EverySolver, AgreesWithQrUnderRidgePenalty) {

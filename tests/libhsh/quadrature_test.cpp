@@ -23,7 +23,9 @@ TEST(GaussLegendre, ExactForPolynomialsOfDegree2nMinus1) {
     ASSERT_EQ(x.size(), size_t(n));
     for (int i = 0; i < n; ++i) {
       ASSERT_TRUE(x[i] > 0 && x[i] < 2 && w[i] > 0) << "n=" << n << " node " << i;
-      if (i) ASSERT_LT(x[i - 1], x[i]) << "n=" << n << " nodes unsorted at " << i;
+      if (i) {
+        ASSERT_LT(x[i - 1], x[i]) << "n=" << n << " nodes unsorted at " << i;
+      }
     }
     // int_0^2 (x - 1)^k dx = 2/(k+1) for k even, 0 for k odd.
     for (int k = 0; k <= std::min(2 * n - 1, 40); ++k) {

@@ -64,7 +64,7 @@ std::string StrPair(const DirectionPairs& x, Eigen::Index r) {
 MaxDiff MaxAbsDiff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   MaxDiff d;
   (a - b).cwiseAbs().maxCoeff(&d.row, &d.col);
-  d.value = a.rows() * a.cols() ? std::abs(a(d.row, d.col) - b(d.row, d.col)) : 0.0;
+  d.value = a.size() > 0 ? std::abs(a(d.row, d.col) - b(d.row, d.col)) : 0.0;
   return d;
 }
 

@@ -13,6 +13,7 @@
 
 #include "cli.h"
 #include "cli_data.h"
+#include "fit_report_json.h"
 #include "hsh/error.h"
 #include "hshfit/coefficient_pruning.h"
 #include "hshfit/fit.h"
@@ -35,10 +36,6 @@ struct FitCliOptions {
   int max_order = 16, max_coefficients = 600;
   double score_max_theta_deg = 85, prune_tolerance_se = 0;
 };
-
-nlohmann::json ErrorsJson(const ErrorMeasures& e) {
-  return {{"rms", e.rms}, {"nrmse", e.nrmse}, {"rel_rms", e.rel_rms}, {"max_rel", e.max_rel}};
-}
 
 // The --auto part of the report (model_selection.h lists the JSON keys).
 void AutoJson(const AutoReport& ar, nlohmann::json* jout, std::ostringstream* hout) {
@@ -197,60 +194,8 @@ int RunFit(const FitCliOptions& o) {
   m.strings["input_sha256"] = Sha256File(o.input);
   WriteModel(o.output, m);
 
-  nlohmann::json j;
-  j["basis"] = hsh::ToString(f.family);
-  j["order"] = f.order;
+  nlohmann::json j = FitReportJson(r, f, m);
   if (o.autoselect) j["auto"] = jauto;
-  j["n_coefficients"] = m.n_coefficients();
-  j["n_samples"] = r.n_samples;
-  j["lambda"] = r.lambda;
-  j["lambda_rule"] = r.lambda_rule;
-  j["regulariser"] = ToString(f.regulariser);
-  j["solver"] = ToString(f.solver.solver);
-  j["target"] = ToString(f.target);
-  j["condition"] = r.condition;
-  j["rank"] = r.rank;
-  if (r.solver_rank >= 0) j["solver_rank"] = r.solver_rank;
-  j["dof"] = r.dof;
-  if (r.design_zero_fraction >= 0) j["design_zero_fraction"] = r.design_zero_fraction;
-  j["residual_energy_fraction"] = r.residual_energy_fraction;
-  if (r.nonreciprocal_energy_fraction >= 0) j["nonreciprocal_energy_fraction"] = r.nonreciprocal_energy_fraction;
-  ErrorMeasures mean;
-  if (!r.validation.empty()) {
-    ErrorMeasures v;
-    const double n = double(r.validation.size());
-    for (size_t c = 0; c < r.validation.size(); ++c) {
-      j["channels"][r.channels[c].name]["validation"] = ErrorsJson(r.validation[c]);
-      v.rms += r.validation[c].rms / n;
-      v.nrmse += r.validation[c].nrmse / n;
-      v.rel_rms += r.validation[c].rel_rms / n;
-      v.max_rel = std::max(v.max_rel, r.validation[c].max_rel);
-    }
-    j["validation"] = ErrorsJson(v);
-    j["validation"]["folds"] = r.validation_folds;
-  }
-  for (const auto& ch : r.channels) {
-    j["channels"][ch.name]["train"] = ErrorsJson(ch.train);
-    j["channels"][ch.name]["sigma2"] = ch.sigma2;
-    mean.rms += ch.train.rms / r.channels.size();
-    mean.nrmse += ch.train.nrmse / r.channels.size();
-    mean.rel_rms += ch.train.rel_rms / r.channels.size();
-    mean.max_rel = std::max(mean.max_rel, ch.train.max_rel);
-  }
-  j["train"] = ErrorsJson(mean);
-  if (r.physics_checked) {
-    j["checks"] = {{"min_value", r.physics.min_value},
-                   {"negative_fraction", r.physics.negative_fraction},
-                   {"albedo_max", r.physics.albedo_max},
-                   {"albedo_max_theta_i", r.physics.albedo_max_theta_i},
-                   {"far_fraction", r.physics.far_fraction},
-                   {"far_max_ratio", r.physics.far_max_ratio},
-                   {"far_angle_deg", r.physics.far_angle}};
-  }
-  j["warnings"] = r.warnings;
-  j["time_s"] = r.time_total_s;
-  j["time_build_s"] = r.time_build_s;
-  j["time_solve_s"] = r.time_solve_s;
   j["output"] = o.output;
 
   std::ostringstream h;

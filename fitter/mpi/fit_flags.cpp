@@ -1,5 +1,7 @@
 #include "fit_flags.h"
 
+#include "fit_report_json.h"
+
 #include <algorithm>
 #include <sstream>
 
@@ -48,54 +50,7 @@ FitOptions ToFitOptions(const FitFlags& o) {
   return f;
 }
 
-namespace {
-nlohmann::json ErrorsJson(const ErrorMeasures& e) {
-  return {{"rms", e.rms}, {"nrmse", e.nrmse}, {"rel_rms", e.rel_rms}, {"max_rel", e.max_rel}};
-}
-}  // namespace
-
-nlohmann::json ReportJson(const FitReport& r, const FitOptions& f) {
-  nlohmann::json j;
-  j["basis"] = hsh::ToString(f.family);
-  j["order"] = f.order;
-  j["n_coefficients"] = r.model.n_coefficients();
-  j["n_samples"] = r.n_samples;
-  j["lambda"] = r.lambda;
-  j["lambda_rule"] = r.lambda_rule;
-  j["regulariser"] = ToString(f.regulariser);
-  j["solver"] = r.model.solver;
-  j["target"] = ToString(f.target);
-  j["condition"] = r.condition;
-  j["rank"] = r.rank;
-  if (r.solver_rank >= 0) j["solver_rank"] = r.solver_rank;
-  j["dof"] = r.dof;
-  j["residual_energy_fraction"] = r.residual_energy_fraction;
-  if (r.nonreciprocal_energy_fraction >= 0) j["nonreciprocal_energy_fraction"] = r.nonreciprocal_energy_fraction;
-  ErrorMeasures mean;
-  for (const auto& ch : r.channels) {
-    j["channels"][ch.name]["train"] = ErrorsJson(ch.train);
-    j["channels"][ch.name]["sigma2"] = ch.sigma2;
-    mean.rms += ch.train.rms / r.channels.size();
-    mean.nrmse += ch.train.nrmse / r.channels.size();
-    mean.rel_rms += ch.train.rel_rms / r.channels.size();
-    mean.max_rel = std::max(mean.max_rel, ch.train.max_rel);
-  }
-  j["train"] = ErrorsJson(mean);
-  if (r.physics_checked) {
-    j["checks"] = {{"min_value", r.physics.min_value},
-                   {"negative_fraction", r.physics.negative_fraction},
-                   {"albedo_max", r.physics.albedo_max},
-                   {"albedo_max_theta_i", r.physics.albedo_max_theta_i},
-                   {"far_fraction", r.physics.far_fraction},
-                   {"far_max_ratio", r.physics.far_max_ratio},
-                   {"far_angle_deg", r.physics.far_angle}};
-  }
-  j["warnings"] = r.warnings;
-  j["time_s"] = r.time_total_s;
-  j["time_build_s"] = r.time_build_s;
-  j["time_solve_s"] = r.time_solve_s;
-  return j;
-}
+nlohmann::json ReportJson(const FitReport& r, const FitOptions& f) { return FitReportJson(r, f, r.model); }
 
 std::string ReportLine(const FitReport& r, const FitOptions& f) {
   std::ostringstream h;

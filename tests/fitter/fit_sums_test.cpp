@@ -167,7 +167,8 @@ TEST(FitSums, RowRangeReadEqualsTheRowsOfTheWholeFile) {
 TEST(FitSums, ValidateCountsRowsFromTheFirstRowOfTheRange) {
   Measurements m = testing::SmallMeasurements(10, 1, 0, 2);
   m.value(4, 0) = std::numeric_limits<double>::quiet_NaN();
-  testing::ExpectError([&] { m.Validate("f.h5", 1000); }, {"f.h5", "row 1004"});
+  // Row 4 of the range that starts at file row 1000 is file row 1004.
+  EXPECT_NO_FATAL_FAILURE(testing::ExpectError([&] { m.Validate("f.h5", 1000); }, {"f.h5", "row 1004"}));
 }
 
 }  // namespace

@@ -176,15 +176,11 @@ int RunFit(const FitCliOptions& o) {
     if (ar.chosen.n_coefficients > 1 && f.solver.solver == Solver::kQr) f.solver.solver = Solver::kCod;
     AutoJson(ar, &jauto, &hauto);
   }
-  const bool pruned = o.autoselect && ar.pruning.n_after < ar.pruning.n_before;
-  FitReport r = pruned ? FitKept(data, f.family, f.order, f.target, f.lambda, ar.pruning.kept, ar.fold, ar.n_folds,
-                                 f.use_sigma, f.physical_checks)
-                       : Fit(data, f);
-  if (pruned) {
-    r.validation_folds = std::to_string(ar.n_folds) + " " + ToString(ar.fold_kind) + " folds";
-    r.model.strings["validation_folds"] = r.validation_folds;
-    f.solver.solver = Solver::kLlt;
+  if (o.autoselect) {
+    f.validation_fold = ar.fold;  // held-out errors over the selection's own folds
+    if (ar.pruning.n_after < ar.pruning.n_before) f.columns = ar.pruning.kept;
   }
+  FitReport r = Fit(data, f);
   bar.Clear();
 
   Model& m = r.model;

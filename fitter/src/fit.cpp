@@ -1,6 +1,7 @@
 #include "hshfit/fit.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -9,6 +10,7 @@
 #include "hsh/error.h"
 #include "hshfit/design_matrix.h"
 #include "hshfit/model_evaluation.h"
+#include "hshfit/subset_basis.h"
 #include "hshfit/tsqr.h"
 #include "symmetric_eigen.h"
 
@@ -66,6 +68,12 @@ Eigen::MatrixXd TargetValues(const Measurements& data, Target target) {
 
 namespace {
 
+// The functions a fit uses: the whole order, or options.columns of it.
+std::unique_ptr<hsh::Basis> FitBasis(const FitOptions& options) {
+  if (options.columns.empty()) return hsh::MakeBasis(options.family, options.order);
+  return MakeSubsetBasis(options.family, options.order, options.columns);
+}
+
 // Size of the complement the non-reciprocal check fits beside the basis
 // (0: no check).
 int ComplementSize(const FitOptions& options, int P) {
@@ -102,7 +110,7 @@ FitReport Solve(const FitSums& sums_in, const FitOptions& options, const std::ve
     if (options.progress) options.progress(stage, f);
   };
   const Solver solver = sums_in.solver;
-  const auto basis = hsh::MakeBasis(options.family, options.order);
+  const auto basis = FitBasis(options);
   const int P = basis->size();
   const int Pc = sums_in.complement ? ComplementSize(options, P) : 0;
   const bool complement = Pc > 0;
@@ -235,6 +243,7 @@ FitReport Solve(const FitSums& sums_in, const FitOptions& options, const std::ve
   m.order = options.order;
   m.target = options.target;
   m.index = basis->index();
+  if (!options.columns.empty()) m.numbers["pruned_from"] = hsh::BasisSize(options.family, options.order);
   m.coefficients = sol.coefficients;
   m.channels = channels;
   m.lambda = lambda;
@@ -310,7 +319,8 @@ Eigen::VectorXd FitRowWeights(const Measurements& data, const FitOptions& option
 
 Solver FitSolver(const FitOptions& options, Eigen::Index S, bool streaming) {
   Solver solver = options.solver.solver;
-  const double P = hsh::BasisSize(options.family, options.order, hsh::Part::kReciprocal);
+  const double P = options.columns.empty() ? hsh::BasisSize(options.family, options.order, hsh::Part::kReciprocal)
+                                            : double(options.columns.size());
   if (solver == Solver::kQr && double(S) * P > kMaxHeldDesign) solver = Solver::kTsqr;
   if (streaming && solver != Solver::kTsqr && !UsesNormalEquations(solver))
     throw hsh::Error("solver " + ToString(solver) + " holds the whole design: a fit from sums needs llt, ldlt or tsqr");
@@ -319,7 +329,7 @@ Solver FitSolver(const FitOptions& options, Eigen::Index S, bool streaming) {
 
 FitSums AccumulateFitSums(const Measurements& data, const FitOptions& options, Solver solver) {
   HSH_CHECK(solver == Solver::kTsqr || UsesNormalEquations(solver), "fit sums: solver must stream (llt, ldlt, tsqr)");
-  const auto basis = hsh::MakeBasis(options.family, options.order);
+  const auto basis = FitBasis(options);
   const int P = basis->size();
   const int Pc = ComplementSize(options, P);
   const auto comp = Pc > 0 ? hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement) : nullptr;
@@ -371,7 +381,7 @@ void ResidualSums::Add(const ResidualSums& part) {
 }
 
 ResidualSums FitResiduals(const Measurements& data, const FitOptions& options, const Eigen::MatrixXd& coefficients) {
-  const auto basis = hsh::MakeBasis(options.family, options.order);
+  const auto basis = FitBasis(options);
   const Eigen::VectorXd w = FitRowWeights(data, options);
   return ResidualsOf(PredictRows(*basis, data.x, coefficients, w), data, options, TargetValues(data, options.target), w);
 }
@@ -465,7 +475,7 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
     return merged;
   }
 
-  const auto basis = hsh::MakeBasis(options.family, options.order);
+  const auto basis = FitBasis(options);
   const int P = basis->size();
   const Eigen::MatrixXd Y = TargetValues(data, options.target);
   const Eigen::VectorXd w = FitRowWeights(data, options);
@@ -523,8 +533,16 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
   if (options.validate) {
     progress("validating", 0.0);
     int n_folds = 0;
-    const auto fold = MakeFolds(data.x, options.fold_kind, options.folds, hsh::IsIsotropic(options.family),
-                                options.seed, &n_folds);
+    std::vector<int> fold = options.validation_fold;
+    if (fold.empty()) {
+      fold = MakeFolds(data.x, options.fold_kind, options.folds, hsh::IsIsotropic(options.family), options.seed,
+                       &n_folds);
+    } else {
+      if (static_cast<Eigen::Index>(fold.size()) != data.size())
+        throw hsh::Error("fit: " + std::to_string(fold.size()) + " validation folds for " +
+                         std::to_string(data.size()) + " samples");
+      n_folds = *std::max_element(fold.begin(), fold.end()) + 1;
+    }
     const Eigen::VectorXd R = PenaltyWeights(basis->index(), options.regulariser);
     Eigen::MatrixXd held = CrossValidatedPredictions(*basis, data.x, Y, w, fold, n_folds, R, lambda * double(data.size()));
     if (options.target == Target::kBrdfCosCos) held = CosCos(data.x).cwiseInverse().asDiagonal() * held;

@@ -84,6 +84,33 @@ TEST(Fit, RecoversKnownCoefficientsThroughThePipeline) {
   }
 }
 
+TEST(Fit, ColumnSubsetFitsOnlyThoseFunctions) {
+  // Data made of every other function of isotropic-hsh order 4: a fit of
+  // exactly those columns (listed out of order) recovers them, keeps them in
+  // basis order, and streams (llt) and holds (qr) alike.
+  const auto basis = hsh::MakeBasis(hsh::Family::kIsotropicHsh, 4);
+  std::vector<hsh::BasisIndex> keep;
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(basis->size(), 1);
+  for (int j = 0; j < basis->size(); j += 2) {
+    keep.insert(keep.begin(), basis->index()[j]);  // reversed
+    c(j, 0) = std::cos(1.0 + j);
+  }
+  const Measurements m = testing::FromCoefficients(*basis, testing::UniformPairs(2000, 5), c);
+  for (Solver s : {Solver::kQr, Solver::kLlt}) {
+    FitOptions o = Options(hsh::Family::kIsotropicHsh, 4, s);
+    o.columns = keep;
+    const FitReport r = Fit(m, o);
+    ASSERT_EQ(r.model.n_coefficients(), static_cast<int>(keep.size()));
+    for (int k = 0; k < r.model.n_coefficients(); ++k) {
+      EXPECT_EQ(r.model.index[k], basis->index()[2 * k]);
+      // Exact in-span data, condition < 3 at 2000 uniform pairs.
+      EXPECT_NEAR(r.model.coefficients(k, 0), c(2 * k, 0), 1e-10) << ToString(s);
+    }
+    EXPECT_EQ(r.model.numbers.at("pruned_from"), basis->size());
+    EXPECT_LT(r.channels[0].train.rms, 1e-12);
+  }
+}
+
 TEST(Fit, MultiChannelEqualsPerChannel) {
   const auto ct = MakeAnalyticBrdf("cook-torrance");
   const auto on = MakeAnalyticBrdf("oren-nayar");

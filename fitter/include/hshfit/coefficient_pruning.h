@@ -63,11 +63,10 @@ struct Pruning {
 Pruning PruneCoefficients(const Measurements& data, hsh::Family family, int order, Target target, double lambda,
                           const std::vector<int>& fold, int n_folds, const PruningOptions& options = {});
 
-// The fit of the kept functions of a pruning as `fit` reports it
-// (smoothness penalty at `lambda`, cross-validated held-out errors over
-// `fold`, physical checks unless `physical_checks` is false): coefficients,
-// covariance and residual variances, condition, rank and dof of the kept
-// columns' weighted normal equations, training and held-out errors.
+// The fit of the kept functions of a pruning: Fit() with
+// FitOptions::columns = kept, the smoothness penalty at `lambda` (solver
+// cod), held-out errors over the selection's `fold` (validation_fold), and
+// physical checks unless `physical_checks` is false.
 FitReport FitKept(const Measurements& data, hsh::Family family, int order, Target target, double lambda,
                   const std::vector<hsh::BasisIndex>& kept, const std::vector<int>& fold, int n_folds,
                   bool use_sigma, bool physical_checks);

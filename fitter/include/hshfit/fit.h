@@ -48,6 +48,12 @@ struct FitOptions {
   // Held-out validation at the chosen lambda (folds as fold_kind / folds):
   // every sample predicted by the fit without its fold.
   bool validate = false;
+  // Given folds for validate (one per sample, 0..K-1), e.g. those of a model
+  // selection; empty: made from fold_kind / folds / seed.
+  std::vector<int> validation_fold;
+  // Fit only these functions of the order (a pruned model, in any order;
+  // they are kept in basis order); empty: every function of the order.
+  std::vector<hsh::BasisIndex> columns;
   // Called with (stage, fraction done in [0, 1]) during long fits.
   std::function<void(const std::string&, double)> progress;
 

@@ -298,7 +298,9 @@ TEST(AnalyticBrdf, OrenNayarAlbedo) {
       EXPECT_NEAR(a, OrenNayarAlbedo(sigma, t * kDeg), 5e-5) << "sigma " << sigma << " t_i " << t;
       // Energy conserving (rho = 1) up to 60 degrees for every sigma of the
       // paper's range [0, 1]...
-      if (t <= 60) EXPECT_LE(a, 1.0 + 1e-12) << "sigma " << sigma << " t_i " << t;
+      if (t <= 60) {
+        EXPECT_LE(a, 1.0 + 1e-12) << "sigma " << sigma << " t_i " << t;
+      }
       if (a > worst) worst = a, worst_sigma = sigma;
     }
   }

@@ -165,6 +165,12 @@ double CvProblem::LambdaScale(int n) const {
   return r > 0 ? G_.topLeftCorner(n, n).trace() / (double(S_) * r) : 1.0;
 }
 
+double CvProblem::ToBrdf(double v, Eigen::Index s) const {
+  if (weighted_) v /= w_[s];
+  if (target_ == Target::kBrdfCosCos) v /= cc_[s];
+  return v;
+}
+
 double CvProblem::HeldOutError(int k, const std::vector<int>& cols, const Eigen::MatrixXd& c) const {
   const auto& rows = setup_.rows[k];
   Eigen::MatrixXd a(rows.size(), cols.size());
@@ -180,10 +186,7 @@ double CvProblem::HeldOutError(int k, const std::vector<int>& cols, const Eigen:
   for (size_t r = 0; r < rows.size(); ++r) {
     const Eigen::Index s = rows[r];
     for (Eigen::Index ch = 0; ch < pred.cols(); ++ch) {
-      double v = pred(r, ch);
-      if (weighted_) v /= w_[s];
-      if (target_ == Target::kBrdfCosCos) v /= cc_[s];
-      const double d = (v - setup_.f(s, ch)) * setup_.inv_d(s, ch);
+      const double d = (ToBrdf(pred(r, ch), s) - setup_.f(s, ch)) * setup_.inv_d(s, ch);
       e += d * d;
     }
   }
@@ -234,10 +237,7 @@ Eigen::MatrixXd CvProblem::HeldOutBrdf(const std::vector<int>& cols, double lamb
     for (size_t r = 0; r < rows.size(); ++r) {
       const Eigen::Index s = rows[r];
       for (Eigen::Index ch = 0; ch < pred.cols(); ++ch) {
-        double v = pred(r, ch);
-        if (weighted_) v /= w_[s];
-        if (target_ == Target::kBrdfCosCos) v /= cc_[s];
-        out(s, ch) = v;
+        out(s, ch) = ToBrdf(pred(r, ch), s);
       }
     }
   }

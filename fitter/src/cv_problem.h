@@ -83,6 +83,8 @@ class CvProblem {
   std::vector<int> ColumnsOf(const std::vector<hsh::BasisIndex>& keep) const;
 
  private:
+  // A prediction of sample s in weighted target units, in BRDF units.
+  double ToBrdf(double v, Eigen::Index s) const;
   double HeldOutError(int k, const std::vector<int>& cols, const Eigen::MatrixXd& c) const;
 
   const ScoreSetup& setup_;

@@ -207,6 +207,23 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
       return p.min_value >= -options.max_negative * fmax && p.albedo_max <= st.albedo_limit &&
              p.far_max_ratio <= options.max_far_ratio;
     };
+    // The smallest of the first kMaxPhysicsTries eligible candidates (by size)
+    // that passes the physical checks becomes the choice; nullptr if none.
+    auto smallest_passing = [&](const auto& eligible) -> const Candidate* {
+      int tries = 0;
+      for (const Candidate& c : by_size) {
+        if (!eligible(c)) continue;
+        if (tries++ >= kMaxPhysicsTries) break;
+        PhysicalCheck p;
+        if (passes(c, &p)) {
+          rep.chosen = c;
+          st.physics = p;
+          st.physics_pass = true;
+          return &c;
+        }
+      }
+      return nullptr;
+    };
     auto physics_text = [&](const PhysicalCheck& p) {
       std::ostringstream os;
       os.precision(3);
@@ -224,21 +241,10 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
       why << "the data cannot support a high order: no candidate predicts held-out " << held
           << " significantly better than f = 0 (best " << Name(rep.best) << ": CV rel_rms " << Pct(rep.best.score)
           << " +- " << Pct(rep.best.score_se) << ", f = 0: " << Pct(st.zero_score) << ")";
-      int tries = 0;
-      bool found = false;
-      for (const Candidate& c : by_size) {
-        if (tries++ >= kMaxPhysicsTries) break;
-        PhysicalCheck p;
-        if (passes(c, &p)) {
-          rep.chosen = c;
-          st.physics = p;
-          st.physics_pass = true;
-          why << "; chose the smallest model that passes the physical checks, " << Name(c);
-          found = true;
-          break;
-        }
-      }
-      if (!found) {
+      const Candidate* c = smallest_passing([](const Candidate&) { return true; });
+      if (c) {
+        why << "; chose the smallest model that passes the physical checks, " << Name(*c);
+      } else {
         rep.chosen = by_size.front();
         why << "; none of the " << std::min<int>(kMaxPhysicsTries, static_cast<int>(by_size.size()))
             << " smallest candidates passes the physical checks, chose the smallest, " << Name(rep.chosen);
@@ -247,24 +253,15 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
       st.fallback = true;
     } else if (!st.physics_pass) {
       why << "the one-SE choice " << Name(rep.chosen) << " fails the physical checks (" << physics_text(first) << ")";
-      int tries = 0;
-      bool found = false;
-      for (const Candidate& c : by_size) {
-        if (c.score > threshold) continue;
-        if (c.family == rep.chosen.family && c.order == rep.chosen.order && c.target == rep.chosen.target) continue;
-        if (tries++ >= kMaxPhysicsTries) break;
-        PhysicalCheck p;
-        if (passes(c, &p)) {
-          rep.chosen = c;
-          st.physics = p;
-          st.physics_pass = true;
-          st.fallback = true;
-          found = true;
-          why << "; chose the smallest candidate within one standard error that passes them, " << Name(c);
-          break;
-        }
+      const Candidate chosen = rep.chosen;
+      const Candidate* c = smallest_passing([&](const Candidate& x) {
+        return x.score <= threshold && !(x.family == chosen.family && x.order == chosen.order && x.target == chosen.target);
+      });
+      if (c) {
+        st.fallback = true;
+        why << "; chose the smallest candidate within one standard error that passes them, " << Name(*c);
       }
-      if (!found)
+      if (!c)
         why << "; no candidate within one standard error passes them, so the choice stands: the data cannot "
                "support a model of this accuracy that is also physical where it was not scored";
     }

@@ -32,6 +32,23 @@ double RelRms80(const Model& model, const AnalyticBrdf& brdf, const hsh::Directi
   return MeasureErrors(PredictBrdf(model, x).col(0), brdf.Evaluate(x)).rel_rms;
 }
 
+// The reference computation's set-up (issue 9): exact values at uniform
+// pairs (training seed 1; fresh pairs seed 2).
+hsh::DirectionPairs UniformPairs(int count, std::uint64_t seed) {
+  SamplingOptions so;
+  so.count = count;
+  so.seed = seed;
+  return Sample(Sampling::kUniform, so);
+}
+
+Measurements UniformSamples(const AnalyticBrdf& brdf, int count, std::uint64_t seed) {
+  Measurements m;
+  m.x = UniformPairs(count, seed);
+  m.value = brdf.Evaluate(m.x);
+  m.channels = {"value"};
+  return m;
+}
+
 FitOptions CosCosQr(hsh::Family family, int order) {
   FitOptions o;
   o.family = family;
@@ -53,16 +70,8 @@ constexpr double kSkinOrder6RelRms = 0.00819;
 
 TEST(HalfDiffFit, SkinCookTorranceOrderSixBelowOnePercent) {
   const auto ct = MakeAnalyticBrdf("cook-torrance");
-  SamplingOptions tr, te;
-  tr.count = 30000;
-  tr.seed = 1;
-  te.count = 29400;
-  te.seed = 2;
-  Measurements m;
-  m.x = Sample(Sampling::kUniform, tr);
-  m.value = ct->Evaluate(m.x);
-  m.channels = {"value"};
-  const hsh::DirectionPairs fresh = Sample(Sampling::kUniform, te);
+  const Measurements m = UniformSamples(*ct, 30000, 1);
+  const hsh::DirectionPairs fresh = UniformPairs(29400, 2);
 
   FitOptions o = CosCosQr(hsh::Family::kHalfDiffHsh, 6);
   o.physical_checks = true;       // CheckPhysics accepts the family
@@ -100,13 +109,7 @@ TEST(HalfDiffFit, SmoothnessWeightsUseBothDegrees) {
 // the isotropic family is a subspace of the anisotropic one.
 TEST(HalfDiffFit, AnisotropicFamilyReproducesIsotropicModels) {
   const auto ct = MakeAnalyticBrdf("cook-torrance");
-  SamplingOptions tr;
-  tr.count = 4000;
-  tr.seed = 3;
-  Measurements m;
-  m.x = Sample(Sampling::kUniform, tr);
-  m.value = ct->Evaluate(m.x);
-  m.channels = {"value"};
+  Measurements m = UniformSamples(*ct, 4000, 3);
   FitOptions o = CosCosQr(hsh::Family::kHalfDiffHsh, 4);
   o.physical_checks = false;
   o.nonreciprocal_check = false;
@@ -115,9 +118,7 @@ TEST(HalfDiffFit, AnisotropicFamilyReproducesIsotropicModels) {
   o.family = hsh::Family::kHalfDiffHshAniso;
   const FitReport aniso = Fit(m, o);
   ASSERT_EQ(aniso.model.n_coefficients(), 325);
-  tr.seed = 4;
-  tr.count = 2000;
-  const hsh::DirectionPairs fresh = Sample(Sampling::kUniform, tr);
+  const hsh::DirectionPairs fresh = UniformPairs(2000, 4);
   const Eigen::MatrixXd want = PredictBrdf(iso.model, fresh), got = PredictBrdf(aniso.model, fresh);
   const double err = ((got - want).array() / want.array()).abs().maxCoeff();
   // Exact data: ~eps times the design condition (2.8e3 for halfdiff-hsh-aniso
@@ -167,16 +168,8 @@ double AnisotropyNrmse80(const Model& model, const AnalyticBrdf& brdf, const hsh
 // across compilers and BLAS, not regressions).
 TEST(HalfDiffFit, AnisotropicCookTorranceNeedsTheAnisotropicFamily) {
   const auto ct = MakeAnalyticBrdf("cook-torrance-aniso");
-  SamplingOptions tr, te;
-  tr.count = 30000;
-  tr.seed = 1;
-  te.count = 29400;
-  te.seed = 2;
-  Measurements m;
-  m.x = Sample(Sampling::kUniform, tr);
-  m.value = ct->Evaluate(m.x);
-  m.channels = {"value"};
-  const hsh::DirectionPairs fresh = Sample(Sampling::kUniform, te);
+  const Measurements m = UniformSamples(*ct, 30000, 1);
+  const hsh::DirectionPairs fresh = UniformPairs(29400, 2);
 
   FitOptions o = CosCosQr(hsh::Family::kHalfDiffHshAniso, 4);
   o.physical_checks = true;      // CheckPhysics accepts the family

@@ -1,8 +1,10 @@
 // hshfit info FILE [--json]
 // Describes a measurement file, a model file, or any importable measurement
 // input (CSV, PTFE, ALTA, MERL: described as imported). JSON keys: kind
-// ("measurements" | "model") and n_samples or n_coefficients (CONVENTIONS 7)
-// plus the extras below.
+// ("measurements" | "model" | "texel-models") and n_samples or
+// n_coefficients (CONVENTIONS 7) plus the extras below; a spatially varying
+// set (texel_set.h) adds n_texels, texel_width, texel_samples_range.
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -13,6 +15,8 @@
 #include "hshfit/importers.h"
 #include "hshfit/measurement_file.h"
 #include "hshfit/model_file.h"
+#include "hshfit/texel_models.h"
+#include "hshfit/texel_set.h"
 
 namespace hshfit::cli {
 namespace {
@@ -64,6 +68,41 @@ int DescribeMeasurements(const InfoOptions& o, const Measurements& m, const std:
      << " deg (" << incidences << " incidences), theta_o " << m.x.theta_o.minCoeff() * kDeg
      << " .. " << m.x.theta_o.maxCoeff() * kDeg << " deg\n";
   if (!m.source.empty()) os << "  source: " << m.source << "\n";
+  if (format == "hdf5" && HasTexelLayout(o.input)) {
+    const TexelLayout layout = ReadTexelLayout(o.input);
+    std::vector<Eigen::Index> counts;
+    for (Eigen::Index t = 0; t < layout.n_texels(); ++t) counts.push_back(layout.end(t) - layout.begin(t));
+    std::sort(counts.begin(), counts.end());
+    j["n_texels"] = layout.n_texels();
+    j["texel_width"] = layout.width;
+    j["texel_samples_range"] = {counts.front(), counts.back()};
+    os << "  spatially varying: " << layout.n_texels() << " texels"
+       << (layout.width ? " (" + std::to_string(layout.width) + " per row)" : std::string()) << ", "
+       << counts.front() << " .. " << counts.back() << " samples per texel (median "
+       << counts[counts.size() / 2] << ")\n";
+  }
+  Emit(o.json, j, os.str());
+  return 0;
+}
+
+int DescribeTexelModels(const InfoOptions& o, const TexelModels& t) {
+  const Model& m = t.model;
+  nlohmann::json j = {{"kind", "texel-models"},
+                      {"basis", hsh::ToString(m.family)},
+                      {"order", m.order},
+                      {"n_coefficients", m.n_coefficients()},
+                      {"channels", m.channels},
+                      {"target", ToString(m.target)},
+                      {"solver", m.solver},
+                      {"n_texels", t.n_texels()},
+                      {"n_failed", t.n_failed()},
+                      {"texel_width", t.width},
+                      {"strings", m.strings}};
+  std::ostringstream os;
+  os << o.input << ": texel models, " << t.n_texels() << " texels (" << t.n_failed() << " not fitted), "
+     << hsh::ToString(m.family) << " order " << m.order << ", " << m.n_coefficients() << " coefficients x "
+     << m.channels.size() << " channels, target " << ToString(m.target) << ", solver " << m.solver << "\n";
+  for (const auto& [k, v] : m.strings) os << "  " << k << ": " << v << "\n";
   Emit(o.json, j, os.str());
   return 0;
 }
@@ -98,8 +137,9 @@ int RunInfo(const InfoOptions& o) {
     const std::string format = ReadFormatAttribute(o.input);
     if (format == "hsh-model") return DescribeModel(o, ReadModel(o.input));
     if (format == "hsh-measurements") return DescribeMeasurements(o, ReadMeasurements(o.input), "hdf5");
+    if (format == "hsh-texel-models") return DescribeTexelModels(o, ReadTexelModels(o.input));
     throw hsh::Error(o.input + ": attribute format: '" + format +
-                     "' is neither hsh-measurements nor hsh-model");
+                     "' is none of hsh-measurements, hsh-model, hsh-texel-models");
   }
   const InputFormat format = DetectFormat(o.input);
   return DescribeMeasurements(o, Import(o.input, format), ToString(format));

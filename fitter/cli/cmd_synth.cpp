@@ -1,6 +1,7 @@
 // hshfit synth -o OUT.h5 [--model M] [model parameters] [--sampling S]
 //   [--samples N] [--seed S] [--noise REL] [--with-sigma] [--outliers FRACTION]
-//   [--outlier-size FACTOR] [--nonreciprocal EPS] [--cosine-mixup] [--json]
+//   [--outlier-size FACTOR] [--nonreciprocal EPS] [--cosine-mixup]
+//   [--texels T [--width W] [--vary NAME=VALUE,...]] [--json]
 // Samples an analytic BRDF (analytic_brdf.h) at the direction pairs of a
 // sampler (sampling.h), corrupts the values (corruption.h) and writes a
 // measurement file with one channel "value", quantity brdf.
@@ -22,6 +23,7 @@
 #include "hshfit/corruption.h"
 #include "hshfit/measurement_file.h"
 #include "hshfit/sampling.h"
+#include "hshfit/texel_set.h"
 
 namespace hshfit::cli {
 namespace {
@@ -46,7 +48,17 @@ struct SynthOptions {
   bool samples_given = false;
   double noise = 0, outliers = 0, outlier_size = 10, nonreciprocal = 0;
   bool cosine_mixup = false, with_sigma = false, json = false;
+  // A spatially varying set (texel_set.h): `texels` texels, each sampled and
+  // corrupted as one ordinary set with seed + kTexelSeedStride * t, and the
+  // parameters in `vary` (name -> value at the last texel) interpolated
+  // linearly from their value at texel 0.
+  int texels = 0, width = 0;
+  std::map<std::string, double> vary;
 };
+
+// Seed step between texels: each texel's three random streams (sampler,
+// noise, outliers at seed, seed + 1, seed + 2) stay distinct.
+constexpr std::uint64_t kTexelSeedStride = 1000003;
 
 std::string Number(double v) {
   std::ostringstream os;
@@ -84,6 +96,85 @@ void CheckCorruptionOptions(const SynthOptions& o) {
     throw CLI::ValidationError("--with-sigma", "needs --noise > 0 (sigma = noise * |f|)");
 }
 
+struct SynthSet {
+  Measurements m;
+  size_t n_outliers = 0;
+  double scale = 0;  // of the non-reciprocal perturbation
+};
+
+// One set of samples of `brdf`, corrupted as the options say (the order of
+// the steps is in the comment at the top).
+SynthSet SynthOne(const SynthOptions& o, Sampling sampling, const SamplingOptions& so, const AnalyticBrdf& brdf) {
+  SynthSet set;
+  Measurements& m = set.m;
+  m.x = Sample(sampling, so);
+  Eigen::VectorXd v = brdf.Evaluate(m.x);
+  if (o.nonreciprocal > 0) v = AddNonReciprocity(v, m.x, o.nonreciprocal, &set.scale);
+  if (o.cosine_mixup) ApplyCosineMixup(&v, m.x);
+  if (o.with_sigma) {
+    const double floor = kSigmaFloor * v.cwiseAbs().maxCoeff();
+    m.sigma = (o.noise * v.cwiseAbs().cwiseMax(floor)).eval();
+  }
+  if (o.noise > 0) AddRelativeNoise(&v, o.noise, so.seed + 1);
+  if (o.outliers > 0) set.n_outliers = AddOutliers(&v, o.outliers, o.outlier_size, so.seed + 2).size();
+  m.value = v;
+  m.channels = {"value"};
+  m.quantity = Quantity::kBrdf;
+
+  std::ostringstream src;
+  src << "hshfit synth: " << brdf.Describe() << "; sampling " << o.sampling;
+  if (UsesCount(sampling)) src << " (" << m.size() << " pairs)";
+  src << "; seed " << so.seed << "; noise " << Number(o.noise);
+  if (o.outliers > 0) src << "; outliers " << set.n_outliers << " x" << Number(o.outlier_size);
+  if (o.nonreciprocal > 0) src << "; nonreciprocal violation_l2 " << Number(o.nonreciprocal);
+  if (o.cosine_mixup) src << "; cosine mix-up (values are f cos theta_o, labelled brdf)";
+  src << "; command: " << CommandLine();
+  m.source = src.str();
+  return set;
+}
+
+// --texels T: T sets joined into a texel set, parameters varied linearly.
+int RunSynthTexels(const SynthOptions& o, Sampling sampling, const SamplingOptions& so,
+                   const BrdfParameters& parameters) {
+  if (o.width < 0 || (o.width > 0 && o.texels % o.width != 0))
+    throw CLI::ValidationError("--width", "must divide --texels (" + std::to_string(o.texels) + ")");
+  const auto first = MakeAnalyticBrdf(o.model, parameters);
+  const BrdfParameters start = first->parameters();  // with the defaults filled in
+  for (const auto& [name, end] : o.vary)
+    if (!start.count(name))
+      throw CLI::ValidationError("--vary", "model " + o.model + " has no parameter '" + name + "'");
+  std::vector<Measurements> parts;
+  nlohmann::json varied = nlohmann::json::object();
+  size_t outliers = 0;
+  for (int t = 0; t < o.texels; ++t) {
+    BrdfParameters p = parameters;
+    const double x = o.texels > 1 ? static_cast<double>(t) / (o.texels - 1) : 0.0;
+    for (const auto& [name, end] : o.vary) p[name] = start.at(name) + x * (end - start.at(name));
+    SamplingOptions st = so;
+    st.seed = so.seed + kTexelSeedStride * static_cast<std::uint64_t>(t);
+    SynthSet set = SynthOne(o, sampling, st, *MakeAnalyticBrdf(o.model, p));
+    outliers += set.n_outliers;
+    parts.push_back(std::move(set.m));
+  }
+  for (const auto& [name, end] : o.vary) varied[name] = {start.at(name), end};
+  TexelLayout layout;
+  Measurements m = JoinTexels(parts, &layout);
+  layout.width = o.width;
+  std::ostringstream src;
+  src << "hshfit synth: " << o.texels << " texels of " << first->name() << ", varied " << varied.dump()
+      << " linearly over the texels; each: " << parts[0].source;
+  m.source = src.str();
+  WriteTexelSet(o.output, m, layout);
+  nlohmann::json j = {{"n_samples", m.size()},    {"n_texels", o.texels},  {"width", o.width},
+                      {"model", first->name()},   {"parameters", start},   {"vary", varied},
+                      {"sampling", o.sampling},   {"seed", so.seed},       {"noise", o.noise},
+                      {"n_outliers", outliers},   {"channels", m.channels}, {"output", o.output}};
+  Emit(o.json, j,
+       "wrote " + std::to_string(o.texels) + " texels, " + std::to_string(m.size()) + " samples of " +
+           first->name() + " (" + o.sampling + " sampling, noise " + Number(o.noise) + ") to " + o.output + "\n");
+  return 0;
+}
+
 int RunSynth(const SynthOptions& o) {
   const Sampling sampling = SamplingFromString(o.sampling);
   if (o.samples_given && !UsesCount(sampling))
@@ -93,36 +184,12 @@ int RunSynth(const SynthOptions& o) {
   CheckCorruptionOptions(o);
   BrdfParameters parameters;
   for (const auto& [flag, v] : o.flag_values) parameters[kParameterFlags.at(flag)] = v;
-  const auto brdf = MakeAnalyticBrdf(o.model, parameters);
   const SamplingOptions so = MakeSamplingOptions(o, sampling);
-
-  Measurements m;
-  m.x = Sample(sampling, so);
-  Eigen::VectorXd v = brdf->Evaluate(m.x);
-  double scale = 0;
-  if (o.nonreciprocal > 0) v = AddNonReciprocity(v, m.x, o.nonreciprocal, &scale);
-  if (o.cosine_mixup) ApplyCosineMixup(&v, m.x);
-  if (o.with_sigma) {
-    const double floor = kSigmaFloor * v.cwiseAbs().maxCoeff();
-    m.sigma = (o.noise * v.cwiseAbs().cwiseMax(floor)).eval();
-  }
-  if (o.noise > 0) AddRelativeNoise(&v, o.noise, so.seed + 1);
-  const auto outlier_rows = o.outliers > 0 ? AddOutliers(&v, o.outliers, o.outlier_size, so.seed + 2)
-                                           : std::vector<Eigen::Index>{};
-  m.value = v;
-  m.channels = {"value"};
-  m.quantity = Quantity::kBrdf;
-
-  std::ostringstream src;
-  src << "hshfit synth: " << brdf->Describe() << "; sampling " << o.sampling;
-  if (UsesCount(sampling)) src << " (" << m.size() << " pairs)";
-  src << "; seed " << so.seed << "; noise " << Number(o.noise);
-  if (o.outliers > 0)
-    src << "; outliers " << outlier_rows.size() << " x" << Number(o.outlier_size);
-  if (o.nonreciprocal > 0) src << "; nonreciprocal violation_l2 " << Number(o.nonreciprocal);
-  if (o.cosine_mixup) src << "; cosine mix-up (values are f cos theta_o, labelled brdf)";
-  src << "; command: " << CommandLine();
-  m.source = src.str();
+  if (o.texels > 0) return RunSynthTexels(o, sampling, so, parameters);
+  if (!o.vary.empty() || o.width) throw CLI::ValidationError("--vary, --width", "need --texels");
+  const auto brdf = MakeAnalyticBrdf(o.model, parameters);
+  SynthSet set = SynthOne(o, sampling, so, *brdf);
+  const Measurements& m = set.m;
   WriteMeasurements(o.output, m);
 
   nlohmann::json j = {{"n_samples", m.size()},
@@ -131,9 +198,9 @@ int RunSynth(const SynthOptions& o) {
                       {"sampling", o.sampling},
                       {"seed", so.seed},
                       {"noise", o.noise},
-                      {"n_outliers", outlier_rows.size()},
+                      {"n_outliers", set.n_outliers},
                       {"nonreciprocal", o.nonreciprocal},
-                      {"nonreciprocal_scale", scale},
+                      {"nonreciprocal_scale", set.scale},
                       {"cosine_mixup", o.cosine_mixup},
                       {"sigma", o.with_sigma},
                       {"channels", m.channels},
@@ -202,6 +269,28 @@ void RegisterSynth(CLI::App& app, Runner* run) {
                   "inject a non-reciprocal part with violation_l2 = EPS over the samples")
       ->capture_default_str();
   sub->add_flag("--cosine-mixup", o->cosine_mixup, "store f cos theta_o but label it brdf");
+  sub->add_option("--texels", o->texels,
+                  "write a spatially varying set of this many texels, each sampled like one set "
+                  "(docs/TEXELS.md)")
+      ->check(CLI::Range(1, 10000000));
+  sub->add_option("--width", o->width, "--texels: texels per image row (0: not an image)")->capture_default_str();
+  sub->add_option_function<std::vector<std::string>>(
+         "--vary",
+         [o](const std::vector<std::string>& items) {
+           for (const auto& item : items) {
+             const auto eq = item.find('=');
+             if (eq == std::string::npos || eq == 0)
+               throw CLI::ValidationError("--vary", "expected NAME=VALUE (e.g. m=0.5), got '" + item + "'");
+             try {
+               o->vary[item.substr(0, eq)] = std::stod(item.substr(eq + 1));
+             } catch (const std::exception&) {
+               throw CLI::ValidationError("--vary", "not a number in '" + item + "'");
+             }
+           }
+         },
+         "--texels: parameter NAME (as in analytic_brdf.h: m, rho_d, sigma, ...) goes linearly from its "
+         "value at texel 0 to VALUE at the last texel")
+      ->delimiter(',');
   AddJsonFlag(sub, &o->json);
   sub->callback([o, run] { *run = [o] { return RunSynth(*o); }; });
 }

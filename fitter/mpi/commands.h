@@ -13,6 +13,7 @@ using Runner = std::function<int()>;
 
 void RegisterFit(CLI::App& app, Runner* run);
 void RegisterBatch(CLI::App& app, Runner* run);
+void RegisterTexels(CLI::App& app, Runner* run);
 
 // Worker threads per rank: --threads when given, else HSHFIT_THREADS when
 // set, else 1 (ranks, not threads, share the cores); exported as

@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
   Runner run;
   RegisterFit(app, &run);
   RegisterBatch(app, &run);
+  RegisterTexels(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

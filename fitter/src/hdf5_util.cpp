@@ -392,9 +392,10 @@ void File::WriteDoubles(const std::string& obj, const Eigen::MatrixXd& m, int ra
   WriteDataset(obj, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, rm.data(), rank, m.rows(), m.cols());
 }
 
-void File::WriteIntegers(const std::string& obj, const IntMatrix& m) {
+void File::WriteIntegers(const std::string& obj, const IntMatrix& m, int rank) {
+  HSH_CHECK(rank == 2 || (rank == 1 && m.cols() == 1), "rank-1 datasets take one column");
   const IntRowMajor rm = m;
-  WriteDataset(obj, H5T_STD_I32LE, H5T_NATIVE_INT, rm.data(), 2, m.rows(), m.cols());
+  WriteDataset(obj, H5T_STD_I32LE, H5T_NATIVE_INT, rm.data(), rank, m.rows(), m.cols());
 }
 
 void WriteAtomically(const std::string& path, const std::function<void(File&)>& fill) {

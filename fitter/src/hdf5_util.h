@@ -97,7 +97,9 @@ class File {
   // Writes `m` as float64 [rows] when `rank` is 1 (m must be one column) or
   // [rows, cols] when `rank` is 2.
   void WriteDoubles(const std::string& obj, const Eigen::MatrixXd& m, int rank);
-  void WriteIntegers(const std::string& obj, const Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic>& m);
+  // Writes `m` as int32, of rank 1 or 2 as WriteDoubles.
+  void WriteIntegers(const std::string& obj, const Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic>& m,
+                     int rank = 2);
 
   // "<file>: <obj>: <what>" as an hsh::Error.
   [[noreturn]] void Fail(const std::string& obj, const std::string& what) const;

@@ -1,6 +1,7 @@
 #include "hshfit/measurement_file.h"
 
 #include "hdf5_util.h"
+#include "measurement_datasets.h"
 #include "hsh/error.h"
 
 namespace hshfit {
@@ -96,19 +97,21 @@ Eigen::Index CountMeasurements(const std::string& path) {
   return static_cast<Eigen::Index>(shape[0]);
 }
 
+void WriteMeasurementDatasets(h5::File& f, const Measurements& m) {
+  h5::WriteFormat(f, kFormat, kFormatVersion);
+  f.WriteString("/", "quantity", ToString(m.quantity));
+  f.WriteString("/", "source", m.source);
+  f.CreateGroup("/samples");
+  const Eigen::VectorXd* angles[4] = {&m.x.theta_i, &m.x.phi_i, &m.x.theta_o, &m.x.phi_o};
+  for (int k = 0; k < 4; ++k) f.WriteDoubles(Samples(kAngles[k]), *angles[k], 1);
+  f.WriteDoubles(Samples("value"), m.value, 2);
+  f.WriteStrings(Samples("value"), "channels", m.channels);
+  if (m.sigma.size()) f.WriteDoubles(Samples("sigma"), m.sigma, m.sigma.cols() == 1 ? 1 : 2);
+}
+
 void WriteMeasurements(const std::string& path, const Measurements& m) {
   m.Validate(path);
-  h5::WriteAtomically(path, [&](h5::File& f) {
-    h5::WriteFormat(f, kFormat, kFormatVersion);
-    f.WriteString("/", "quantity", ToString(m.quantity));
-    f.WriteString("/", "source", m.source);
-    f.CreateGroup("/samples");
-    const Eigen::VectorXd* angles[4] = {&m.x.theta_i, &m.x.phi_i, &m.x.theta_o, &m.x.phi_o};
-    for (int k = 0; k < 4; ++k) f.WriteDoubles(Samples(kAngles[k]), *angles[k], 1);
-    f.WriteDoubles(Samples("value"), m.value, 2);
-    f.WriteStrings(Samples("value"), "channels", m.channels);
-    if (m.sigma.size()) f.WriteDoubles(Samples("sigma"), m.sigma, m.sigma.cols() == 1 ? 1 : 2);
-  });
+  h5::WriteAtomically(path, [&](h5::File& f) { WriteMeasurementDatasets(f, m); });
 }
 
 bool IsHdf5File(const std::string& path) { return h5::HasHdf5Signature(path); }

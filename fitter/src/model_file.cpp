@@ -9,6 +9,7 @@
 #include <set>
 
 #include "hdf5_util.h"
+#include "model_datasets.h"
 #include "hsh/error.h"
 
 namespace hshfit {
@@ -37,14 +38,7 @@ T Parse(const h5::File& f, const std::string& what, T (*parse)(const std::string
 }
 
 void ReadCoefficients(const h5::File& f, Model* m) {
-  const IntMatrix index = f.ReadIntegers("/model/index");
-  if (f.Shape("/model/index").size() != 2 || index.cols() != 4)
-    f.Fail("/model/index", "expected shape [K, 4]");
-  if (index.rows() == 0) f.Fail("/model/index", "empty dataset (no coefficients)");
-  const Eigen::Index k = index.rows();
-  for (Eigen::Index r = 0; r < k; ++r)
-    m->index.push_back({index(r, 0), index(r, 1), index(r, 2), index(r, 3)});
-
+  const Eigen::Index k = m->n_coefficients();
   if (f.Shape("/model/coefficients").size() != 2)
     f.Fail("/model/coefficients", "expected a 2-D dataset [K, C]");
   m->coefficients = f.ReadDoubles("/model/coefficients");
@@ -73,10 +67,8 @@ void ReadCoefficients(const h5::File& f, Model* m) {
 
 }  // namespace
 
-Model ReadModel(const std::string& path) {
-  const h5::File f = h5::File::OpenRead(path);
-  h5::CheckFormat(f, kFormat, kFormatVersion);
-  Model m;
+void ReadModelAttributes(const h5::File& f, Model* out) {
+  Model& m = *out;
   m.family = Parse(f, "attribute basis", hsh::FamilyFromString, f.ReadString("/", "basis"));
   const long long order = f.ReadInteger("/", "order");
   if (order < 0 || order > hsh::kMaxOrder)
@@ -108,22 +100,39 @@ Model ReadModel(const std::string& path) {
         break;  // other kinds (arrays, compounds) carry nothing Model keeps
     }
   }
-  ReadCoefficients(f, &m);
+}
+
+void ReadModelIndex(const h5::File& f, Model* m) {
+  const IntMatrix index = f.ReadIntegers("/model/index");
+  if (f.Shape("/model/index").size() != 2 || index.cols() != 4)
+    f.Fail("/model/index", "expected shape [K, 4]");
+  if (index.rows() == 0) f.Fail("/model/index", "empty dataset (no coefficients)");
+  m->index.clear();
+  for (Eigen::Index r = 0; r < index.rows(); ++r)
+    m->index.push_back({index(r, 0), index(r, 1), index(r, 2), index(r, 3)});
+}
+
+void CheckModelIndex(const h5::File& f, const Model& m) {
   try {
     m.MakeBasis();
   } catch (const hsh::Error& e) {
     f.Fail("/model/index", e.what());
   }
+}
+
+Model ReadModel(const std::string& path) {
+  const h5::File f = h5::File::OpenRead(path);
+  h5::CheckFormat(f, kFormat, kFormatVersion);
+  Model m;
+  ReadModelAttributes(f, &m);
+  ReadModelIndex(f, &m);
+  ReadCoefficients(f, &m);
+  CheckModelIndex(f, m);
   return m;
 }
 
-void WriteModel(const std::string& path, const Model& m) {
+void CheckModelAttributes(const std::string& path, const Model& m) {
   auto fail = [&](const std::string& what) { throw hsh::Error(path + ": " + what); };
-  if (m.coefficients.rows() != m.n_coefficients() || m.coefficients.cols() == 0)
-    fail("coefficients must be K x C with K = " + std::to_string(m.n_coefficients()) + ", C > 0");
-  if (static_cast<Eigen::Index>(m.channels.size()) != m.coefficients.cols())
-    fail(std::to_string(m.channels.size()) + " channel names for " +
-         std::to_string(m.coefficients.cols()) + " coefficient columns");
   for (const auto& [name, v] : m.numbers) {
     (void)v;
     if (kReserved.count(name) || m.strings.count(name))
@@ -138,22 +147,35 @@ void WriteModel(const std::string& path, const Model& m) {
   } catch (const hsh::Error& e) {
     fail(e.what());
   }
+}
+
+void WriteModelAttributes(h5::File& f, const Model& m, const std::string& format) {
+  h5::WriteFormat(f, format, kFormatVersion);
+  f.WriteString("/", "basis", hsh::ToString(m.family));
+  f.WriteInteger("/", "order", m.order);
+  f.WriteString("/", "target", ToString(m.target));
+  f.WriteStrings("/", "channels", m.channels);
+  f.WriteDouble("/", "lambda", m.lambda);
+  f.WriteString("/", "solver", m.solver);
+  for (const auto& [name, v] : m.numbers) f.WriteDouble("/", name, v);
+  for (const auto& [name, v] : m.strings) f.WriteString("/", name, v);
   IntMatrix index(m.n_coefficients(), 4);
   for (int k = 0; k < m.n_coefficients(); ++k)
     index.row(k) << m.index[k].n, m.index[k].m, m.index[k].p, m.index[k].q;
+  f.CreateGroup("/model");
+  f.WriteIntegers("/model/index", index);
+}
 
+void WriteModel(const std::string& path, const Model& m) {
+  auto fail = [&](const std::string& what) { throw hsh::Error(path + ": " + what); };
+  if (m.coefficients.rows() != m.n_coefficients() || m.coefficients.cols() == 0)
+    fail("coefficients must be K x C with K = " + std::to_string(m.n_coefficients()) + ", C > 0");
+  if (static_cast<Eigen::Index>(m.channels.size()) != m.coefficients.cols())
+    fail(std::to_string(m.channels.size()) + " channel names for " +
+         std::to_string(m.coefficients.cols()) + " coefficient columns");
+  CheckModelAttributes(path, m);
   h5::WriteAtomically(path, [&](h5::File& f) {
-    h5::WriteFormat(f, kFormat, kFormatVersion);
-    f.WriteString("/", "basis", hsh::ToString(m.family));
-    f.WriteInteger("/", "order", m.order);
-    f.WriteString("/", "target", ToString(m.target));
-    f.WriteStrings("/", "channels", m.channels);
-    f.WriteDouble("/", "lambda", m.lambda);
-    f.WriteString("/", "solver", m.solver);
-    for (const auto& [name, v] : m.numbers) f.WriteDouble("/", name, v);
-    for (const auto& [name, v] : m.strings) f.WriteString("/", name, v);
-    f.CreateGroup("/model");
-    f.WriteIntegers("/model/index", index);
+    WriteModelAttributes(f, m, kFormat);
     f.WriteDoubles("/model/coefficients", m.coefficients, 2);
     if (m.covariance.size()) f.WriteDoubles("/model/covariance", m.covariance, 2);
     if (m.sigma2.size()) f.WriteDoubles("/model/sigma2", m.sigma2, 1);

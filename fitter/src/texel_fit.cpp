@@ -1,0 +1,72 @@
+#include "hshfit/texel_fit.h"
+
+#include <limits>
+#include <numeric>
+
+#include "hsh/error.h"
+#include "hshfit/measurement_file.h"
+
+namespace hshfit {
+
+TexelModels FitTexels(const std::string& path, const TexelLayout& layout, Eigen::Index begin, Eigen::Index end,
+                      const FitOptions& options, const std::string& channel) {
+  HSH_CHECK(begin >= 0 && begin <= end && end <= layout.n_texels(), "texel range out of bounds");
+  TexelModels out;
+  out.first_texel = begin;
+  out.width = layout.width;
+  const Eigen::Index n = end - begin;
+  out.ok = Eigen::VectorXi::Zero(n);
+  out.n_samples.resize(n);
+  out.lambda = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
+  out.errors.assign(static_cast<size_t>(n), "");
+  if (n == 0) return out;
+
+  // All rows of the range in one read; texel t's are a contiguous block.
+  const Eigen::Index first_row = layout.begin(begin), last_row = layout.end(end - 1);
+  Measurements rows;
+  if (last_row > first_row) {
+    rows = ReadMeasurements(path, first_row, last_row);
+    if (!channel.empty()) rows = rows.Channel(rows.ChannelIndex(channel));
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const Eigen::Index t = begin + j, a = layout.begin(t), b = layout.end(t);
+    out.n_samples[j] = static_cast<int>(b - a);
+    const std::string where =
+        path + ": texel " + std::to_string(t) + " (rows " + std::to_string(a) + ".." + std::to_string(b) + ")";
+    try {
+      if (b == a) throw hsh::Error("no samples");
+      std::vector<Eigen::Index> mine(static_cast<size_t>(b - a));
+      std::iota(mine.begin(), mine.end(), a - first_row);
+      const FitReport r = Fit(rows.Rows(mine), options);
+      const Eigen::Index k = r.model.n_coefficients(), c = r.model.n_channels();
+      if (out.model.n_coefficients() == 0) {
+        out.model = r.model;
+        out.model.coefficients.resize(0, 0);
+        out.model.covariance.resize(0, 0);
+        out.model.sigma2.resize(0);
+        out.model.numbers.clear();
+        out.model.strings.clear();
+        out.model.lambda = options.lambda;
+        out.coefficients = Eigen::MatrixXd::Constant(n, k * c, nan);
+        out.train_rms = Eigen::MatrixXd::Constant(n, c, nan);
+        out.train_rel_rms = out.train_rms;
+      } else if (r.model.index != out.model.index) {
+        throw hsh::Error("its model's functions differ from the first texel's");
+      }
+      for (Eigen::Index q = 0; q < k; ++q)
+        for (Eigen::Index ch = 0; ch < c; ++ch) out.coefficients(j, q * c + ch) = r.model.coefficients(q, ch);
+      for (Eigen::Index ch = 0; ch < c; ++ch) {
+        out.train_rms(j, ch) = r.channels[static_cast<size_t>(ch)].train.rms;
+        out.train_rel_rms(j, ch) = r.channels[static_cast<size_t>(ch)].train.rel_rms;
+      }
+      out.lambda[j] = r.lambda;
+      out.ok[j] = 1;
+    } catch (const hsh::Error& e) {
+      out.errors[static_cast<size_t>(j)] = where + ": " + e.what();
+    }
+  }
+  return out;
+}
+
+}  // namespace hshfit

@@ -1,0 +1,119 @@
+// Fitting a texel set texel by texel: each texel's model is the single fit
+// of its samples, ranges join to the whole, and failures are per texel.
+#include "hshfit/texel_fit.h"
+
+#include <gtest/gtest.h>
+
+#include "fit_test_util.h"
+#include "hshfit/measurement_file.h"
+#include "io_test_util.h"
+
+namespace hshfit {
+namespace {
+
+using testing::BitEqual;
+using testing::ExpectError;
+using testing::FromCoefficients;
+using testing::ScratchDir;
+using testing::UniformPairs;
+
+constexpr int kOrder = 3;
+
+FitOptions Options() {
+  FitOptions o;
+  o.family = hsh::Family::kIsotropicHsh;
+  o.order = kOrder;
+  o.solver.solver = Solver::kLlt;
+  return o;
+}
+
+// T texels of `samples` uniform pairs each (texel `tiny` gets only 3), each
+// exactly a random combination of the basis functions: texel t's truth is
+// coefficients.col(t).
+std::string WriteSet(const ScratchDir& dir, int texels, int samples, int tiny, Eigen::MatrixXd* coefficients) {
+  const auto basis = hsh::MakeBasis(hsh::Family::kIsotropicHsh, kOrder);
+  *coefficients = Eigen::MatrixXd::Random(basis->size(), texels);
+  coefficients->row(0).array() += 3;  // a positive constant part
+  std::vector<Measurements> parts;
+  for (int t = 0; t < texels; ++t)
+    parts.push_back(FromCoefficients(*basis, UniformPairs(t == tiny ? 3 : samples, 100 + t), coefficients->col(t)));
+  TexelLayout layout;
+  const Measurements m = JoinTexels(parts, &layout);
+  const std::string path = dir / "set.h5";
+  WriteTexelSet(path, m, layout);
+  return path;
+}
+
+TEST(TexelFit, EachTexelIsTheSingleFitOfItsSamples) {
+  ScratchDir dir;
+  Eigen::MatrixXd truth;
+  const std::string path = WriteSet(dir, 6, 400, -1, &truth);
+  const TexelLayout layout = ReadTexelLayout(path);
+  const TexelModels all = FitTexels(path, layout, 0, layout.n_texels(), Options());
+  ASSERT_EQ(all.n_texels(), 6);
+  EXPECT_EQ(all.n_failed(), 0);
+  for (Eigen::Index t = 0; t < 6; ++t) {
+    const FitReport single = Fit(ReadMeasurements(path, layout.begin(t), layout.end(t)), Options());
+    // The same rows and options through the same code: bit-identical.
+    EXPECT_TRUE(BitEqual(all.Texel(t).coefficients, single.model.coefficients)) << "texel " << t;
+    // In-span data without noise: recovered to rounding (condition ~2 here).
+    EXPECT_LT((all.Texel(t).coefficients - truth.col(t)).norm() / truth.col(t).norm(), 1e-12) << "texel " << t;
+    EXPECT_EQ(all.n_samples[t], 400);
+  }
+  EXPECT_EQ(all.model.index, hsh::MakeBasis(hsh::Family::kIsotropicHsh, kOrder)->index());
+  EXPECT_EQ(all.model.coefficients.size(), 0);
+}
+
+TEST(TexelFit, RangesJoinToTheWholeSet) {
+  ScratchDir dir;
+  Eigen::MatrixXd truth;
+  const std::string path = WriteSet(dir, 7, 300, -1, &truth);
+  const TexelLayout layout = ReadTexelLayout(path);
+  const TexelModels whole = FitTexels(path, layout, 0, 7, Options());
+  const auto split = SplitTexels(layout, 3);
+  std::vector<TexelModels> parts;
+  for (int r = 0; r < 3; ++r) parts.push_back(FitTexels(path, layout, split[r], split[r + 1], Options()));
+  const TexelModels joined = JoinTexelModels(parts);
+  EXPECT_TRUE(BitEqual(joined.coefficients, whole.coefficients));
+  EXPECT_TRUE(BitEqual(joined.train_rel_rms, whole.train_rel_rms));
+  EXPECT_EQ(joined.n_samples, whole.n_samples);
+}
+
+TEST(TexelFit, TexelsThatCannotBeFittedFailAlone) {
+  ScratchDir dir;
+  Eigen::MatrixXd truth;
+  const std::string path = WriteSet(dir, 4, 300, 2, &truth);
+  const TexelLayout layout = ReadTexelLayout(path);
+  const TexelModels all = FitTexels(path, layout, 0, 4, Options());
+  EXPECT_EQ(all.n_failed(), 1);
+  EXPECT_EQ(all.ok[2], 0);
+  EXPECT_NE(all.errors[2].find(path + ": texel 2 (rows 600..603)"), std::string::npos) << all.errors[2];
+  EXPECT_TRUE(std::isnan(all.coefficients(2, 0)));
+  for (Eigen::Index t : {0, 1, 3})
+    EXPECT_LT((all.Texel(t).coefficients - truth.col(t)).norm() / truth.col(t).norm(), 1e-12) << "texel " << t;
+
+  // An unobserved texel (no rows) fails with its own message.
+  TexelLayout holes = layout;
+  holes.offsets.insert(holes.offsets.begin() + 1, holes.offsets[1]);  // texel 1 is now empty
+  const TexelModels with_hole = FitTexels(path, holes, 0, holes.n_texels(), Options());
+  EXPECT_EQ(with_hole.ok[1], 0);
+  EXPECT_NE(with_hole.errors[1].find("no samples"), std::string::npos) << with_hole.errors[1];
+}
+
+TEST(TexelFit, OneChannelOfMany) {
+  ScratchDir dir;
+  const auto basis = hsh::MakeBasis(hsh::Family::kIsotropicHsh, kOrder);
+  Eigen::MatrixXd c = Eigen::MatrixXd::Random(basis->size(), 2);
+  TexelLayout layout;
+  const Measurements m = JoinTexels({FromCoefficients(*basis, UniformPairs(200, 1), c),
+                                     FromCoefficients(*basis, UniformPairs(200, 2), c)},
+                                    &layout);
+  WriteTexelSet(dir / "two.h5", m, layout);
+  const TexelModels one = FitTexels(dir / "two.h5", layout, 0, 2, Options(), "c1");
+  EXPECT_EQ(one.model.channels, std::vector<std::string>{"c1"});
+  EXPECT_LT((one.Texel(1).coefficients - c.col(1)).norm() / c.col(1).norm(), 1e-12);
+  ExpectError([&] { FitTexels(dir / "two.h5", layout, 0, 2, Options(), "nope"); }, {"nope"});
+}
+
+}  // namespace
+}  // namespace hshfit

@@ -137,6 +137,7 @@ int RunTexels(const TexelArgs& a) {
     std::vector<TexelModels> slices;
     for (size_t k = 0; k < headers.size(); ++k) slices.push_back(Unpack(headers[k], blobs[k]));
     TexelModels all = JoinTexelModels(slices);
+    all.width = layout.width;
     std::vector<std::string> failed;
     for (const auto& e : all.errors)
       if (!e.empty()) failed.push_back(e);

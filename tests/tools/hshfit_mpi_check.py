@@ -8,7 +8,11 @@ Synthesises small measurement files with hshfit, then
      training statistics to agree to 1e-12 relative;
   2. runs `hshfit-mpi batch` on 3 files, one malformed (truncated): the bad
      one is named on stderr with exit status 1, the other two are fitted (and
-     equal single-process fits), and no output exists for the bad one.
+     equal single-process fits), and no output exists for the bad one;
+  3. runs `hshfit-mpi texels` on a 12-texel set on 1 and 2 ranks (equal
+     bitwise; texel 7 equals `hshfit fit` of its samples), and checks that a
+     texel too small to fit, a NaN row, a plain file and an output over the
+     input are refused with one message and no output.
 Usage: hshfit_mpi_check.py HSHFIT HSHFIT_MPI MPIRUN WORKDIR
 """
 import json
@@ -154,6 +158,64 @@ p = run(MPI + [HSHFIT_MPI, "batch", "a.h5", "c.h5", "--out-dir", "out2", "--json
 j = json.loads(p.stdout)
 check(j["n_failed"] == 0 and j["n_files"] == 2 and [f["rank"] for f in j["files"]] == [0, 1],
       "batch: all good -> exit 0, files round-robin over ranks")
+
+# 3. texels: a spatially varying set (12 texels, CT roughness 0.3 -> 0.5).
+run([HSHFIT, "synth", "--texels", "12", "--width", "4", "--samples", "500", "--vary", "m=0.5", "--noise", "0.01",
+     "--with-sigma", "--seed", "8", "-o", "set.h5"])
+opts = ["--basis", "isotropic-hsh", "--order", "5", "--solver", "llt", "--quiet"]
+js = json.loads(run([HSHFIT_MPI, "texels", "set.h5", "-o", "tex1.h5", "--json"] + opts).stdout)
+jm = json.loads(run(MPI + [HSHFIT_MPI, "texels", "set.h5", "-o", "tex2.h5", "--json"] + opts).stdout)
+check(js["ranks"] == 1 and jm["ranks"] == 2 and jm["n_texels"] == 12 and jm["n_failed"] == 0,
+      "texels: 12 texels fitted on 1 and on 2 ranks")
+with h5py.File("tex1.h5", "r") as a, h5py.File("tex2.h5", "r") as b, h5py.File("set.h5", "r") as d:
+    # each texel is fitted by the same code on the same rows whatever the rank
+    check(np.array_equal(a["/texels/coefficients"][()], b["/texels/coefficients"][()]),
+          "texels: 2 ranks give bit-identical coefficients to 1 rank")
+    check(list(b["/texels/n_samples"][()]) == [500] * 12 and b["/texels"].attrs["width"] == 4,
+          "texels: n_samples and width kept")
+    # texel 7 alone, fitted by `hshfit fit`, is texel 7 of the set
+    off = d["/texels/offsets"][()]
+    with h5py.File("texel7.h5", "w") as g:
+        for k, v in d.attrs.items():
+            g.attrs[k] = v
+        for name in ("theta_i", "phi_i", "theta_o", "phi_o", "value", "sigma"):
+            g[f"/samples/{name}"] = d[f"/samples/{name}"][off[7]:off[8]]
+        g["/samples/value"].attrs["channels"] = d["/samples/value"].attrs["channels"]
+    k = b["/model/index"].shape[0]
+    seven = b["/texels/coefficients"][7].reshape(k, -1)
+    check(np.all(np.isfinite(b["/texels/train_rel_rms"][()])), "texels: finite training errors")
+run([HSHFIT, "fit", "texel7.h5", "-o", "texel7.model.h5"] + opts)
+with h5py.File("texel7.model.h5", "r") as f:
+    check(rel(f["/model/coefficients"][()], seven) <= REL,
+          f"texels: texel 7 equals `hshfit fit` of its samples ({rel(f['/model/coefficients'][()], seven):.1e})")
+# A texel with 2 samples (texel 3: offsets shifted) fails the command unless --allow-failed.
+shutil.copy("set.h5", "holed.h5")
+with h5py.File("holed.h5", "r+") as f:
+    o = f["/texels/offsets"][()]
+    o[3] = o[4] - 2
+    f["/texels/offsets"][...] = o
+p = run(MPI + [HSHFIT_MPI, "texels", "holed.h5", "-o", "holed.models.h5"] + opts, expect=1)
+check("1 of 12 texels" in p.stderr and "texel 3 (rows" in p.stderr and p.stderr.count("hshfit-mpi: error") == 1,
+      f"texels: the failed texel is named once: {p.stderr.strip()[:200]}")
+check(not os.path.exists("holed.models.h5"), "texels: nothing written when a texel fails")
+p = run(MPI + [HSHFIT_MPI, "texels", "holed.h5", "-o", "holed.models.h5", "--allow-failed"] + opts)
+with h5py.File("holed.models.h5", "r") as f:
+    ok = f["/texels/ok"][()]
+    check(list(ok) == [1, 1, 1, 0] + [1] * 8 and np.all(np.isnan(f["/texels/coefficients"][3])),
+          "texels --allow-failed: texel 3 marked failed (NaN), the others written")
+check("warning: 1 texels not fitted" in p.stderr, "texels --allow-failed: stderr warns")
+# A NaN value in rank 1's rows fails the whole command, naming file and row.
+shutil.copy("set.h5", "nan.h5")
+with h5py.File("nan.h5", "r+") as f:
+    f["/samples/value"][5001, 0] = np.nan
+p = run(MPI + [HSHFIT_MPI, "texels", "nan.h5", "-o", "nan.models.h5"] + opts, expect=1)
+check("nan.h5" in p.stderr and "row 5001" in p.stderr and p.stderr.count("error") == 1,
+      f"texels: a bad row is reported once with file and row: {p.stderr.strip()[:200]}")
+check(not os.path.exists("nan.models.h5"), "texels: no output after a bad row")
+p = run([HSHFIT_MPI, "texels", "ct.h5", "-o", "x.h5"], expect=1)
+check("ct.h5" in p.stderr and "not a spatially varying set" in p.stderr, "texels: a plain file is refused")
+p = run([HSHFIT_MPI, "texels", "set.h5", "-o", "set.h5"], expect=1)
+check("refusing to overwrite" in p.stderr, "texels: the input is never overwritten")
 
 if failures:
     sys.exit(f"{len(failures)} check(s) failed")

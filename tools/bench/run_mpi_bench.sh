@@ -11,10 +11,13 @@
 # pass, write). The two-thread FMA check runs right before each pair of
 # two-core runs (both vCPUs can share one core: ../shared/PERF-NOTES.md).
 #
-# Usage: tools/bench/run_mpi_bench.sh [quick|full]
-#   quick: S = 1e6 only; full (default): S = 1e6 and 4e6 (~15 min).
+# Then the batch over texels (below).
+#
+# Usage: tools/bench/run_mpi_bench.sh [quick|full|texels]
+#   quick: S = 1e6 only; full (default): S = 1e6 and 4e6 (~15 min);
+#   texels: only the texel batch.
 # Environment: BUILD_DIR (default <repo>/build-mpi), WORK (scratch, default
-# /tmp/hshfit-mpi-bench), REPEATS (default 1). OPENBLAS_CORETYPE is left as set
+# /tmp/hshfit-mpi-bench), REPEATS (default 1), TEXELS (default 2000). OPENBLAS_CORETYPE is left as set
 # and printed; all three configurations run under the same setting.
 # Results: tools/bench/results/mpi-<host>-<date>.log.
 set -euo pipefail
@@ -45,6 +48,7 @@ fma() { "$bench" --benchmark_filter='BM_FmaPeak' 2>/dev/null | awk '/BM_FmaPeak/
 
 sizes="1000000 4000000"
 [ "$mode" = quick ] && sizes="1000000"
+[ "$mode" = texels ] && sizes=""
 opts="--solver llt --no-checks --no-complement --no-covariance --quiet --json"
 field() { /usr/bin/python3 -c "import json,sys; print(json.loads(sys.stdin.read())['$1'])"; }
 
@@ -62,8 +66,8 @@ run_one() {
   echo "$(echo "$json" | field time_build_s) $(echo "$t1 - $t0" | bc -l)"
 }
 
-say ""
-say "S        basis          P     config  gram_s   rows/s      wall_s  | FMA GFLOP/s before | load avg"
+[ -n "$sizes" ] && say ""
+[ -n "$sizes" ] && say "S        basis          P     config  gram_s   rows/s      wall_s  | FMA GFLOP/s before | load avg"
 for S in $sizes; do
   data="$work/ct-$S.h5"
   [ -f "$data" ] || "$hshfit" synth --model cook-torrance --samples "$S" --seed 1 -o "$data" >/dev/null
@@ -81,6 +85,34 @@ for S in $sizes; do
     done
   done
 done
+# Batch over texels (hshfit-mpi texels): TEXELS texels x 500 samples of a
+# CT roughness ramp, isotropic-hsh order 6 (84 coefficients), 1 rank against
+# 2 ranks, with the default checks and without them. Reported: the command's
+# wall seconds and texels per second over the whole command (time_s: layout,
+# fits, gather, write; MPI start-up excluded).
+texels="${TEXELS:-2000}"
+tex="$work/texels-$texels.h5"
+[ -f "$tex" ] || "$hshfit" synth --texels "$texels" --samples 500 --vary m=0.5 --noise 0.01 --with-sigma --seed 1 \
+  -o "$tex" >/dev/null
+say ""
+say "texels: $texels x 500 samples, isotropic-hsh order 6 (84 coefficients), hshfit-mpi texels --solver llt"
+say "options                      ranks  time_s   texels/s   wall_s  | FMA GFLOP/s before | load avg"
+for topts in "" "--no-checks --no-complement"; do
+  for rep in $(seq "$repeats"); do
+    for np in 1 2; do
+      check=""
+      [ "$np" = 2 ] && check="$(fma)"
+      t0=$(date +%s.%N)
+      json=$(mpirun --oversubscribe -np "$np" "$hshfit_mpi" texels "$tex" -o "$work/texels.models.h5" \
+               --basis isotropic-hsh --order 6 --solver llt --threads 1 --quiet --json $topts)
+      t1=$(date +%s.%N)
+      say "$(printf '%-28s %-6s %-8.2f %-10.1f %-7.2f | %s | %s' "${topts:-default checks}" "$np" \
+             "$(echo "$json" | field time_s)" "$(echo "$json" | field texels_per_s)" "$(echo "$t1 - $t0" | bc -l)" \
+             "$check" "$(cut -d' ' -f1-3 /proc/loadavg)")"
+    done
+  done
+done
+
 say ""
 say "ratios are only comparable within this run (shared machine); load average printed per line"
-rm -f "$work/model.h5"
+rm -f "$work/model.h5" "$work/texels.models.h5"

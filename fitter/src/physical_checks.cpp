@@ -4,6 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
+#include <limits>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include "hsh/quadrature.h"
@@ -29,6 +33,77 @@ std::array<double, 6> Embed(hsh::Direction in, hsh::Direction out, bool isotropi
   }
   const Eigen::Vector3d a = hsh::ToCartesian(in), b = hsh::ToCartesian(out);
   return {a.x(), a.y(), a.z(), b.x(), b.y(), b.z()};
+}
+
+// A nanoflann result set that answers "is any point within the radius?"
+// and stops the search at the first one: far grid points are pruned by the
+// radius at once, near ones end at their first neighbour within it. A
+// point at exactly the radius counts as within (as d2 > r^2 is "far").
+struct AnyWithin {
+  double bound;  // just above r^2: nanoflann accepts dist < worstDist()
+  bool found = false;
+  explicit AnyWithin(double r2) : bound(std::nextafter(r2, std::numeric_limits<double>::infinity())) {}
+  size_t size() const { return found ? 1 : 0; }
+  bool full() const { return true; }
+  bool addPoint(double, unsigned int) {
+    found = true;
+    return false;  // done
+  }
+  double worstDist() const { return bound; }
+};
+
+// The grid and albedo values are linear in the coefficients, f = D c, with
+// D fixed by the model's functions and target: D is computed once per basis
+// and kept for the next model of the same basis (many fits of one basis:
+// the texels of a texel set, CV folds), so that those fits pay a matrix
+// product instead of basis evaluations. The albedo operator (incidences x
+// K) is small and kept for the last kAlbedoCached bases; the grid design
+// (grid points x K) only when at most kMaxCachedGrid doubles, for the last
+// basis only.
+constexpr size_t kAlbedoCached = 8;
+constexpr double kMaxCachedGrid = 4e6;  // 32 MB
+
+struct CheckOperators {
+  hsh::Family family;
+  int order = 0;
+  Target target = Target::kBrdf;
+  std::vector<hsh::BasisIndex> index;
+  Eigen::MatrixXd albedo;       // incidences x K
+  Eigen::MatrixXd grid_design;  // grid points x K, or empty (too large)
+
+  bool Matches(const Model& m) const {
+    return m.family == family && m.order == order && m.target == target && m.index == index;
+  }
+};
+
+std::mutex g_cache_mutex;
+std::deque<std::shared_ptr<const CheckOperators>> g_cache;  // most recent first
+
+std::shared_ptr<const CheckOperators> CachedOperators(const Model& model) {
+  std::lock_guard<std::mutex> lock(g_cache_mutex);
+  for (const auto& c : g_cache)
+    if (c->Matches(model)) return c;
+  return nullptr;
+}
+
+void Remember(std::shared_ptr<const CheckOperators> ops) {
+  std::lock_guard<std::mutex> lock(g_cache_mutex);
+  g_cache.push_front(std::move(ops));
+  if (g_cache.size() > kAlbedoCached) g_cache.pop_back();
+  // Only the newest entry keeps its grid design.
+  for (size_t k = 1; k < g_cache.size(); ++k)
+    if (g_cache[k]->grid_design.size()) {
+      auto slim = std::make_shared<CheckOperators>(*g_cache[k]);
+      slim->grid_design.resize(0, 0);
+      g_cache[k] = std::move(slim);
+    }
+}
+
+// The model's design at x with its target factor: f = D c (BRDF units).
+Eigen::MatrixXd BrdfDesign(const Model& model, const hsh::DirectionPairs& x) {
+  Eigen::MatrixXd d = ModelDesignMatrix(model, x);
+  if (model.target == Target::kBrdfCosCos) d = CosCos(x).cwiseInverse().asDiagonal() * d;
+  return d;
 }
 
 }  // namespace
@@ -76,7 +151,25 @@ PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& covera
     grid.resize(static_cast<Eigen::Index>(g.size()));
     for (size_t k = 0; k < g.size(); ++k) grid.set(k, g[k].first, g[k].second);
   }
-  const Eigen::MatrixXd f = PredictBrdf(model, grid);
+  std::shared_ptr<const CheckOperators> ops = CachedOperators(model);
+  const bool cached = ops != nullptr;
+  std::shared_ptr<CheckOperators> made;
+  if (!cached) {
+    made = std::make_shared<CheckOperators>();
+    made->family = model.family;
+    made->order = model.order;
+    made->target = model.target;
+    made->index = model.index;
+  }
+  Eigen::MatrixXd f;
+  if (cached && ops->grid_design.size()) {
+    f = ops->grid_design * model.coefficients;
+  } else if (!cached && double(grid.size()) * model.n_coefficients() <= kMaxCachedGrid) {
+    made->grid_design = BrdfDesign(model, grid);
+    f = made->grid_design * model.coefficients;
+  } else {
+    f = PredictBrdf(model, grid);
+  }
   Eigen::Index arg_r = 0, arg_c = 0;
   r.min_value = f.minCoeff(&arg_r, &arg_c);
   r.min_theta_i = grid.theta_i[arg_r];
@@ -93,14 +186,27 @@ PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& covera
   for (int t = 0; t < n_in; ++t)
     for (int a = 0; a < n_az; ++a)
       for (const auto& d : q.directions) ap.set(k++, {85.0 * deg * t / (n_in - 1), 2 * hsh::kPi * a / n_az}, d);
-  const Eigen::MatrixXd fa = PredictBrdf(model, ap);
   const Eigen::Index nq = static_cast<Eigen::Index>(q.directions.size());
   Eigen::VectorXd wcos(nq);
   for (Eigen::Index j = 0; j < nq; ++j) wcos[j] = q.weights[j] * std::cos(q.directions[j].theta);
+  // Albedo operator, row b = incidence b: sum_q wcos_q D(u_i^b, u_o^q), one
+  // incidence's nq x K design at a time.
+  if (!cached) {
+    const Eigen::Index nb = Eigen::Index(n_in) * n_az;
+    made->albedo.resize(nb, model.n_coefficients());
+    for (Eigen::Index b = 0; b < nb; ++b) {
+      hsh::DirectionPairs block(nq);
+      for (Eigen::Index j = 0; j < nq; ++j) block.set(j, ap.in(b * nq + j), ap.out(b * nq + j));
+      made->albedo.row(b) = wcos.transpose() * BrdfDesign(model, block);
+    }
+    ops = made;
+    Remember(made);
+  }
+  const Eigen::MatrixXd albedo = ops->albedo * model.coefficients;  // incidences x C
   r.albedo_max = -1e300;
-  for (Eigen::Index b = 0; b < Eigen::Index(n_in) * n_az; ++b) {
-    for (Eigen::Index c = 0; c < fa.cols(); ++c) {
-      const double a = fa.col(c).segment(b * nq, nq).dot(wcos);
+  for (Eigen::Index b = 0; b < albedo.rows(); ++b) {
+    for (Eigen::Index c = 0; c < albedo.cols(); ++c) {
+      const double a = albedo(b, c);
       if (a > r.albedo_max) {
         r.albedo_max = a;
         r.albedo_max_theta_i = ap.theta_i[b * nq];
@@ -124,10 +230,9 @@ PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& covera
   double far_max = 0;
   for (Eigen::Index s = 0; s < grid.size(); ++s) {
     const auto p = Embed(grid.in(s), grid.out(s), iso);
-    unsigned int idx;
-    double d2;
-    tree.knnSearch(p.data(), 1, &idx, &d2);
-    if (d2 > chord * chord) {
+    AnyWithin near(chord * chord);
+    tree.findNeighbors(near, p.data(), nanoflann::SearchParams());
+    if (!near.found) {
       ++far;
       far_max = std::max(far_max, f.row(s).cwiseAbs().maxCoeff());
     }

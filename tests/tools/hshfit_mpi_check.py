@@ -12,7 +12,8 @@ Synthesises small measurement files with hshfit, then
   3. runs `hshfit-mpi texels` on a 12-texel set on 1 and 2 ranks (equal
      bitwise; texel 7 equals `hshfit fit` of its samples), and checks that a
      texel too small to fit, a NaN row, a plain file and an output over the
-     input are refused with one message and no output.
+     input are refused with one message and no output; files joined by
+     tools/join_texels.py fit as the files do.
 Usage: hshfit_mpi_check.py HSHFIT HSHFIT_MPI MPIRUN WORKDIR
 """
 import json
@@ -212,6 +213,19 @@ p = run(MPI + [HSHFIT_MPI, "texels", "nan.h5", "-o", "nan.models.h5"] + opts, ex
 check("nan.h5" in p.stderr and "row 5001" in p.stderr and p.stderr.count("error") == 1,
       f"texels: a bad row is reported once with file and row: {p.stderr.strip()[:200]}")
 check(not os.path.exists("nan.models.h5"), "texels: no output after a bad row")
+# Per-texel files joined by tools/join_texels.py: texel t is file t's fit.
+JOIN = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                    "tools", "join_texels.py")
+run(["/usr/bin/python3", JOIN, "a.h5", "c.h5", "-o", "joined.h5", "--width", "2"])
+run(MPI + [HSHFIT_MPI, "texels", "joined.h5", "-o", "joined.models.h5"] + opts)
+for t, name in enumerate(("a", "c")):
+    run([HSHFIT, "fit", f"{name}.h5", "-o", f"{name}.texel.h5"] + opts)
+    with h5py.File(f"{name}.texel.h5", "r") as f, h5py.File("joined.models.h5", "r") as g:
+        mine = g["/texels/coefficients"][t].reshape(g["/model/index"].shape[0], -1)
+        check(rel(f["/model/coefficients"][()], mine) <= REL, f"join_texels: texel {t} equals `hshfit fit {name}.h5`")
+p = run(["/usr/bin/python3", JOIN, "a.h5", "ct.h5", "-o", "mixed.h5"], expect=1)
+check("sigma differ" in p.stderr and not os.path.exists("mixed.h5"),
+      "join_texels: files without a common sigma layout are refused, nothing written")
 p = run([HSHFIT_MPI, "texels", "ct.h5", "-o", "x.h5"], expect=1)
 check("ct.h5" in p.stderr and "not a spatially varying set" in p.stderr, "texels: a plain file is refused")
 p = run([HSHFIT_MPI, "texels", "set.h5", "-o", "set.h5"], expect=1)

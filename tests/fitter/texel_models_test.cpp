@@ -149,8 +149,14 @@ TEST(TexelModels, MalformedFilesAreReported) {
   });
   ExpectError([&] { ReadTexelModels(narrow); },
               {narrow, "/texels/coefficients", "[T, " + std::to_string(t.coefficients.cols()) + "]"});
-  // An ordinary model file is not a texel-models file.
   ExpectError([&] { ReadTexelModels(dir / "missing.h5"); }, {dir / "missing.h5"});
+  // The same writer with the good datasets reads back (the variants above
+  // differ from it only in the dataset each replaces).
+  const std::string good = variant("good-variant.h5", [&](h5::File& f) {
+    Eigen::MatrixXi ok = t.ok;
+    rest(f, t.coefficients, ok);
+  });
+  EXPECT_EQ(ReadTexelModels(good).n_failed(), 1);
 }
 
 }  // namespace

@@ -101,6 +101,10 @@ TEST(TexelSet, MalformedOffsetsInAFileAreReported) {
   two_d << 0, 5, 5, 12;
   const std::string b = with_offsets("twod.h5", two_d, 2);
   ExpectError([&] { ReadTexelLayout(b); }, {b, "/texels/offsets", "1-D"});
+  // The same writer with valid offsets gives a readable set.
+  Eigen::MatrixXi good(4, 1);
+  good << 0, 5, 5, 12;
+  EXPECT_EQ(ReadTexelLayout(with_offsets("good.h5", good, 1)).offsets, (std::vector<Eigen::Index>{0, 5, 5, 12}));
 }
 
 TEST(TexelSet, JoinRefusesTexelsThatDoNotShareChannels) {
@@ -109,6 +113,10 @@ TEST(TexelSet, JoinRefusesTexelsThatDoNotShareChannels) {
               {"texel 1", "channels"});
   ExpectError([&] { JoinTexels({SmallMeasurements(3, 1, 1, 1), SmallMeasurements(3, 1, 0, 2)}, &layout); },
               {"texel 1", "sigma"});
+  // Texels sharing them join, whatever their sizes.
+  const Measurements joined = JoinTexels({SmallMeasurements(3, 2, 1, 1), SmallMeasurements(4, 2, 1, 2)}, &layout);
+  EXPECT_EQ(joined.size(), 7);
+  EXPECT_EQ(layout.offsets, (std::vector<Eigen::Index>{0, 3, 7}));
 }
 
 TEST(TexelSet, SplitBalancesSamplesOverContiguousRanges) {

@@ -1,5 +1,7 @@
 // hshfit eval MODEL.h5 MEASUREMENTS [-o PRED.csv|PRED.h5] [--channel NAME] [--json]
 // hshfit eval MODEL.h5 --grid N -o PRED.csv   (isotropic: theta_i x theta_o x dphi grid)
+// hshfit eval MODELS.h5 SET.h5 --texel T ...   (texel T of a texel-models file, at
+//   texel T's samples of a texel set; either may be an ordinary file)
 // Predictions (always BRDF values) with standard errors where the model has
 // a covariance, and the CONVENTIONS 5 errors per channel (and their mean).
 #include <sstream>
@@ -12,6 +14,8 @@
 #include "hshfit/measurement_file.h"
 #include "hshfit/model_evaluation.h"
 #include "hshfit/model_file.h"
+#include "hshfit/texel_models.h"
+#include "hshfit/texel_set.h"
 
 namespace hshfit::cli {
 namespace {
@@ -19,6 +23,7 @@ namespace {
 struct EvalOptions {
   std::string model, input, output, channel, format = "auto";
   int grid = 0;
+  long long texel = -1;  // texel of a texel-models file / texel set (-1: none)
   double max_theta_deg = 90;
   bool json = false;
 };
@@ -42,8 +47,38 @@ hsh::DirectionPairs Grid(int n, bool isotropic) {
   return x;
 }
 
+// The model to evaluate: the model file, or texel o.texel of a
+// texel-models file (texel_models.h).
+Model LoadModel(const EvalOptions& o) {
+  if (IsHdf5File(o.model) && ReadFormatAttribute(o.model) == "hsh-texel-models") {
+    const TexelModels models = ReadTexelModels(o.model);
+    if (o.texel < 0)
+      throw hsh::Error(o.model + ": a texel-models file (" + std::to_string(models.n_texels()) +
+                       " texels): choose one with --texel T");
+    try {
+      return models.Texel(o.texel);
+    } catch (const hsh::Error& e) {
+      throw hsh::Error(o.model + ": " + e.what());
+    }
+  }
+  return ReadModel(o.model);
+}
+
+// The samples: the input file, or only texel o.texel's rows of a texel set.
+Measurements LoadSamples(const EvalOptions& o) {
+  if (o.texel < 0) return LoadMeasurements(o.input, o.format);
+  if (!IsHdf5File(o.input) || !HasTexelLayout(o.input)) return LoadMeasurements(o.input, o.format);
+  const TexelLayout layout = ReadTexelLayout(o.input);
+  if (o.texel >= layout.n_texels())
+    throw hsh::Error(o.input + ": texel " + std::to_string(o.texel) + " is out of range (the set has " +
+                     std::to_string(layout.n_texels()) + " texels)");
+  if (layout.begin(o.texel) == layout.end(o.texel))
+    throw hsh::Error(o.input + ": texel " + std::to_string(o.texel) + " has no samples");
+  return ReadMeasurements(o.input, layout.begin(o.texel), layout.end(o.texel));
+}
+
 int RunEval(const EvalOptions& o) {
-  Model model = ReadModel(o.model);
+  Model model = LoadModel(o);
   if (!o.channel.empty()) {
     int c = -1;
     for (int k = 0; k < model.n_channels(); ++k)
@@ -61,7 +96,7 @@ int RunEval(const EvalOptions& o) {
     if (o.output.empty()) throw CLI::ValidationError("eval --grid needs -o OUTPUT");
     data.x = Grid(o.grid, hsh::IsIsotropic(model.family));
   } else {
-    data = LoadMeasurements(o.input, o.format);
+    data = LoadSamples(o);
     if (o.max_theta_deg < 90) {
       // Score only samples away from grazing (CONVENTIONS 5: near theta = 90
       // degrees microfacet BRDFs are unbounded and dominate every norm).
@@ -174,6 +209,10 @@ void RegisterEval(CLI::App& app, Runner* run) {
   sub->add_option("--format", o->format, "input format (auto, hdf5, csv, ptfe, alta, merl)")->capture_default_str();
   sub->add_option("--grid", o->grid, "evaluate on an N-per-angle grid instead of samples")->check(CLI::Range(1, 1000));
   sub->add_option("--channel", o->channel, "evaluate only this channel");
+  sub->add_option("--texel", o->texel,
+                  "texel T: the model of texel T of a texel-models file, at texel T's samples of a texel set "
+                  "(docs/TEXELS.md)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--max-theta-deg", o->max_theta_deg, "use only samples with theta_i, theta_o <= this (degrees)")
       ->check(CLI::Range(0.0, 90.0));
   AddJsonFlag(sub, &o->json);

@@ -189,6 +189,14 @@ run([HSHFIT, "fit", "texel7.h5", "-o", "texel7.model.h5"] + opts)
 with h5py.File("texel7.model.h5", "r") as f:
     check(rel(f["/model/coefficients"][()], seven) <= REL,
           f"texels: texel 7 equals `hshfit fit` of its samples ({rel(f['/model/coefficients'][()], seven):.1e})")
+# `hshfit eval --texel 7`: texel 7's model at texel 7's samples reproduces its stored training errors.
+je = json.loads(run([HSHFIT, "eval", "tex2.h5", "set.h5", "--texel", "7", "--json"]).stdout)
+with h5py.File("tex2.h5", "r") as f:
+    for key in ("rms", "rel_rms"):
+        check(je["n_samples"] == 500 and rel(je[key], f[f"/texels/train_{key}"][7, 0]) <= REL,
+              f"eval --texel 7: {key} equals the stored train_{key}")
+p = run([HSHFIT, "eval", "tex2.h5", "set.h5"], expect=1)
+check("choose one with --texel" in p.stderr, "eval of a texel-models file without --texel is refused")
 # A texel with 2 samples (texel 3: offsets shifted) fails the command unless --allow-failed.
 shutil.copy("set.h5", "holed.h5")
 with h5py.File("holed.h5", "r+") as f:

@@ -149,8 +149,8 @@ void CheckModelAttributes(const std::string& path, const Model& m) {
   }
 }
 
-void WriteModelAttributes(h5::File& f, const Model& m, const std::string& format) {
-  h5::WriteFormat(f, format, kFormatVersion);
+void WriteModelAttributes(h5::File& f, const Model& m, const std::string& format, int version) {
+  h5::WriteFormat(f, format, version);
   f.WriteString("/", "basis", hsh::ToString(m.family));
   f.WriteInteger("/", "order", m.order);
   f.WriteString("/", "target", ToString(m.target));
@@ -175,7 +175,7 @@ void WriteModel(const std::string& path, const Model& m) {
          std::to_string(m.coefficients.cols()) + " coefficient columns");
   CheckModelAttributes(path, m);
   h5::WriteAtomically(path, [&](h5::File& f) {
-    WriteModelAttributes(f, m, kFormat);
+    WriteModelAttributes(f, m, kFormat, kFormatVersion);
     f.WriteDoubles("/model/coefficients", m.coefficients, 2);
     if (m.covariance.size()) f.WriteDoubles("/model/covariance", m.covariance, 2);
     if (m.sigma2.size()) f.WriteDoubles("/model/sigma2", m.sigma2, 1);

@@ -114,7 +114,7 @@ void WriteTexelModels(const std::string& path, const TexelModels& t) {
          std::to_string(k * c) + " columns)");
   CheckModelAttributes(path, t.model);
   h5::WriteAtomically(path, [&](h5::File& f) {
-    WriteModelAttributes(f, t.model, kFormat);
+    WriteModelAttributes(f, t.model, kFormat, kFormatVersion);
     f.CreateGroup("/texels");
     f.WriteInteger("/texels", "width", t.width);
     f.WriteDoubles("/texels/coefficients", t.coefficients, 2);

@@ -15,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "commands.h"
@@ -129,7 +130,13 @@ int RunTexels(const TexelArgs& a) {
   const size_t r = static_cast<size_t>(Rank());
   Together([&] { mine = FitTexels(a.input, layout, split[r], split[r + 1], options, a.flags.channel); });
   std::string header, blob;
-  Pack(mine, &header, &blob);
+  Together([&] {
+    Pack(mine, &header, &blob);
+    // MPI counts are int: one rank's models travel in one message.
+    if (blob.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
+      throw hsh::Error(a.input + ": " + std::to_string(mine.n_texels()) +
+                       " texels' models on one rank exceed 2 GB, the largest MPI message: use more ranks");
+  });
   const std::vector<std::string> headers = GatherToRoot(header), blobs = GatherToRoot(blob);
 
   Together([&] {

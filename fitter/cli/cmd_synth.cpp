@@ -152,7 +152,13 @@ int RunSynthTexels(const SynthOptions& o, Sampling sampling, const SamplingOptio
     for (const auto& [name, end] : o.vary) p[name] = start.at(name) + x * (end - start.at(name));
     SamplingOptions st = so;
     st.seed = so.seed + kTexelSeedStride * static_cast<std::uint64_t>(t);
-    SynthSet set = SynthOne(o, sampling, st, *MakeAnalyticBrdf(o.model, p));
+    std::unique_ptr<AnalyticBrdf> brdf;
+    try {
+      brdf = MakeAnalyticBrdf(o.model, p);
+    } catch (const hsh::Error& e) {
+      throw hsh::Error("synth --vary: texel " + std::to_string(t) + ": " + e.what());
+    }
+    SynthSet set = SynthOne(o, sampling, st, *brdf);
     outliers += set.n_outliers;
     parts.push_back(std::move(set.m));
   }

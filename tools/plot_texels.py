@@ -4,12 +4,14 @@
   tools/plot_texels.py MODELS.h5 -o OUTDIR [--hshfit PATH] [--channel C] [--peak-deg A]
 
 Writes into OUTDIR (all or nothing: rendered in a temporary directory first):
-  texels.png   four maps over the texels (image rows of the file's width, or
-               one strip when it has none): samples per texel, training
-               rel_rms, the model's f at the specular pair (theta_i = theta_o
-               = A, phi_o = phi_i + 180 deg; default A = 30) and its
-               directional albedo at normal incidence (Gauss-Legendre 16 in
-               cos theta_o x 32 azimuths); failed texels are blank;
+  texels.png   maps over the texels (image rows of the file's width, or one
+               strip when it has none): samples per texel, training rel_rms,
+               the model's f at the specular pair (theta_i = theta_o = A,
+               phi_o = phi_i + 180 deg; default A = 30), its directional
+               albedo at normal incidence (Gauss-Legendre 16 in cos theta_o x
+               32 azimuths) and, when the texels were fitted with the
+               physical checks, their lowest f and largest albedo; failed
+               texels are blank;
   texels.json  the numbers behind the maps, per texel.
 Model values are the basis functions from `hshfit basis` at the query pairs
 times each texel's coefficients (all texels in one product); for target
@@ -52,6 +54,8 @@ def read_texel_models(path):
                  "ok": f["/texels/ok"][()].astype(bool), "n_samples": f["/texels/n_samples"][()],
                  "train_rel_rms": f["/texels/train_rel_rms"][()],
                  "width": int(f["/texels"].attrs.get("width", 0))}
+            for name in ("min_value", "albedo_max"):  # the physical checks, when fitted with them
+                m[name] = f[f"/texels/{name}"][()] if f"/texels/{name}" in f else None
     except (OSError, KeyError) as e:
         raise ToolError(f"{path}: not a readable texel-models file ({e})")
     return m
@@ -133,7 +137,13 @@ def main():
                     (f"train rel_rms ({channel})", rel, "magma"),
                     (f"f at theta_i = theta_o = {a.peak_deg:g} deg, specular (sr^-1)", peak, "inferno"),
                     ("albedo at normal incidence", albedo, "cividis")]
-            fig, axes = plt.subplots(2, 2, figsize=(10, 8 if m["width"] > 0 else 4))
+            if m["min_value"] is not None and np.isfinite(m["min_value"][ok]).any():
+                maps += [("lowest f over the check grid (sr^-1; < 0: negative lobe)",
+                          np.where(ok, m["min_value"], np.nan), "coolwarm"),
+                         ("largest directional albedo (> 1: not passive)", np.where(ok, m["albedo_max"], np.nan),
+                          "cividis")]
+            cols = len(maps) // 2
+            fig, axes = plt.subplots(2, cols, figsize=(5 * cols, 8 if m["width"] > 0 else 4))
             for ax, (title, v, cmap) in zip(axes.ravel(), maps):
                 im = ax.imshow(as_image(v, m["width"]), cmap=cmap, aspect="auto" if m["width"] <= 0 else "equal",
                                interpolation="nearest")

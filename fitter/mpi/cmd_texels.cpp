@@ -12,6 +12,7 @@
 // file and row named.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -65,7 +66,8 @@ void Pack(const TexelModels& t, std::string* header, std::string* blob) {
   blob->clear();
   for (const Eigen::MatrixXd* m : parts)
     blob->append(reinterpret_cast<const char*>(m->data()), sizeof(double) * static_cast<size_t>(m->size()));
-  blob->append(reinterpret_cast<const char*>(t.lambda.data()), sizeof(double) * static_cast<size_t>(t.lambda.size()));
+  for (const Eigen::VectorXd* v : {&t.lambda, &t.min_value, &t.albedo_max, &t.far_fraction})
+    blob->append(reinterpret_cast<const char*>(v->data()), sizeof(double) * static_cast<size_t>(v->size()));
 }
 
 TexelModels Unpack(const std::string& header, const std::string& blob) {
@@ -98,9 +100,11 @@ TexelModels Unpack(const std::string& header, const std::string& blob) {
   take(&t.coefficients, n, kc);
   take(&t.train_rms, n, c);
   take(&t.train_rel_rms, n, c);
-  Eigen::MatrixXd lambda;
-  take(&lambda, n, 1);
-  t.lambda = lambda.col(0);
+  Eigen::MatrixXd column;
+  for (Eigen::VectorXd* v : {&t.lambda, &t.min_value, &t.albedo_max, &t.far_fraction}) {
+    take(&column, n, 1);
+    *v = column.col(0);
+  }
   HSH_CHECK(p == blob.data() + blob.size(), "texel slice blob size mismatch");
   return t;
 }
@@ -170,6 +174,16 @@ int RunTexels(const TexelArgs& a) {
     for (Eigen::Index t = 0; t < n; ++t)
       if (all.ok[t]) rel.push_back(all.train_rel_rms.row(t).mean());
     const Eigen::Index samples = all.n_samples.cast<Eigen::Index>().sum();
+    // The physical checks of the texels' models (NaN where not run).
+    Eigen::Index checked = 0, negative = 0, bright = 0, lowest = -1, brightest = -1;
+    for (Eigen::Index t = 0; t < n; ++t) {
+      if (!all.ok[t] || !std::isfinite(all.min_value[t])) continue;
+      ++checked;
+      negative += all.min_value[t] < 0;
+      bright += all.albedo_max[t] > 1;
+      if (lowest < 0 || all.min_value[t] < all.min_value[lowest]) lowest = t;
+      if (brightest < 0 || all.albedo_max[t] > all.albedo_max[brightest]) brightest = t;
+    }
     nlohmann::json j{{"input", a.input},
                      {"output", a.output},
                      {"basis", hsh::ToString(all.model.family)},
@@ -184,6 +198,14 @@ int RunTexels(const TexelArgs& a) {
                      {"threads_per_rank", WorkerThreads()},
                      {"time_s", seconds},
                      {"texels_per_s", static_cast<double>(n) / seconds}};
+    if (checked > 0)
+      j["checks"] = {{"n_checked", checked},
+                     {"n_negative", negative},
+                     {"n_albedo_above_1", bright},
+                     {"min_value", all.min_value[lowest]},
+                     {"min_value_texel", lowest},
+                     {"albedo_max", all.albedo_max[brightest]},
+                     {"albedo_max_texel", brightest}};
     j["failed"] = std::vector<std::string>(failed.begin(), failed.begin() + static_cast<std::ptrdiff_t>(
                                                                                std::min(failed.size(), kFailuresShown)));
     if (a.flags.json) {
@@ -195,6 +217,12 @@ int RunTexels(const TexelArgs& a) {
                 << " channel(s)), " << samples << " samples; median train rel_rms " << Median(rel) << "; "
                 << seconds << " s on " << Size() << " rank(s) -> " << a.output << std::endl;
     }
+    if (!a.flags.quiet && (negative > 0 || bright > 0))
+      std::cerr << "hshfit-mpi: warning: physical checks: " << negative << " of " << checked
+                << " texels' models go negative somewhere (lowest f " << all.min_value[lowest] << " sr^-1, texel "
+                << lowest << "), " << bright << " have a directional albedo above 1 (highest "
+                << all.albedo_max[brightest] << ", texel " << brightest
+                << "); /texels/min_value and /texels/albedo_max hold every texel's" << std::endl;
     if (!failed.empty())
       std::cerr << "hshfit-mpi: warning: " << failed.size() << " texels not fitted (NaN, /texels/ok = 0):"
                 << name_failures() << std::endl;

@@ -18,6 +18,7 @@ TexelModels FitTexels(const std::string& path, const TexelLayout& layout, Eigen:
   out.ok = Eigen::VectorXi::Zero(n);
   out.n_samples.resize(n);
   out.lambda = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
+  out.min_value = out.albedo_max = out.far_fraction = out.lambda;
   out.errors.assign(static_cast<size_t>(n), "");
   if (n == 0) return out;
 
@@ -61,6 +62,11 @@ TexelModels FitTexels(const std::string& path, const TexelLayout& layout, Eigen:
         out.train_rel_rms(j, ch) = r.channels[static_cast<size_t>(ch)].train.rel_rms;
       }
       out.lambda[j] = r.lambda;
+      if (r.physics_checked) {
+        out.min_value[j] = r.physics.min_value;
+        out.albedo_max[j] = r.physics.albedo_max;
+        out.far_fraction[j] = r.physics.far_fraction;
+      }
       out.ok[j] = 1;
     } catch (const hsh::Error& e) {
       out.errors[static_cast<size_t>(j)] = where + ": " + e.what();

@@ -81,6 +81,9 @@ TexelModels JoinTexelModels(const std::vector<TexelModels>& slices) {
   all.ok.resize(texels);
   all.n_samples.resize(texels);
   all.lambda.resize(texels);
+  all.min_value.resize(texels);
+  all.albedo_max.resize(texels);
+  all.far_fraction.resize(texels);
   Eigen::Index row = 0;
   for (const TexelModels& s : slices) {
     const Eigen::Index n = s.n_texels();
@@ -95,6 +98,9 @@ TexelModels JoinTexelModels(const std::vector<TexelModels>& slices) {
     all.ok.segment(row, n) = s.ok;
     all.n_samples.segment(row, n) = s.n_samples;
     all.lambda.segment(row, n) = s.lambda;
+    all.min_value.segment(row, n) = s.min_value;
+    all.albedo_max.segment(row, n) = s.albedo_max;
+    all.far_fraction.segment(row, n) = s.far_fraction;
     all.errors.insert(all.errors.end(), s.errors.begin(), s.errors.end());
     row += n;
   }
@@ -109,7 +115,8 @@ void WriteTexelModels(const std::string& path, const TexelModels& t) {
   if (k == 0) fail("no texel was fitted: nothing to write");
   if (t.coefficients.rows() != n || t.coefficients.cols() != k * c || t.n_samples.size() != n ||
       t.lambda.size() != n || t.train_rms.rows() != n || t.train_rms.cols() != c ||
-      t.train_rel_rms.rows() != n || t.train_rel_rms.cols() != c)
+      t.train_rel_rms.rows() != n || t.train_rel_rms.cols() != c || t.min_value.size() != n ||
+      t.albedo_max.size() != n || t.far_fraction.size() != n)
     fail("per-texel arrays must have T = " + std::to_string(n) + " rows (coefficients K C = " +
          std::to_string(k * c) + " columns)");
   CheckModelAttributes(path, t.model);
@@ -123,6 +130,9 @@ void WriteTexelModels(const std::string& path, const TexelModels& t) {
     f.WriteDoubles("/texels/lambda", t.lambda, 1);
     f.WriteDoubles("/texels/train_rms", t.train_rms, 2);
     f.WriteDoubles("/texels/train_rel_rms", t.train_rel_rms, 2);
+    f.WriteDoubles("/texels/min_value", t.min_value, 1);
+    f.WriteDoubles("/texels/albedo_max", t.albedo_max, 1);
+    f.WriteDoubles("/texels/far_fraction", t.far_fraction, 1);
   });
 }
 
@@ -145,6 +155,12 @@ TexelModels ReadTexelModels(const std::string& path) {
   t.lambda = ReadShaped(f, "/texels/lambda", n, 0).col(0);
   t.train_rms = ReadShaped(f, "/texels/train_rms", n, c);
   t.train_rel_rms = ReadShaped(f, "/texels/train_rel_rms", n, c);
+  // The physical checks are optional (NaN when absent).
+  Eigen::VectorXd* checks[] = {&t.min_value, &t.albedo_max, &t.far_fraction};
+  const char* check_names[] = {"/texels/min_value", "/texels/albedo_max", "/texels/far_fraction"};
+  for (int k = 0; k < 3; ++k)
+    *checks[k] = f.HasObject(check_names[k]) ? Eigen::VectorXd(ReadShaped(f, check_names[k], n, 0).col(0))
+                                              : Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
   if (f.HasAttribute("/texels", "width")) t.width = static_cast<int>(f.ReadInteger("/texels", "width"));
   for (Eigen::Index r = 0; r < n; ++r) {
     if (t.ok[r] != 0 && t.ok[r] != 1) f.Fail("/texels/ok", "entry " + std::to_string(r) + " is not 0 or 1");

@@ -59,6 +59,11 @@ TEST(TexelFit, EachTexelIsTheSingleFitOfItsSamples) {
     // In-span data without noise: recovered to rounding (condition ~2 here).
     EXPECT_LT((all.Texel(t).coefficients - truth.col(t)).norm() / truth.col(t).norm(), 1e-12) << "texel " << t;
     EXPECT_EQ(all.n_samples[t], 400);
+    // The texel's physical checks are those of its single fit.
+    ASSERT_TRUE(single.physics_checked);
+    EXPECT_EQ(all.min_value[t], single.physics.min_value) << "texel " << t;
+    EXPECT_EQ(all.albedo_max[t], single.physics.albedo_max) << "texel " << t;
+    EXPECT_EQ(all.far_fraction[t], single.physics.far_fraction) << "texel " << t;
   }
   EXPECT_EQ(all.model.index, hsh::MakeBasis(hsh::Family::kIsotropicHsh, kOrder)->index());
   EXPECT_EQ(all.model.coefficients.size(), 0);

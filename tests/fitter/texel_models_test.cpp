@@ -33,6 +33,9 @@ TexelModels Sample(Eigen::Index texels, Eigen::Index first = 0) {
   t.lambda = Eigen::VectorXd::Constant(texels, 1e-6);
   t.train_rms = Eigen::MatrixXd::Random(texels, 2).cwiseAbs();
   t.train_rel_rms = Eigen::MatrixXd::Random(texels, 2).cwiseAbs();
+  t.min_value = Eigen::VectorXd::Random(texels);
+  t.albedo_max = Eigen::VectorXd::Random(texels).cwiseAbs();
+  t.far_fraction = Eigen::VectorXd::Constant(texels, std::numeric_limits<double>::quiet_NaN());
   t.errors.assign(static_cast<size_t>(texels), "");
   t.width = 0;
   if (texels > 1) {
@@ -54,6 +57,9 @@ TEST(TexelModels, RoundTripIsBitIdentical) {
   EXPECT_EQ(back.width, 2);
   EXPECT_TRUE(BitEqual(back.coefficients, t.coefficients));  // NaN rows included
   EXPECT_TRUE(BitEqual(back.train_rel_rms, t.train_rel_rms));
+  EXPECT_TRUE(BitEqual(back.min_value, t.min_value));
+  EXPECT_TRUE(BitEqual(back.albedo_max, t.albedo_max));
+  EXPECT_TRUE(BitEqual(back.far_fraction, t.far_fraction));  // NaN: checks not run
   EXPECT_EQ(back.n_samples, t.n_samples);
   EXPECT_EQ(back.model.index, t.model.index);
   EXPECT_EQ(back.model.strings.at("command_line"), "test");
@@ -87,6 +93,7 @@ TEST(TexelModels, SlicesJoinInOrderOnly) {
   none.coefficients.resize(1, 0);
   none.train_rms.resize(1, 0);
   none.train_rel_rms.resize(1, 0);
+  none.min_value = none.albedo_max = none.far_fraction = Eigen::VectorXd::Constant(1, std::nan(""));
   const TexelModels joined = JoinTexelModels({a, none});
   EXPECT_EQ(joined.n_failed(), 2);
   EXPECT_TRUE(std::isnan(joined.coefficients(3, 0)));
@@ -156,7 +163,10 @@ TEST(TexelModels, MalformedFilesAreReported) {
     Eigen::MatrixXi ok = t.ok;
     rest(f, t.coefficients, ok);
   });
-  EXPECT_EQ(ReadTexelModels(good).n_failed(), 1);
+  const TexelModels good_back = ReadTexelModels(good);
+  EXPECT_EQ(good_back.n_failed(), 1);
+  // Written without the optional physical checks: NaN.
+  EXPECT_TRUE(good_back.min_value.array().isNaN().all());
 }
 
 }  // namespace

@@ -185,6 +185,21 @@ with h5py.File("tex1.h5", "r") as a, h5py.File("tex2.h5", "r") as b, h5py.File("
     k = b["/model/index"].shape[0]
     seven = b["/texels/coefficients"][7].reshape(k, -1)
     check(np.all(np.isfinite(b["/texels/train_rel_rms"][()])), "texels: finite training errors")
+    # the per-texel physical checks are stored and summarised
+    mins, albedo = b["/texels/min_value"][()], b["/texels/albedo_max"][()]
+    check(np.all(np.isfinite(mins)) and np.all(np.isfinite(albedo)), "texels: physical checks stored per texel")
+    check(jm["checks"]["n_checked"] == 12 and jm["checks"]["n_negative"] == int((mins < 0).sum())
+          and jm["checks"]["n_albedo_above_1"] == int((albedo > 1).sum())
+          and jm["checks"]["min_value"] == mins.min(),
+          f"texels: summary counts match the file ({jm['checks']})")
+# Order 9 from 500 samples: some texels' models go negative; stderr says how many, and which is lowest.
+p = run([HSHFIT_MPI, "texels", "set.h5", "-o", "order9.h5", "--order", "9", "--json"])
+with h5py.File("order9.h5", "r") as f:
+    mins = f["/texels/min_value"][()]
+neg = int((mins < 0).sum())
+check(neg > 0 and f"{neg} of 12 texels' models go negative" in p.stderr
+      and f"texel {int(np.argmin(mins))})" in p.stderr and json.loads(p.stdout)["checks"]["n_negative"] == neg,
+      f"texels: negative models counted and the lowest named ({neg} of 12)")
 run([HSHFIT, "fit", "texel7.h5", "-o", "texel7.model.h5"] + opts)
 with h5py.File("texel7.model.h5", "r") as f:
     check(rel(f["/model/coefficients"][()], seven) <= REL,

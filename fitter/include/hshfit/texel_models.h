@@ -15,6 +15,9 @@
 //   /texels/lambda        float64 [T]: the Tikhonov weight used (GCV may
 //                         choose one per texel);
 //   /texels/train_rms, /texels/train_rel_rms  float64 [T, C] (CONVENTIONS 5);
+//   /texels/min_value, /texels/albedo_max, /texels/far_fraction  float64 [T]:
+//                         the physical checks of the texel's model
+//                         (physical_checks.h; NaN when not run), optional;
 //   /texels attribute width: as in the texel set (0: not an image).
 // The per-texel fit statistics and covariance of a single model file are
 // not kept (T K^2 numbers).
@@ -39,6 +42,8 @@ struct TexelModels {
   Eigen::VectorXi ok, n_samples;  // T
   Eigen::VectorXd lambda;         // T
   Eigen::MatrixXd train_rms, train_rel_rms;  // T x C
+  // Physical checks per texel (NaN when not run or the texel failed).
+  Eigen::VectorXd min_value, albedo_max, far_fraction;  // T
   std::vector<std::string> errors;  // T: why the texel failed, "" when ok (not in the file)
   int width = 0;
 

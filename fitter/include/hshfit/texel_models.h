@@ -19,8 +19,8 @@
 //                         the physical checks of the texel's model
 //                         (physical_checks.h; NaN when not run), optional;
 //   /texels attribute width: as in the texel set (0: not an image).
-// The per-texel fit statistics and covariance of a single model file are
-// not kept (T K^2 numbers).
+// The covariance (T K^2 numbers) and the other statistics of a single model
+// file (condition, rank, dof, energies) are not kept.
 #pragma once
 
 #include <string>

@@ -23,7 +23,6 @@ struct BatchArgs {
   std::vector<std::string> inputs;
   std::string out_dir;
   FitFlags flags;
-  int threads = 0;
 };
 
 std::string OutputFor(const std::string& input, const std::string& dir) {
@@ -31,7 +30,7 @@ std::string OutputFor(const std::string& input, const std::string& dir) {
 }
 
 int RunBatch(const BatchArgs& a) {
-  SetThreadsPerRank(a.threads);
+  SetThreadsPerRank(a.flags.threads);
   FitOptions options;
   Together([&] {
     options = ToFitOptions(a.flags);
@@ -116,10 +115,7 @@ void RegisterBatch(CLI::App& app, Runner* run) {
   sub->add_option("inputs", a->inputs, "measurement files (HDF5)")->required();
   sub->add_option("--out-dir", a->out_dir, "directory for the model files (<stem>.model.h5)")->required();
   AddFitFlags(sub, &a->flags, "qr");
-  sub->callback([a, sub, run] {
-    a->threads = sub->count("--threads") ? a->flags.threads : 0;
-    *run = [a] { return RunBatch(*a); };
-  });
+  sub->callback([a, run] { *run = [a] { return RunBatch(*a); }; });
 }
 
 }  // namespace hshfit::mpi

@@ -18,12 +18,11 @@ namespace {
 struct FitArgs {
   std::string input, output;
   FitFlags flags;
-  int threads = 0;
 };
 
 int RunFit(const FitArgs& a) {
   if (a.output == a.input) throw hsh::Error(a.output + ": refusing to overwrite the input file");
-  SetThreadsPerRank(a.threads);
+  SetThreadsPerRank(a.flags.threads);
   FitOptions options;
   Together([&] { options = ToFitOptions(a.flags); });
   DistributedFitTimes times;
@@ -63,10 +62,7 @@ void RegisterFit(CLI::App& app, Runner* run) {
   sub->add_option("input", a->input, "measurement file (HDF5, readable by every rank)")->required();
   sub->add_option("-o,--output", a->output, "model file to write (by rank 0)")->required();
   AddFitFlags(sub, &a->flags, "llt");
-  sub->callback([a, sub, run] {
-    a->threads = sub->count("--threads") ? a->flags.threads : 0;
-    *run = [a] { return RunFit(*a); };
-  });
+  sub->callback([a, run] { *run = [a] { return RunFit(*a); }; });
 }
 
 }  // namespace hshfit::mpi

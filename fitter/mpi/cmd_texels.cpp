@@ -33,7 +33,6 @@ namespace {
 struct TexelArgs {
   std::string input, output;
   FitFlags flags;
-  int threads = 0;
   bool allow_failed = false;
 };
 
@@ -117,7 +116,7 @@ double Median(std::vector<double> v) {
 
 int RunTexels(const TexelArgs& a) {
   const auto start = std::chrono::steady_clock::now();
-  SetThreadsPerRank(a.threads);
+  SetThreadsPerRank(a.flags.threads);
   FitOptions options;
   TexelLayout layout;
   std::vector<Eigen::Index> split;
@@ -240,10 +239,7 @@ void RegisterTexels(CLI::App& app, Runner* run) {
   AddFitFlags(sub, &a->flags, "llt");
   sub->add_flag("--allow-failed", a->allow_failed,
                 "write the fitted texels even when some fail (their rows NaN, /texels/ok = 0)");
-  sub->callback([a, sub, run] {
-    a->threads = sub->count("--threads") ? a->flags.threads : 0;
-    *run = [a] { return RunTexels(*a); };
-  });
+  sub->callback([a, run] { *run = [a] { return RunTexels(*a); }; });
 }
 
 }  // namespace hshfit::mpi

@@ -21,8 +21,7 @@ void AddFitFlags(CLI::App* sub, FitFlags* o, const std::string& default_solver) 
   sub->add_option("--target", o->target, "fitted quantity: brdf or brdf-coscos")->capture_default_str();
   sub->add_option("--rcond", o->rcond, "relative singular value threshold of rank-revealing solvers")->capture_default_str();
   sub->add_option("--channel", o->channel, "fit only this channel");
-  sub->add_option("--threads", o->threads, "worker threads per rank (HSHFIT_THREADS)")
-      ->capture_default_str()
+  sub->add_option("--threads", o->threads, "worker threads per rank (default: HSHFIT_THREADS, else 1)")
       ->check(CLI::Range(1, 1024));
   sub->add_flag("--no-sigma", o->no_sigma, "ignore /samples/sigma (unweighted fit)");
   sub->add_flag("--no-checks", o->no_checks, "skip the physical checks");

@@ -18,7 +18,7 @@ struct FitFlags {
   double lambda = 0, rcond = 1e-12;
   bool no_sigma = false, no_checks = false, no_complement = false, no_covariance = false, quiet = false,
        json = false;
-  int threads = 1;
+  int threads = 0;  // 0: not given (SetThreadsPerRank falls back to HSHFIT_THREADS, then 1)
 };
 
 // Adds the flags to `sub`; `default_solver` is shown as the --solver default.

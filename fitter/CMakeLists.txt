@@ -18,7 +18,7 @@ target_include_directories(hshfit_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE src ${HDF5_INCLUDE_DIRS})
 target_link_libraries(hshfit_core
-  PUBLIC hsh::hsh Threads::Threads
+  PUBLIC hsh::hsh Threads::Threads nlohmann_json::nlohmann_json
   PRIVATE ${HDF5_C_LIBRARIES} Ceres::ceres OpenSSL::Crypto PkgConfig::OPENBLAS)
 target_compile_definitions(hshfit_core PRIVATE HSHFIT_VERSION="${PROJECT_VERSION}")
 

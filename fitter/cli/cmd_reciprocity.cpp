@@ -15,13 +15,14 @@
 
 #include "cli.h"
 #include "cli_data.h"
+#include "hsh/angles.h"
 #include "hsh/error.h"
 #include "hshfit/reciprocity.h"
 
 namespace hshfit::cli {
 namespace {
 
-constexpr double kDegree = hsh::kPi / 180;
+using hsh::kDegree;
 
 struct ReciprocityCliOptions {
   std::string input, basis = "isotropic-hsh", channel, format = "auto", target = "brdf-coscos";

@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "cli.h"
+#include "hsh/angles.h"
 #include "hsh/error.h"
 #include "hshfit/analytic_brdf.h"
 #include "hshfit/corruption.h"
@@ -28,7 +29,7 @@
 namespace hshfit::cli {
 namespace {
 
-constexpr double kDegree = hsh::kPi / 180;
+using hsh::kDegree;
 // Lower bound on sigma relative to the largest value: sigma must be > 0.
 constexpr double kSigmaFloor = 1e-6;
 

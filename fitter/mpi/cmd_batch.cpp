@@ -60,8 +60,8 @@ int RunBatch(const BatchArgs& a) {
       WriteModel(out, r.model);
       e["ok"] = true;
       e["output"] = out;
-      e["summary"] = ReportLine(r, options);
-      e["fit"] = ReportJson(r, options);
+      e["summary"] = r.BriefReport();
+      e["fit"] = FitReportJson(r);
     } catch (const std::exception& ex) {
       e["ok"] = false;
       e["error"] = ex.what();

@@ -34,7 +34,7 @@ int RunFit(const FitArgs& a) {
     WriteModel(a.output, r.model);
   });
   if (Rank() == 0) {
-    nlohmann::json j = ReportJson(r, options);
+    nlohmann::json j = FitReportJson(r);
     j["ranks"] = Size();
     j["threads_per_rank"] = WorkerThreads();
     j["time_read_s"] = times.read_s;
@@ -44,7 +44,7 @@ int RunFit(const FitArgs& a) {
     if (a.flags.json) {
       std::cout << j.dump() << std::endl;
     } else {
-      std::cout << ReportLine(r, options) << "\n  " << Size() << " ranks x " << WorkerThreads()
+      std::cout << r.BriefReport() << "\n  " << Size() << " ranks x " << WorkerThreads()
                 << " thread(s): read " << times.read_s << " s, accumulate " << times.accumulate_s << " s, combine "
                 << times.combine_s << " s, total " << r.time_total_s << " s -> " << a.output << std::endl;
     }

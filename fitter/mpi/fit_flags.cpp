@@ -1,7 +1,5 @@
 #include "fit_flags.h"
 
-#include "fit_report_json.h"
-
 #include <algorithm>
 #include <sstream>
 
@@ -9,6 +7,18 @@
 #include "hshfit/model_file.h"
 
 namespace hshfit::mpi {
+
+FitFlags::FitFlags() {
+  const FitOptions f;
+  basis = hsh::ToString(f.family);
+  solver = ToString(f.solver.solver);
+  lambda_rule = ToString(f.lambda_rule);
+  regulariser = ToString(f.regulariser);
+  target = ToString(f.target);
+  order = f.order;
+  lambda = f.lambda;
+  rcond = f.solver.rcond;
+}
 
 void AddFitFlags(CLI::App* sub, FitFlags* o, const std::string& default_solver) {
   o->solver = default_solver;
@@ -47,18 +57,6 @@ FitOptions ToFitOptions(const FitFlags& o) {
   f.covariance = !o.no_covariance;
   if (const std::string why = f.Invalid(); !why.empty()) throw hsh::Error(why);
   return f;
-}
-
-nlohmann::json ReportJson(const FitReport& r, const FitOptions& f) { return FitReportJson(r, f, r.model); }
-
-std::string ReportLine(const FitReport& r, const FitOptions& f) {
-  std::ostringstream h;
-  h.precision(4);
-  h << hsh::ToString(f.family) << " order " << f.order << ": " << r.model.n_coefficients() << " coefficients x "
-    << r.channels.size() << " channel(s) from " << r.n_samples << " samples, solver " << r.model.solver;
-  for (const auto& ch : r.channels)
-    h << "; " << ch.name << " train rms " << ch.train.rms << ", rel_rms " << ch.train.rel_rms;
-  return h.str();
 }
 
 void AddProvenance(Model* m, const std::string& input) {

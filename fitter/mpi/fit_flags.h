@@ -1,21 +1,22 @@
-// Private to hshfit-mpi: the fit options both subcommands take (the names
-// and defaults of `hshfit fit`, CONVENTIONS.md section 7), the JSON of a
-// fit report with `hshfit fit`'s keys, and the provenance attributes.
+// Private to hshfit-mpi: the fit options its subcommands take (the names
+// and defaults of `hshfit fit`, CONVENTIONS.md section 7) and the provenance
+// attributes. Reports are FitReport's own (BriefReport, report_json.h).
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 #include <string>
 
 #include "hshfit/fit.h"
+#include "hshfit/report_json.h"
 
 namespace hshfit::mpi {
 
+// The flags' values; every default is the library's FitOptions default.
 struct FitFlags {
-  std::string basis = "isotropic-hsh", solver, lambda_rule = "fixed", regulariser = "ridge", target = "brdf",
-              channel;
-  int order = 4;
-  double lambda = 0, rcond = 1e-12;
+  FitFlags();
+  std::string basis, solver, lambda_rule, regulariser, target, channel;
+  int order = 0;
+  double lambda = 0, rcond = 0;
   bool no_sigma = false, no_checks = false, no_complement = false, no_covariance = false, quiet = false,
        json = false;
   int threads = 0;  // 0: not given (SetThreadsPerRank falls back to HSHFIT_THREADS, then 1)
@@ -25,11 +26,6 @@ struct FitFlags {
 void AddFitFlags(CLI::App* sub, FitFlags* flags, const std::string& default_solver);
 // Validated options (throws hsh::Error).
 FitOptions ToFitOptions(const FitFlags& flags);
-
-// The JSON keys of `hshfit fit --json` that a fit from sums produces.
-nlohmann::json ReportJson(const FitReport& r, const FitOptions& options);
-// One-line summary: basis, order, coefficients, samples, train errors.
-std::string ReportLine(const FitReport& r, const FitOptions& options);
 
 // Software version, command line, input file and its SHA-256.
 void AddProvenance(Model* m, const std::string& input);

@@ -10,18 +10,20 @@
 #include <sstream>
 
 #include "cv_problem.h"
+#include "hsh/angles.h"
 #include "hsh/basis.h"
 #include "hsh/error.h"
 #include "hsh/halfdiff.h"
 #include "hshfit/cross_validation.h"
 #include "hshfit/design_matrix.h"
 #include "hshfit/model_evaluation.h"
+#include "text_format.h"
 
 namespace hshfit {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kDegree = 3.14159265358979323846 / 180;
+using hsh::kDegree;
 // Incidences closer to the normal than this have no meaningful azimuth.
 constexpr double kMinAzimuthTheta = 1.0 * kDegree;
 // Incidence azimuths within this of each other count as one.
@@ -90,13 +92,6 @@ double FisherUpperTail(double f, double d1, double d2) {
   if (!std::isfinite(f)) return 0.0;
   const boost::math::fisher_f dist(d1, d2);
   return boost::math::cdf(boost::math::complement(dist, f));
-}
-
-std::string Pct(double v) {
-  std::ostringstream os;
-  os.precision(3);
-  os << 100 * v << " %";
-  return os.str();
 }
 
 }  // namespace
@@ -233,12 +228,12 @@ AnisotropyTest TestAnisotropy(const Measurements& data, const AnisotropyOptions&
     why.precision(3);
     why << (t.anisotropic ? "anisotropic" : "isotropic") << ": the " << t.df1
         << " anisotropic functions (halfdiff-hsh order " << t.order << " times phi_h harmonics <= "
-        << options.harmonics << ") lower the held-out error energy by " << Pct(t.cv_gain) << " (" << t.n_folds
+        << options.harmonics << ") lower the held-out error energy by " << internal::Percent(t.cv_gain) << " (" << t.n_folds
         << "-fold, paired z " << t.cv_z << ", p = " << t.cv_p_value << ")";
     if (!t.anisotropic)
       why << (t.cv_p_value >= options.alpha ? ", not significant at " : ", below the effect size ")
           << (t.cv_p_value >= options.alpha ? options.alpha : options.min_gain);
-    why << "; in-sample anisotropy_l2 " << Pct(t.anisotropy_l2) << ", F test p = " << t.p_value;
+    why << "; in-sample anisotropy_l2 " << internal::Percent(t.anisotropy_l2) << ", F test p = " << t.p_value;
   }
   if (!t.determined) {
     t.f_statistic = kNaN;

@@ -77,23 +77,4 @@ Pruning PruneCoefficients(const Measurements& data, hsh::Family family, int orde
   return p;
 }
 
-FitReport FitKept(const Measurements& data, hsh::Family family, int order, Target target, double lambda,
-                  const std::vector<hsh::BasisIndex>& kept, const std::vector<int>& fold, int n_folds,
-                  bool use_sigma, bool physical_checks) {
-  HSH_CHECK(static_cast<Eigen::Index>(fold.size()) == data.size() && n_folds >= 1, "one fold per sample");
-  FitOptions o;
-  o.family = family;
-  o.order = order;
-  o.target = target;
-  o.columns = kept;
-  o.regulariser = Regulariser::kSmoothness;
-  o.lambda = lambda;
-  o.solver.solver = Solver::kCod;  // rank-revealing: a kept set may still be rank deficient at lambda = 0
-  o.use_sigma = use_sigma;
-  o.physical_checks = physical_checks;
-  o.validate = true;
-  o.validation_fold = fold;
-  return Fit(data, o);
-}
-
 }  // namespace hshfit

@@ -118,15 +118,10 @@ CvProblem::CvProblem(const Measurements& data, const hsh::Basis& basis, Target t
                      bool use_sigma)
     : setup_(setup), target_(target), S_(data.size()) {
   const int C = data.n_channels();
-  weighted_ = use_sigma && data.sigma.size() > 0;
   cc_ = CosCos(data.x);
   const Eigen::MatrixXd Y = TargetValues(data, target);
-  if (weighted_) {
-    w_ = data.sigma.col(0).cwiseInverse();
-    if (target == Target::kBrdfCosCos) w_ = w_.cwiseQuotient(cc_);
-    if (data.quantity == Quantity::kBrdfCos)
-      for (Eigen::Index s = 0; s < S_; ++s) w_[s] *= std::cos(data.x.theta_o[s]);
-  }
+  w_ = TargetRowWeights(data, target, use_sigma);
+  weighted_ = w_.size() > 0;
   const Eigen::MatrixXd A = BuildDesignMatrix(basis, data.x, w_);
   const Eigen::MatrixXd Yw = weighted_ ? Eigen::MatrixXd(w_.asDiagonal() * Y) : Y;
   const int P = basis.size();

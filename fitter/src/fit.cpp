@@ -13,6 +13,7 @@
 #include "hshfit/subset_basis.h"
 #include "hshfit/tsqr.h"
 #include "symmetric_eigen.h"
+#include "text_format.h"
 
 namespace hshfit {
 namespace {
@@ -31,11 +32,12 @@ constexpr double kRankThreshold = 1e-7;
 // it, qr runs as tsqr (the same Householder QR, blocked over streamed rows).
 constexpr double kMaxHeldDesign = 2e8;
 
-std::string Format(double v) {
-  std::ostringstream os;
-  os.precision(3);
-  os << v;
-  return os.str();
+using internal::Format;
+
+// Status and message from the warnings of a finished fit.
+void SetStatus(FitReport* rep) {
+  rep->status = rep->warnings.empty() ? FitStatus::kOk : FitStatus::kWarnings;
+  rep->message = rep->warnings.empty() ? std::string() : rep->warnings.front();
 }
 
 constexpr internal::EnumName<LambdaRule> kLambdaRules[] = {
@@ -60,12 +62,6 @@ std::string FitOptions::Invalid() const {
   return "";
 }
 
-Eigen::MatrixXd TargetValues(const Measurements& data, Target target) {
-  Eigen::MatrixXd y = data.BrdfValues();
-  if (target == Target::kBrdfCosCos) y = CosCos(data.x).asDiagonal() * y;
-  return y;
-}
-
 namespace {
 
 // The functions a fit uses: the whole order, or options.columns of it.
@@ -81,18 +77,70 @@ int ComplementSize(const FitOptions& options, int P) {
   return options.nonreciprocal_check && Pc > 0 && P + Pc <= kMaxComplementCheckSize ? Pc : 0;
 }
 
+// A fit's samples prepared once and handed to every stage, so the samples
+// flow one way: the target y and row weights w (fit_target.h), the weighted
+// target W y, the BRDF values the errors are measured against, and the folds
+// of the cv lambda rule and of held-out validation.
+struct FitProblem {
+  const Measurements& data;
+  const FitOptions& options;
+  Eigen::MatrixXd Y;   // target values, S x C
+  Eigen::VectorXd w;   // row weights 1 / sigma_y; empty: unweighted
+  Eigen::MatrixXd Yw;  // W Y
+  Eigen::MatrixXd f;   // BRDF values, S x C
+  std::vector<int> fold;  // fold of each sample (empty unless the cv rule or validation needs it)
+  int n_folds = 0;
+  bool weighted() const { return w.size() > 0; }
+};
+
+FitProblem PrepareFitProblem(const Measurements& data, const FitOptions& options) {
+  FitProblem p{data, options, TargetValues(data, options.target), FitRowWeights(data, options), {}, {}, {}, 0};
+  p.Yw = p.weighted() ? Eigen::MatrixXd(p.w.asDiagonal() * p.Y) : p.Y;
+  p.f = options.target == Target::kBrdf ? p.Y : data.BrdfValues();
+  const bool validation_folds = options.validate && options.validation_fold.empty();
+  if (options.lambda_rule == LambdaRule::kCv || validation_folds)
+    p.fold = MakeFolds(data.x, options.fold_kind, options.folds, hsh::IsIsotropic(options.family), options.seed,
+                       &p.n_folds);
+  return p;
+}
+
 // Residual sums of weighted predictions fit_target = W A c against the data.
-ResidualSums ResidualsOf(Eigen::MatrixXd fit_target, const Measurements& data, const FitOptions& options,
-                         const Eigen::MatrixXd& Y, const Eigen::VectorXd& w) {
-  const Eigen::MatrixXd Yw = w.size() ? Eigen::MatrixXd(w.asDiagonal() * Y) : Y;
+ResidualSums ResidualsOf(Eigen::MatrixXd fit_target, const FitProblem& p) {
   ResidualSums r;
-  r.rss = (Yw - fit_target).colwise().squaredNorm().transpose();
-  if (w.size()) fit_target = w.cwiseInverse().asDiagonal() * fit_target;
-  if (options.target == Target::kBrdfCosCos) fit_target = CosCos(data.x).cwiseInverse().asDiagonal() * fit_target;
-  const Eigen::MatrixXd f = data.BrdfValues();
-  r.errors.resize(f.cols());
-  for (Eigen::Index c = 0; c < f.cols(); ++c) r.errors[c].Add(fit_target.col(c), f.col(c));
+  r.rss = (p.Yw - fit_target).colwise().squaredNorm().transpose();
+  if (p.weighted()) fit_target = p.w.cwiseInverse().asDiagonal() * fit_target;
+  if (p.options.target == Target::kBrdfCosCos)
+    fit_target = CosCos(p.data.x).cwiseInverse().asDiagonal() * fit_target;
+  r.errors.resize(p.f.cols());
+  for (Eigen::Index c = 0; c < p.f.cols(); ++c) r.errors[c].Add(fit_target.col(c), p.f.col(c));
   return r;
+}
+
+// Streamed sums of the problem's rows for `solver` (llt, ldlt: normal
+// equations, of [basis, complement] too for the non-reciprocal check; tsqr:
+// the R factor of [basis, complement, Y]).
+FitSums AccumulateSums(const FitProblem& p, const hsh::Basis& basis, Solver solver) {
+  HSH_CHECK(solver == Solver::kTsqr || UsesNormalEquations(solver), "fit sums: solver must stream (llt, ldlt, tsqr)");
+  const int P = basis.size();
+  const int Pc = ComplementSize(p.options, P);
+  const auto comp = Pc > 0 ? hsh::MakeBasis(p.options.family, p.options.order, hsh::Part::kComplement) : nullptr;
+  std::vector<const hsh::Basis*> bases{&basis};
+  if (comp) bases.push_back(comp.get());
+  FitSums sums;
+  sums.solver = solver;
+  sums.complement = Pc > 0;
+  if (solver == Solver::kTsqr) {
+    sums.tsqr = TsqrFactorise(bases, p.data.x, p.Y, p.w);
+  } else if (comp) {
+    sums.joint = AccumulateNormalEquations(bases, p.data.x, p.Y, p.w);
+    sums.ne.G = sums.joint.G.topLeftCorner(P, P);
+    sums.ne.B = sums.joint.B.topRows(P);
+    sums.ne.yy = sums.joint.yy;
+  } else {
+    sums.ne = AccumulateNormalEquations(basis, p.data.x, p.Y, p.w);
+  }
+  sums.ne.n_samples = sums.joint.n_samples = p.data.size();
+  return sums;
 }
 
 // The samples-dependent parts of the solve stage, supplied by Fit (the
@@ -103,218 +151,269 @@ struct SampleHooks {
   std::function<CvCurve(const Eigen::VectorXd& R, const std::vector<double>& abs_grid, int* n_folds)> cross_validate;
 };
 
-FitReport Solve(const FitSums& sums_in, const FitOptions& options, const std::vector<std::string>& channels,
-                bool weighted, const std::function<ResidualSums(const Eigen::MatrixXd&)>& residuals,
-                const SampleHooks& hooks) {
-  auto progress = [&](const std::string& stage, double f) {
-    if (options.progress) options.progress(stage, f);
-  };
-  const Solver solver = sums_in.solver;
-  const auto basis = FitBasis(options);
-  const int P = basis->size();
-  const int Pc = sums_in.complement ? ComplementSize(options, P) : 0;
-  const bool complement = Pc > 0;
-  HSH_CHECK(sums_in.complement == complement, "fit sums: complement columns do not match the options");
+// --- The stages of a solve, in the order Solve runs them ---
 
-  // Normal equations (of [basis, complement] too): accumulated, or from the R factor.
-  NormalEquations tsqr_ne, tsqr_joint;
-  if (solver == Solver::kTsqr) {
-    TsqrNormalEquations(sums_in.tsqr, P, &tsqr_ne.G, &tsqr_ne.B, &tsqr_ne.yy);
-    tsqr_ne.n_samples = sums_in.tsqr.n_rows;
-    if (complement) TsqrNormalEquations(sums_in.tsqr, P + Pc, &tsqr_joint.G, &tsqr_joint.B, &tsqr_joint.yy);
-  }
-  const NormalEquations& ne = solver == Solver::kTsqr ? tsqr_ne : sums_in.ne;
-  const Eigen::Index S = ne.n_samples;
-  const int C = static_cast<int>(ne.B.cols());
-  HSH_CHECK(static_cast<int>(channels.size()) == C, "fit sums: channel names do not match the values");
-
-  FitReport rep;
-  rep.n_samples = S;
-  if (S < P)
-    rep.warnings.push_back(std::to_string(S) + " samples for " + std::to_string(P) +
-                           " coefficients: the data cannot determine the model without regularisation");
-  if (solver != options.solver.solver)
-    rep.warnings.push_back("solver " + ToString(options.solver.solver) + " ran as " + ToString(solver) + " (the " +
-                           std::to_string(S) + " x " + std::to_string(P) + " design is not held in memory)");
-
-  // Condition and rank of the weighted design from the Gram eigenvalues
-  // (with eigenvectors when there is no penalty: they serve the statistics).
-  const bool unpenalised = options.lambda_rule == LambdaRule::kFixed && options.lambda == 0;
-  internal::SymmetricEigen eigG = internal::EigenDecompose(ne.G, unpenalised);
-  {
-    const Eigen::VectorXd sv = eigG.values.cwiseMax(0.0).cwiseSqrt();
-    const double smax = sv.maxCoeff(), smin = sv.minCoeff();
-    rep.condition = smin > 0 ? smax / smin : std::numeric_limits<double>::infinity();
-    rep.rank = static_cast<int>((sv.array() > kRankThreshold * smax).count());
-  }
-
-  // Lambda: the objective is (1/S) sum_s w_s r_s^2 + lambda sum_j R_j c_j^2,
-  // so lambda does not scale with the number of samples.
-  const Eigen::VectorXd R = PenaltyWeights(basis->index(), options.regulariser);
-  double lambda = options.lambda;
-  rep.lambda_rule = ToString(options.lambda_rule);
-  if (options.lambda_rule != LambdaRule::kFixed) {
-    progress("choosing lambda", 0.0);
-    const RegularisationPath path(ne.G, ne.B, ne.yy, R, S);
-    // Grid relative to the problem's scale trace(G) / (S trace(R)).
-    const double base = path.scale() / double(S);
-    rep.lambda_grid = LogSpace(1e-12 * base, 1e1 * base, 53);
-    if (options.lambda_rule == LambdaRule::kGcv) {
-      for (double l : rep.lambda_grid) rep.lambda_score.push_back(path.Gcv(l * S));
-      lambda = rep.lambda_grid[std::min_element(rep.lambda_score.begin(), rep.lambda_score.end()) -
-                               rep.lambda_score.begin()];
-    } else {
-      if (!hooks.cross_validate) throw hsh::Error("fit: the cv lambda rule needs the samples in one process (use gcv)");
-      int n_folds = 0;
-      std::vector<double> abs_grid;
-      for (double l : rep.lambda_grid) abs_grid.push_back(l * S);
-      const CvCurve cv = hooks.cross_validate(R, abs_grid, &n_folds);
-      rep.lambda_score = cv.mse;
-      lambda = rep.lambda_grid[cv.best];
-      rep.lambda_rule += " (" + std::to_string(n_folds) + " " + ToString(options.fold_kind) + " folds)";
+// The normal equations of the basis (and of [basis, complement] when Pc > 0):
+// those accumulated in the sums, or (tsqr) formed from the R factor.
+class NormalSystem {
+ public:
+  NormalSystem(const FitSums& sums, int P, int Pc) {
+    if (sums.solver != Solver::kTsqr) {
+      ne_ = &sums.ne;
+      joint_ = &sums.joint;
+      return;
     }
-    progress("choosing lambda", 1.0);
+    TsqrNormalEquations(sums.tsqr, P, &tsqr_ne_.G, &tsqr_ne_.B, &tsqr_ne_.yy);
+    tsqr_ne_.n_samples = sums.tsqr.n_rows;
+    if (Pc > 0) TsqrNormalEquations(sums.tsqr, P + Pc, &tsqr_joint_.G, &tsqr_joint_.B, &tsqr_joint_.yy);
   }
-  rep.lambda = lambda;
-  const Eigen::VectorXd penalty = (lambda * double(S)) * R;
+  const NormalEquations& ne() const { return *ne_; }
+  const NormalEquations& joint() const { return *joint_; }
 
-  if (rep.rank < P && lambda == 0) {
-    rep.warnings.push_back("design is rank deficient (rank " + std::to_string(rep.rank) + " of " +
-                           std::to_string(P) + ", condition " + Format(rep.condition) +
-                           "): coefficients are not determined by the data; use --lambda-rule gcv|cv, "
-                           "--lambda or --regulariser smoothness, or a lower order");
-  } else if (rep.condition > 1e8 && lambda == 0) {
-    rep.warnings.push_back("design is ill-conditioned (condition " + Format(rep.condition) +
-                           "): expect noise amplification away from the samples");
+ private:
+  NormalEquations tsqr_ne_, tsqr_joint_;
+  const NormalEquations* ne_ = &tsqr_ne_;
+  const NormalEquations* joint_ = &tsqr_joint_;
+};
+
+// Warnings about the problem's size and the solver that runs it.
+void WarnAboutSize(Eigen::Index S, int P, Solver asked, Solver runs, FitReport* rep) {
+  if (S < P)
+    rep->warnings.push_back(std::to_string(S) + " samples for " + std::to_string(P) +
+                            " coefficients: the data cannot determine the model without regularisation");
+  if (runs != asked)
+    rep->warnings.push_back("solver " + ToString(asked) + " ran as " + ToString(runs) + " (the " + std::to_string(S) +
+                            " x " + std::to_string(P) + " design is not held in memory)");
+}
+
+// Condition and numerical rank of the weighted design from the Gram
+// eigenvalues lambda_k = sigma_k^2: condition = sigma_max / sigma_min, rank =
+// #{sigma_k > kRankThreshold sigma_max}. The eigenvectors are kept when
+// `vectors` (they serve the statistics of an unpenalised fit).
+internal::SymmetricEigen AnalyseConditioning(const Eigen::MatrixXd& G, bool vectors, FitReport* rep) {
+  internal::SymmetricEigen eig = internal::EigenDecompose(G, vectors);
+  const Eigen::VectorXd sv = eig.values.cwiseMax(0.0).cwiseSqrt();
+  const double smax = sv.maxCoeff(), smin = sv.minCoeff();
+  rep->condition = smin > 0 ? smax / smin : std::numeric_limits<double>::infinity();
+  rep->rank = static_cast<int>((sv.array() > kRankThreshold * smax).count());
+  return eig;
+}
+
+// Lambda of the objective (1/S) sum_s w_s r_s^2 + lambda sum_j R_j c_j^2 (so
+// lambda does not scale with the number of samples): fixed, or the GCV / CV
+// minimum on a grid relative to the problem's scale trace(G) / (S trace(R)).
+void ChooseLambda(const NormalEquations& ne, const Eigen::VectorXd& R, const FitOptions& options,
+                  const SampleHooks& hooks, FitReport* rep) {
+  const Eigen::Index S = ne.n_samples;
+  rep->lambda = options.lambda;
+  rep->lambda_rule = ToString(options.lambda_rule);
+  if (options.lambda_rule == LambdaRule::kFixed) return;
+  const RegularisationPath path(ne.G, ne.B, ne.yy, R, S);
+  const double base = path.scale() / double(S);
+  rep->lambda_grid = LogSpace(1e-12 * base, 1e1 * base, 53);
+  if (options.lambda_rule == LambdaRule::kGcv) {
+    for (double l : rep->lambda_grid) rep->lambda_score.push_back(path.Gcv(l * S));
+    rep->lambda = rep->lambda_grid[std::min_element(rep->lambda_score.begin(), rep->lambda_score.end()) -
+                                   rep->lambda_score.begin()];
+    return;
   }
+  if (!hooks.cross_validate) throw hsh::Error("fit: the cv lambda rule needs the samples in one process (use gcv)");
+  int n_folds = 0;
+  std::vector<double> abs_grid;
+  for (double l : rep->lambda_grid) abs_grid.push_back(l * S);
+  const CvCurve cv = hooks.cross_validate(R, abs_grid, &n_folds);
+  rep->lambda_score = cv.mse;
+  rep->lambda = rep->lambda_grid[cv.best];
+  rep->lambda_rule += " (" + std::to_string(n_folds) + " " + ToString(options.fold_kind) + " folds)";
+}
 
-  // Solve.
-  progress("solving", 0.0);
-  const auto ts = Clock::now();
+// Warnings about a rank-deficient or ill-conditioned unpenalised problem.
+void WarnAboutConditioning(int P, FitReport* rep) {
+  if (rep->lambda != 0) return;
+  if (rep->rank < P) {
+    rep->warnings.push_back("design is rank deficient (rank " + std::to_string(rep->rank) + " of " +
+                            std::to_string(P) + ", condition " + Format(rep->condition) +
+                            "): coefficients are not determined by the data; use --lambda-rule gcv|cv, "
+                            "--lambda or --regulariser smoothness, or a lower order");
+  } else if (rep->condition > 1e8) {
+    rep->warnings.push_back("design is ill-conditioned (condition " + Format(rep->condition) +
+                            "): expect noise amplification away from the samples");
+  }
+}
+
+// The coefficients from the solver that runs: normal equations, the tsqr R
+// factor, or a dense solver of the held design.
+Solution SolveCoefficients(const FitSums& sums, const NormalEquations& ne, int P, const Eigen::VectorXd& penalty,
+                           const FitOptions& options, const SampleHooks& hooks, FitReport* rep) {
+  const Solver solver = sums.solver;
   SolverOptions solver_options = options.solver;
   solver_options.solver = solver;
   const bool dense = solver != Solver::kTsqr && !UsesNormalEquations(solver);
   if (dense && !hooks.dense_solve)
     throw hsh::Error("fit: solver " + ToString(solver) + " needs the design in one process (use llt, ldlt or tsqr)");
-  Solution sol = solver == Solver::kTsqr           ? TsqrSolve(sums_in.tsqr, P, penalty)
+  const auto ts = Clock::now();
+  Solution sol = solver == Solver::kTsqr           ? TsqrSolve(sums.tsqr, P, penalty)
                  : UsesNormalEquations(solver) ? SolveNormalEquations(ne.G, ne.B, penalty, solver)
                                                : hooks.dense_solve(penalty, solver_options);
-  rep.time_solve_s = Seconds(ts);
-  rep.solver_rank = sol.rank;
+  rep->time_solve_s = Seconds(ts);
+  rep->solver_rank = sol.rank;
   if (!sol.coefficients.allFinite())
     throw hsh::Error("solver " + ToString(solver) + " returned non-finite coefficients: the design is rank deficient (rank " +
-                     std::to_string(rep.rank) + " of " + std::to_string(P) +
+                     std::to_string(rep->rank) + " of " + std::to_string(P) +
                      "); use a rank-revealing solver (cod, svd), --lambda-rule gcv|cv or --lambda, or a lower order");
-  progress("solving", 1.0);
+  return sol;
+}
 
-  // Statistics from one eigen-decomposition of N = G + D, D = diag(penalty)
-  // (G's own when there is no penalty): with N^+ = Q diag(inv) Q^T,
-  //   dof = trace(N^+ G) = sum_kept (1 - inv_k (Q^T D Q)_kk)     (O(P^2)),
-  //   covariance N^+ G N^+ = N^+ - (N^+ D^1/2)(N^+ D^1/2)^T       (rank-k updates).
+// Degrees of freedom and covariance from one eigen-decomposition of
+// N = G + D, D = diag(penalty) (G's own, `eigG`, when there is no penalty and
+// it holds vectors): with N^+ = Q diag(inv) Q^T (eigenvalues below 1e-14 of
+// the largest dropped),
+//   dof = trace(N^+ G) = sum_kept (1 - inv_k (Q^T D Q)_kk)     (O(P^2)),
+//   covariance N^+ G N^+ = N^+ - (N^+ D^1/2)(N^+ D^1/2)^T       (rank-k updates).
+// The covariance (into the model) only when `covariance`.
+void ComputeCoefficientStatistics(const NormalEquations& ne, const internal::SymmetricEigen& eigG,
+                                  const Eigen::VectorXd& penalty, bool covariance, FitReport* rep) {
+  const int P = static_cast<int>(ne.G.rows());
   const bool has_penalty = (penalty.array() > 0).any();
+  const bool own = has_penalty || eigG.vectors.size() == 0;
   internal::SymmetricEigen eigN_own;
-  if (has_penalty || eigG.vectors.size() == 0) {
+  if (own) {
     Eigen::MatrixXd N = ne.G;
     N.diagonal() += penalty;
     eigN_own = internal::EigenDecompose(N, true);
   }
-  const internal::SymmetricEigen& eigN = (has_penalty || eigG.vectors.size() == 0) ? eigN_own : eigG;
+  const internal::SymmetricEigen& eigN = own ? eigN_own : eigG;
   const Eigen::VectorXd& ev = eigN.values;
   const Eigen::MatrixXd& Q = eigN.vectors;
   const double evmax = ev.maxCoeff();
   Eigen::VectorXd inv(P);
   for (int k = 0; k < P; ++k) inv[k] = ev[k] > 1e-14 * evmax ? 1.0 / ev[k] : 0.0;
-  rep.dof = 0;
-  {
-    const Eigen::VectorXd qdq = has_penalty ? Eigen::VectorXd(Q.cwiseAbs2().transpose() * penalty)
-                                            : Eigen::VectorXd::Zero(P).eval();
-    for (int k = 0; k < P; ++k)
-      if (inv[k] > 0) rep.dof += 1.0 - inv[k] * qdq[k];
+  rep->dof = 0;
+  const Eigen::VectorXd qdq =
+      has_penalty ? Eigen::VectorXd(Q.cwiseAbs2().transpose() * penalty) : Eigen::VectorXd::Zero(P).eval();
+  for (int k = 0; k < P; ++k)
+    if (inv[k] > 0) rep->dof += 1.0 - inv[k] * qdq[k];
+  if (!covariance) return;
+  const Eigen::MatrixXd W = Q * inv.cwiseSqrt().asDiagonal();
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(P, P);
+  cov.selfadjointView<Eigen::Lower>().rankUpdate(W);  // N^+
+  if (has_penalty) {
+    Eigen::MatrixXd Ninv = cov;
+    Ninv.triangularView<Eigen::StrictlyUpper>() = Ninv.transpose();
+    const Eigen::MatrixXd X = Ninv * penalty.cwiseSqrt().asDiagonal();
+    cov.selfadjointView<Eigen::Lower>().rankUpdate(X, -1.0);
   }
+  cov.triangularView<Eigen::StrictlyUpper>() = cov.transpose();
+  rep->model.covariance = std::move(cov);
+}
 
-  // Residuals over all samples (weighted units for energies).
-  const ResidualSums res = residuals(sol.coefficients);
-  HSH_CHECK(res.rss.size() == C && static_cast<int>(res.errors.size()) == C, "residual sums: one per channel");
-  const double yy_total = std::max(ne.yy.sum(), 1e-300);
-  rep.residual_energy_fraction = res.rss.sum() / yy_total;
-
-  Model& m = rep.model;
+// The model (basis, coefficients, lambda, solver) and its per-channel
+// statistics: training errors and the residual variance
+// sigma2 = RSS / (S - dof). Known sigmas make the covariance absolute
+// (scale 1); otherwise it is scaled by sigma2.
+void RecordModel(const FitOptions& options, const hsh::Basis& basis, Solver solver,
+                 const std::vector<std::string>& channels, bool weighted, Eigen::MatrixXd coefficients,
+                 const ResidualSums& res, FitReport* rep) {
+  const int C = static_cast<int>(channels.size());
+  Model& m = rep->model;
   m.family = options.family;
   m.order = options.order;
   m.target = options.target;
-  m.index = basis->index();
+  m.index = basis.index();
   if (!options.columns.empty()) m.numbers["pruned_from"] = hsh::BasisSize(options.family, options.order);
-  m.coefficients = sol.coefficients;
+  m.coefficients = std::move(coefficients);
   m.channels = channels;
-  m.lambda = lambda;
+  m.lambda = rep->lambda;
   m.solver = ToString(solver);
   m.sigma2.resize(C);
+  const double dfree = double(rep->n_samples) - rep->dof;
   for (int c = 0; c < C; ++c) {
     ChannelFit ch;
     ch.name = channels[c];
     ch.train = res.errors[c].Measures();
-    const double rss = res.rss[c];
-    const double dfree = double(S) - rep.dof;
-    ch.sigma2 = dfree > 0 ? rss / dfree : std::numeric_limits<double>::quiet_NaN();
-    // Known sigmas: the covariance is absolute (scale 1); otherwise scaled by
-    // the residual variance.
+    ch.sigma2 = dfree > 0 ? res.rss[c] / dfree : std::numeric_limits<double>::quiet_NaN();
     m.sigma2[c] = weighted ? 1.0 : (std::isfinite(ch.sigma2) ? ch.sigma2 : 0.0);
-    rep.channels.push_back(ch);
-  }
-  if (options.covariance && P <= kMaxCovarianceSize) {
-    const Eigen::MatrixXd W = Q * inv.cwiseSqrt().asDiagonal();
-    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(P, P);
-    cov.selfadjointView<Eigen::Lower>().rankUpdate(W);  // N^+
-    if (has_penalty) {
-      Eigen::MatrixXd Ninv = cov;
-      Ninv.triangularView<Eigen::StrictlyUpper>() = Ninv.transpose();
-      const Eigen::MatrixXd X = Ninv * penalty.cwiseSqrt().asDiagonal();
-      cov.selfadjointView<Eigen::Lower>().rankUpdate(X, -1.0);
-    }
-    cov.triangularView<Eigen::StrictlyUpper>() = cov.transpose();
-    m.covariance = std::move(cov);
-  }
-
-  // Energy the non-reciprocal complement would add (what the projection removed).
-  if (complement) {
-    progress("complement check", 0.0);
-    // Normal equations of [B, complement] (streamed with the fit, or
-    // accumulated beside the held design); the residual of the joint fit is
-    // yy - b^T N^+ b, with N^+ a truncated eigen pseudo-inverse (eigenvalues
-    // below 1e-12 of the largest dropped). An estimate accurate to ~1e-12
-    // cond^2 of ||y||^2, far below the energies it reports.
-    const auto comp = hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement);
-    const NormalEquations& joint = solver == Solver::kTsqr ? tsqr_joint : sums_in.joint;
-    Eigen::MatrixXd Nf = joint.G;
-    Nf.diagonal().head(P) += penalty;
-    Nf.diagonal().tail(Pc) += (lambda * double(S)) * PenaltyWeights(comp->index(), options.regulariser);
-    const Eigen::MatrixXd& Bf = joint.B;
-    const internal::SymmetricEigen eigF = internal::EigenDecompose(Nf, true);
-    const Eigen::VectorXd& evf = eigF.values;
-    const Eigen::MatrixXd z = eigF.vectors.transpose() * Bf;
-    double explained_full = 0;
-    for (Eigen::Index k = 0; k < evf.size(); ++k)
-      if (evf[k] > 1e-12 * evf.maxCoeff()) explained_full += z.row(k).squaredNorm() / evf[k];
-    const double rss_full = std::max(0.0, ne.yy.sum() - explained_full);
-    rep.nonreciprocal_energy_fraction = std::max(0.0, res.rss.sum() - rss_full) / yy_total;
-    progress("complement check", 1.0);
+    rep->channels.push_back(ch);
   }
   m.strings["weighted"] = weighted ? "sigma" : "none";
+}
+
+// Energy the non-reciprocal complement would add, / ||y||^2: what the
+// projection onto the reciprocal subspace removed. The residual of the joint
+// fit of [B, complement] is yy - b^T N^+ b, with N^+ a truncated eigen
+// pseudo-inverse (eigenvalues below 1e-12 of the largest dropped): an
+// estimate accurate to ~1e-12 cond^2 of ||y||^2, far below the energies it
+// reports. `rss` is the reciprocal fit's residual over all channels.
+double NonreciprocalEnergyFraction(const NormalEquations& joint, const NormalEquations& ne, const FitOptions& options,
+                                   int P, double lambda, const Eigen::VectorXd& penalty, double rss) {
+  const auto comp = hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement);
+  Eigen::MatrixXd Nf = joint.G;
+  Nf.diagonal().head(P) += penalty;
+  Nf.diagonal().tail(comp->size()) +=
+      (lambda * double(ne.n_samples)) * PenaltyWeights(comp->index(), options.regulariser);
+  const internal::SymmetricEigen eigF = internal::EigenDecompose(Nf, true);
+  const Eigen::VectorXd& evf = eigF.values;
+  const Eigen::MatrixXd z = eigF.vectors.transpose() * joint.B;
+  double explained_full = 0;
+  for (Eigen::Index k = 0; k < evf.size(); ++k)
+    if (evf[k] > 1e-12 * evf.maxCoeff()) explained_full += z.row(k).squaredNorm() / evf[k];
+  const double rss_full = std::max(0.0, ne.yy.sum() - explained_full);
+  return std::max(0.0, rss - rss_full) / std::max(ne.yy.sum(), 1e-300);
+}
+
+// The solve from the sums, as a sequence of the stages above.
+FitReport Solve(const FitSums& sums, const FitOptions& options, const std::vector<std::string>& channels,
+                bool weighted, const std::function<ResidualSums(const Eigen::MatrixXd&)>& residuals,
+                const SampleHooks& hooks) {
+  auto progress = [&](const std::string& stage, double f) {
+    if (options.progress) options.progress(stage, f);
+  };
+  const auto basis = FitBasis(options);
+  const int P = basis->size();
+  const int Pc = sums.complement ? ComplementSize(options, P) : 0;
+  HSH_CHECK(sums.complement == (Pc > 0), "fit sums: complement columns do not match the options");
+  const NormalSystem sys(sums, P, Pc);
+  const NormalEquations& ne = sys.ne();
+  const int C = static_cast<int>(ne.B.cols());
+  HSH_CHECK(static_cast<int>(channels.size()) == C, "fit sums: channel names do not match the values");
+
+  FitReport rep;
+  rep.n_samples = ne.n_samples;
+  WarnAboutSize(ne.n_samples, P, options.solver.solver, sums.solver, &rep);
+  const bool unpenalised = options.lambda_rule == LambdaRule::kFixed && options.lambda == 0;
+  const internal::SymmetricEigen eigG = AnalyseConditioning(ne.G, unpenalised, &rep);
+
+  const bool choose_lambda = options.lambda_rule != LambdaRule::kFixed;
+  if (choose_lambda) progress("choosing lambda", 0.0);
+  const Eigen::VectorXd R = PenaltyWeights(basis->index(), options.regulariser);
+  ChooseLambda(ne, R, options, hooks, &rep);
+  if (choose_lambda) progress("choosing lambda", 1.0);
+  const Eigen::VectorXd penalty = (rep.lambda * double(ne.n_samples)) * R;
+  WarnAboutConditioning(P, &rep);
+
+  progress("solving", 0.0);
+  Solution sol = SolveCoefficients(sums, ne, P, penalty, options, hooks, &rep);
+  progress("solving", 1.0);
+
+  ComputeCoefficientStatistics(ne, eigG, penalty, options.covariance && P <= kMaxCovarianceSize, &rep);
+  const ResidualSums res = residuals(sol.coefficients);
+  HSH_CHECK(res.rss.size() == C && static_cast<int>(res.errors.size()) == C, "residual sums: one per channel");
+  rep.residual_energy_fraction = res.rss.sum() / std::max(ne.yy.sum(), 1e-300);
+  RecordModel(options, *basis, sums.solver, channels, weighted, std::move(sol.coefficients), res, &rep);
+
+  if (Pc > 0) {
+    progress("complement check", 0.0);
+    rep.nonreciprocal_energy_fraction =
+        NonreciprocalEnergyFraction(sys.joint(), ne, options, P, rep.lambda, penalty, res.rss.sum());
+    progress("complement check", 1.0);
+  }
   return rep;
 }
 
 }  // namespace
 
 Eigen::VectorXd FitRowWeights(const Measurements& data, const FitOptions& options) {
-  Eigen::VectorXd w;
-  if (!options.use_sigma || data.sigma.size() == 0) return w;
-  w = data.sigma.col(0).cwiseInverse();
-  if (options.target == Target::kBrdfCosCos) w = w.cwiseQuotient(CosCos(data.x));
-  if (data.quantity == Quantity::kBrdfCos) {
-    // sigma is in the units of the stored values (f cos theta_o).
-    for (Eigen::Index s = 0; s < data.size(); ++s) w[s] *= std::cos(data.x.theta_o[s]);
-  }
-  return w;
+  return TargetRowWeights(data, options.target, options.use_sigma);
 }
 
 Solver FitSolver(const FitOptions& options, Eigen::Index S, bool streaming) {
@@ -328,30 +427,10 @@ Solver FitSolver(const FitOptions& options, Eigen::Index S, bool streaming) {
 }
 
 FitSums AccumulateFitSums(const Measurements& data, const FitOptions& options, Solver solver) {
-  HSH_CHECK(solver == Solver::kTsqr || UsesNormalEquations(solver), "fit sums: solver must stream (llt, ldlt, tsqr)");
-  const auto basis = FitBasis(options);
-  const int P = basis->size();
-  const int Pc = ComplementSize(options, P);
-  const auto comp = Pc > 0 ? hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement) : nullptr;
-  std::vector<const hsh::Basis*> bases{basis.get()};
-  if (comp) bases.push_back(comp.get());
-  const Eigen::MatrixXd Y = TargetValues(data, options.target);
-  const Eigen::VectorXd w = FitRowWeights(data, options);
-  FitSums sums;
-  sums.solver = solver;
-  sums.complement = Pc > 0;
-  if (solver == Solver::kTsqr) {
-    sums.tsqr = TsqrFactorise(bases, data.x, Y, w);
-  } else if (comp) {
-    sums.joint = AccumulateNormalEquations(bases, data.x, Y, w);
-    sums.ne.G = sums.joint.G.topLeftCorner(P, P);
-    sums.ne.B = sums.joint.B.topRows(P);
-    sums.ne.yy = sums.joint.yy;
-  } else {
-    sums.ne = AccumulateNormalEquations(*basis, data.x, Y, w);
-  }
-  sums.ne.n_samples = sums.joint.n_samples = data.size();
-  return sums;
+  FitOptions no_folds = options;
+  no_folds.lambda_rule = LambdaRule::kFixed;
+  no_folds.validate = false;
+  return AccumulateSums(PrepareFitProblem(data, no_folds), *FitBasis(options), solver);
 }
 
 void CombineFitSums(FitSums* sums, const FitSums& other) {
@@ -381,9 +460,11 @@ void ResidualSums::Add(const ResidualSums& part) {
 }
 
 ResidualSums FitResiduals(const Measurements& data, const FitOptions& options, const Eigen::MatrixXd& coefficients) {
-  const auto basis = FitBasis(options);
-  const Eigen::VectorXd w = FitRowWeights(data, options);
-  return ResidualsOf(PredictRows(*basis, data.x, coefficients, w), data, options, TargetValues(data, options.target), w);
+  FitOptions no_folds = options;
+  no_folds.lambda_rule = LambdaRule::kFixed;
+  no_folds.validate = false;
+  const FitProblem p = PrepareFitProblem(data, no_folds);
+  return ResidualsOf(PredictRows(*FitBasis(options), data.x, coefficients, p.w), p);
 }
 
 FitReport SolveFitSums(const FitSums& sums, const FitOptions& options, const std::vector<std::string>& channels,
@@ -396,7 +477,6 @@ void FinishFitReport(FitReport* report, const FitOptions& options, const Physica
                      double total_seconds) {
   FitReport& rep = *report;
   Model& m = rep.model;
-  const int C = static_cast<int>(rep.channels.size());
   if (physics) {
     rep.physics = *physics;
     rep.physics_checked = true;
@@ -416,14 +496,10 @@ void FinishFitReport(FitReport* report, const FitOptions& options, const Physica
   m.numbers["dof"] = rep.dof;
   m.numbers["residual_energy_fraction"] = rep.residual_energy_fraction;
   if (rep.nonreciprocal_energy_fraction >= 0) m.numbers["nonreciprocal_energy_fraction"] = rep.nonreciprocal_energy_fraction;
-  m.numbers["train_rms"] = 0;
-  m.numbers["train_nrmse"] = 0;
-  m.numbers["train_rel_rms"] = 0;
-  for (const auto& ch : rep.channels) {
-    m.numbers["train_rms"] += ch.train.rms / C;
-    m.numbers["train_nrmse"] += ch.train.nrmse / C;
-    m.numbers["train_rel_rms"] += ch.train.rel_rms / C;
-  }
+  const ErrorMeasures train = rep.MeanTrain();
+  m.numbers["train_rms"] = train.rms;
+  m.numbers["train_nrmse"] = train.nrmse;
+  m.numbers["train_rel_rms"] = train.rel_rms;
   if (rep.physics_checked) {
     m.numbers["check_min_value"] = rep.physics.min_value;
     m.numbers["check_albedo_max"] = rep.physics.albedo_max;
@@ -435,11 +511,98 @@ void FinishFitReport(FitReport* report, const FitOptions& options, const Physica
   std::string warn;
   for (const auto& s : rep.warnings) warn += (warn.empty() ? "" : "; ") + s;
   if (!warn.empty()) m.strings["warnings"] = warn;
+  SetStatus(&rep);
   rep.time_total_s = total_seconds;
   m.numbers["time_build_s"] = rep.time_build_s;
   m.numbers["time_solve_s"] = rep.time_solve_s;
   m.numbers["time_s"] = rep.time_total_s;
 }
+
+namespace {
+
+// Per-channel sigmas that differ between channels need one weighting each:
+// the channels are fitted one by one and merged.
+FitReport FitChannelsOneByOne(const Measurements& data, const FitOptions& options) {
+  FitReport merged;
+  for (int c = 0; c < data.n_channels(); ++c) {
+    FitReport r = Fit(data.Channel(c), options);
+    if (c == 0) {
+      merged = r;
+      continue;
+    }
+    merged.channels.push_back(r.channels[0]);
+    Eigen::MatrixXd coef(r.model.coefficients.rows(), merged.model.coefficients.cols() + 1);
+    coef << merged.model.coefficients, r.model.coefficients;
+    merged.model.coefficients = coef;
+    merged.model.channels.push_back(r.model.channels[0]);
+    Eigen::VectorXd s2(merged.model.sigma2.size() + r.model.sigma2.size());
+    s2 << merged.model.sigma2, r.model.sigma2;
+    merged.model.sigma2 = s2;
+    for (const auto& w : r.warnings) merged.warnings.push_back(data.channels[c] + ": " + w);
+  }
+  merged.warnings.push_back("per-channel sigmas: channels fitted one by one (covariance is channel 0's)");
+  return merged;
+}
+
+// The design a dense solver holds (empty for the streaming solvers) and the
+// sums every solve works from: normal equations of the held design, or the
+// streamed normal equations / R factor.
+struct DesignAndSums {
+  Eigen::MatrixXd A;
+  FitSums sums;
+  double zero_fraction = -1;  // exact zeros in A (when held)
+};
+
+DesignAndSums BuildDesignOrSums(const FitProblem& p, const hsh::Basis& basis, Solver solver) {
+  DesignAndSums d;
+  const bool hold_design = !UsesNormalEquations(solver) && solver != Solver::kTsqr;
+  if (!hold_design) {
+    d.sums = AccumulateSums(p, basis, solver);
+    return d;
+  }
+  d.A = BuildDesignMatrix(basis, p.data.x, p.w);
+  d.sums.solver = solver;
+  d.sums.ne.G = Gram(d.A);
+  d.sums.ne.B = d.A.transpose() * p.Yw;
+  d.sums.ne.yy = p.Yw.colwise().squaredNorm().transpose();
+  d.sums.ne.n_samples = p.data.size();
+  if (ComplementSize(p.options, basis.size()) > 0) {
+    const auto comp = hsh::MakeBasis(p.options.family, p.options.order, hsh::Part::kComplement);
+    d.sums.complement = true;
+    d.sums.joint = AccumulateNormalEquations({&basis, comp.get()}, p.data.x, p.Y, p.w);
+  }
+  d.zero_fraction = double((d.A.array() == 0.0).count()) / double(std::max<Eigen::Index>(d.A.size(), 1));
+  return d;
+}
+
+// Held-out errors at the chosen lambda: every sample predicted by the fit
+// without its fold (the options' validation folds, else the problem's), in
+// BRDF units; recorded in the report and the model's attributes.
+void ValidateHeldOut(const FitProblem& p, const hsh::Basis& basis, FitReport* rep) {
+  const FitOptions& options = p.options;
+  std::vector<int> fold = options.validation_fold.empty() ? p.fold : options.validation_fold;
+  int n_folds = p.n_folds;
+  if (!options.validation_fold.empty()) {
+    if (static_cast<Eigen::Index>(fold.size()) != p.data.size())
+      throw hsh::Error("fit: " + std::to_string(fold.size()) + " validation folds for " +
+                       std::to_string(p.data.size()) + " samples");
+    n_folds = *std::max_element(fold.begin(), fold.end()) + 1;
+  }
+  const Eigen::VectorXd R = PenaltyWeights(basis.index(), options.regulariser);
+  Eigen::MatrixXd held =
+      CrossValidatedPredictions(basis, p.data.x, p.Y, p.w, fold, n_folds, R, rep->lambda * double(p.data.size()));
+  if (options.target == Target::kBrdfCosCos) held = CosCos(p.data.x).cwiseInverse().asDiagonal() * held;
+  const int C = static_cast<int>(p.f.cols());
+  for (int c = 0; c < C; ++c) rep->validation.push_back(MeasureErrors(held.col(c), p.f.col(c)));
+  rep->validation_folds = std::to_string(n_folds) + " " + ToString(options.fold_kind) + " folds";
+  Model& m = rep->model;
+  const ErrorMeasures mean = rep->MeanValidation();
+  m.numbers["validation_rel_rms"] = mean.rel_rms;
+  m.numbers["validation_nrmse"] = mean.nrmse;
+  m.strings["validation_folds"] = rep->validation_folds;
+}
+
+}  // namespace
 
 FitReport Fit(const Measurements& data, const FitOptions& options) {
   const auto t0 = Clock::now();
@@ -447,126 +610,65 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
   auto progress = [&](const std::string& stage, double f) {
     if (options.progress) options.progress(stage, f);
   };
-  const int C = data.n_channels();
-
-  // Per-channel sigmas that differ between channels need one weighting each:
-  // fit the channels one by one and merge.
-  if (options.use_sigma && data.sigma.cols() > 1 && C > 1) {
-    FitReport merged;
-    for (int c = 0; c < C; ++c) {
-      FitOptions o = options;
-      FitReport r = Fit(data.Channel(c), o);
-      if (c == 0) {
-        merged = r;
-        continue;
-      }
-      merged.channels.push_back(r.channels[0]);
-      Eigen::MatrixXd coef(r.model.coefficients.rows(), merged.model.coefficients.cols() + 1);
-      coef << merged.model.coefficients, r.model.coefficients;
-      merged.model.coefficients = coef;
-      merged.model.channels.push_back(r.model.channels[0]);
-      Eigen::VectorXd s2(merged.model.sigma2.size() + r.model.sigma2.size());
-      s2 << merged.model.sigma2, r.model.sigma2;
-      merged.model.sigma2 = s2;
-      for (const auto& w : r.warnings) merged.warnings.push_back(data.channels[c] + ": " + w);
-    }
-    merged.warnings.push_back("per-channel sigmas: channels fitted one by one (covariance is channel 0's)");
+  if (options.use_sigma && data.sigma.cols() > 1 && data.n_channels() > 1) {
+    FitReport merged = FitChannelsOneByOne(data, options);
+    SetStatus(&merged);
     merged.time_total_s = Seconds(t0);
     return merged;
   }
 
+  const FitProblem problem = PrepareFitProblem(data, options);
   const auto basis = FitBasis(options);
-  const int P = basis->size();
-  const Eigen::MatrixXd Y = TargetValues(data, options.target);
-  const Eigen::VectorXd w = FitRowWeights(data, options);
-  const bool weighted = w.size() > 0;
   const Solver solver = FitSolver(options, data.size(), false);
-  // llt/ldlt stream the normal equations, tsqr the R factor; the others hold A.
-  const bool need_A = !UsesNormalEquations(solver) && solver != Solver::kTsqr;
 
-  // Design (dense solvers) or normal equations / R factor (streaming solvers).
   progress("building design", 0.0);
   const auto tb = Clock::now();
-  Eigen::MatrixXd A;
-  FitSums sums;
-  double zero_fraction = -1;
-  if (need_A) {
-    A = BuildDesignMatrix(*basis, data.x, w);
-    const Eigen::MatrixXd Yw = weighted ? Eigen::MatrixXd(w.asDiagonal() * Y) : Y;
-    sums.solver = solver;
-    sums.ne.G = Gram(A);
-    sums.ne.B = A.transpose() * Yw;
-    sums.ne.yy = Yw.colwise().squaredNorm().transpose();
-    sums.ne.n_samples = data.size();
-    const int Pc = ComplementSize(options, P);
-    if (Pc > 0) {
-      const auto comp = hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement);
-      sums.complement = true;
-      sums.joint = AccumulateNormalEquations({basis.get(), comp.get()}, data.x, Y, w);
-    }
-    zero_fraction = double((A.array() == 0.0).count()) / double(std::max<Eigen::Index>(A.size(), 1));
-  } else {
-    sums = AccumulateFitSums(data, options, solver);
-  }
+  const DesignAndSums design = BuildDesignOrSums(problem, *basis, solver);
   const double time_build = Seconds(tb);
   progress("building design", 1.0);
 
   SampleHooks hooks;
   hooks.dense_solve = [&](const Eigen::VectorXd& penalty, const SolverOptions& so) {
-    const Eigen::MatrixXd Yw = weighted ? Eigen::MatrixXd(w.asDiagonal() * Y) : Y;
-    return SolveLeastSquares(A, Yw, penalty, so);
+    return SolveLeastSquares(design.A, problem.Yw, penalty, so);
   };
   hooks.cross_validate = [&](const Eigen::VectorXd& R, const std::vector<double>& abs_grid, int* n_folds) {
-    const auto fold = MakeFolds(data.x, options.fold_kind, options.folds, hsh::IsIsotropic(options.family),
-                                options.seed, n_folds);
-    return CrossValidate(*basis, data.x, Y, w, fold, *n_folds, R, abs_grid);
+    *n_folds = problem.n_folds;
+    return CrossValidate(*basis, data.x, problem.Y, problem.w, problem.fold, problem.n_folds, R, abs_grid);
   };
   auto residuals = [&](const Eigen::MatrixXd& c) {
-    return need_A ? ResidualsOf(A * c, data, options, Y, w) : FitResiduals(data, options, c);
+    return ResidualsOf(design.A.size() ? Eigen::MatrixXd(design.A * c) : PredictRows(*basis, data.x, c, problem.w),
+                       problem);
   };
-  FitReport rep = Solve(sums, options, data.channels, weighted, residuals, hooks);
+  FitReport rep = Solve(design.sums, options, data.channels, problem.weighted(), residuals, hooks);
   rep.time_build_s = time_build;
-  rep.design_zero_fraction = zero_fraction;
-  const double lambda = rep.lambda;
-  Model& m = rep.model;
+  rep.design_zero_fraction = design.zero_fraction;
 
   if (options.validate) {
     progress("validating", 0.0);
-    int n_folds = 0;
-    std::vector<int> fold = options.validation_fold;
-    if (fold.empty()) {
-      fold = MakeFolds(data.x, options.fold_kind, options.folds, hsh::IsIsotropic(options.family), options.seed,
-                       &n_folds);
-    } else {
-      if (static_cast<Eigen::Index>(fold.size()) != data.size())
-        throw hsh::Error("fit: " + std::to_string(fold.size()) + " validation folds for " +
-                         std::to_string(data.size()) + " samples");
-      n_folds = *std::max_element(fold.begin(), fold.end()) + 1;
-    }
-    const Eigen::VectorXd R = PenaltyWeights(basis->index(), options.regulariser);
-    Eigen::MatrixXd held = CrossValidatedPredictions(*basis, data.x, Y, w, fold, n_folds, R, lambda * double(data.size()));
-    if (options.target == Target::kBrdfCosCos) held = CosCos(data.x).cwiseInverse().asDiagonal() * held;
-    const Eigen::MatrixXd f = data.BrdfValues();
-    for (int c = 0; c < C; ++c) rep.validation.push_back(MeasureErrors(held.col(c), f.col(c)));
-    rep.validation_folds = std::to_string(n_folds) + " " + ToString(options.fold_kind) + " folds";
-    m.numbers["validation_rel_rms"] = 0;
-    m.numbers["validation_nrmse"] = 0;
-    for (const auto& e : rep.validation) {
-      m.numbers["validation_rel_rms"] += e.rel_rms / C;
-      m.numbers["validation_nrmse"] += e.nrmse / C;
-    }
-    m.strings["validation_folds"] = rep.validation_folds;
+    ValidateHeldOut(problem, *basis, &rep);
     progress("validating", 1.0);
   }
-
   PhysicalCheck physics;
   if (options.physical_checks) {
     progress("physical checks", 0.0);
-    physics = CheckPhysics(m, data);
+    physics = CheckPhysics(rep.model, data);
     progress("physical checks", 1.0);
   }
   FinishFitReport(&rep, options, options.physical_checks ? &physics : nullptr, Seconds(t0));
   return rep;
+}
+
+FitReport TryFit(const Measurements& data, const FitOptions& options) {
+  if (const std::string why = options.Invalid(); !why.empty()) throw hsh::Error("fit options: " + why);
+  try {
+    return Fit(data, options);
+  } catch (const hsh::Error& e) {
+    FitReport failed;
+    failed.status = FitStatus::kFailed;
+    failed.message = e.what();
+    failed.n_samples = data.size();
+    return failed;
+  }
 }
 
 }  // namespace hshfit

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hsh/angles.h"
 #include "hsh/error.h"
 #include "hshfit/csv_table.h"
 #include "hshfit/importers.h"
@@ -11,7 +12,7 @@ namespace hshfit {
 namespace {
 
 constexpr const char* kAngleColumns[4] = {"theta_i", "phi_i", "theta_o", "phi_o"};
-constexpr double kDegree = hsh::kPi / 180.0;
+using hsh::kDegree;
 
 bool IsAngleColumn(const std::string& name) {
   return std::find(std::begin(kAngleColumns), std::end(kAngleColumns), name) !=

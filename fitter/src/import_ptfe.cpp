@@ -3,6 +3,7 @@
 #include <map>
 #include <tuple>
 
+#include "hsh/angles.h"
 #include "hsh/error.h"
 #include "hshfit/csv_table.h"
 #include "hshfit/importers.h"
@@ -11,7 +12,7 @@
 namespace hshfit {
 namespace {
 
-constexpr double kDegree = hsh::kPi / 180.0;
+using hsh::kDegree;
 
 // A direction of the PTFE sample frame in degrees, a negative polar angle
 // meaning |theta| at azimuth + 180 degrees, as a hemisphere direction.

@@ -6,13 +6,14 @@
 #include <cmath>
 #include <sstream>
 
+#include "hsh/angles.h"
 #include "hsh/error.h"
 #include "hshfit/model_evaluation.h"
 
 namespace hshfit {
 namespace {
 
-constexpr double kDegree = hsh::kPi / 180;
+using hsh::kDegree;
 // Measured incidence angles within this of a group's smallest form the group.
 constexpr double kIncidenceGroupGap = 0.5 * kDegree;
 // Width of the theta bins of the where-tables.

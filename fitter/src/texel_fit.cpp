@@ -35,42 +35,46 @@ TexelModels FitTexels(const std::string& path, const TexelLayout& layout, Eigen:
     out.n_samples[j] = static_cast<int>(b - a);
     const std::string where =
         path + ": texel " + std::to_string(t) + " (rows " + std::to_string(a) + ".." + std::to_string(b) + ")";
-    try {
-      if (b == a) throw hsh::Error("no samples");
-      std::vector<Eigen::Index> mine(static_cast<size_t>(b - a));
-      std::iota(mine.begin(), mine.end(), a - first_row);
-      const FitReport r = Fit(rows.Rows(mine), options);
-      const Eigen::Index k = r.model.n_coefficients(), c = r.model.n_channels();
-      if (out.model.n_coefficients() == 0) {
-        out.model = r.model;
-        out.model.coefficients.resize(0, 0);
-        out.model.covariance.resize(0, 0);
-        out.model.sigma2.resize(0);
-        out.model.numbers.clear();
-        out.model.strings.clear();
-        out.model.lambda = options.lambda;
-        out.coefficients = Eigen::MatrixXd::Constant(n, k * c, nan);
-        out.train_rms = Eigen::MatrixXd::Constant(n, c, nan);
-        out.train_rel_rms = out.train_rms;
-      } else if (r.model.index != out.model.index) {
-        throw hsh::Error("its model's functions differ from the first texel's");
-      }
-      for (Eigen::Index q = 0; q < k; ++q)
-        for (Eigen::Index ch = 0; ch < c; ++ch) out.coefficients(j, q * c + ch) = r.model.coefficients(q, ch);
-      for (Eigen::Index ch = 0; ch < c; ++ch) {
-        out.train_rms(j, ch) = r.channels[static_cast<size_t>(ch)].train.rms;
-        out.train_rel_rms(j, ch) = r.channels[static_cast<size_t>(ch)].train.rel_rms;
-      }
-      out.lambda[j] = r.lambda;
-      if (r.physics_checked) {
-        out.min_value[j] = r.physics.min_value;
-        out.albedo_max[j] = r.physics.albedo_max;
-        out.far_fraction[j] = r.physics.far_fraction;
-      }
-      out.ok[j] = 1;
-    } catch (const hsh::Error& e) {
-      out.errors[static_cast<size_t>(j)] = where + ": " + e.what();
+    if (b == a) {
+      out.errors[static_cast<size_t>(j)] = where + ": no samples";
+      continue;
     }
+    std::vector<Eigen::Index> mine(static_cast<size_t>(b - a));
+    std::iota(mine.begin(), mine.end(), a - first_row);
+    const FitReport r = TryFit(rows.Rows(mine), options);
+    if (r.status == FitStatus::kFailed) {
+      out.errors[static_cast<size_t>(j)] = where + ": " + r.message;
+      continue;
+    }
+    const Eigen::Index k = r.model.n_coefficients(), c = r.model.n_channels();
+    if (out.model.n_coefficients() == 0) {
+      out.model = r.model;
+      out.model.coefficients.resize(0, 0);
+      out.model.covariance.resize(0, 0);
+      out.model.sigma2.resize(0);
+      out.model.numbers.clear();
+      out.model.strings.clear();
+      out.model.lambda = options.lambda;
+      out.coefficients = Eigen::MatrixXd::Constant(n, k * c, nan);
+      out.train_rms = Eigen::MatrixXd::Constant(n, c, nan);
+      out.train_rel_rms = out.train_rms;
+    } else if (r.model.index != out.model.index) {
+      out.errors[static_cast<size_t>(j)] = where + ": its model's functions differ from the first texel's";
+      continue;
+    }
+    for (Eigen::Index q = 0; q < k; ++q)
+      for (Eigen::Index ch = 0; ch < c; ++ch) out.coefficients(j, q * c + ch) = r.model.coefficients(q, ch);
+    for (Eigen::Index ch = 0; ch < c; ++ch) {
+      out.train_rms(j, ch) = r.channels[static_cast<size_t>(ch)].train.rms;
+      out.train_rel_rms(j, ch) = r.channels[static_cast<size_t>(ch)].train.rel_rms;
+    }
+    out.lambda[j] = r.lambda;
+    if (r.physics_checked) {
+      out.min_value[j] = r.physics.min_value;
+      out.albedo_max[j] = r.physics.albedo_max;
+      out.far_fraction[j] = r.physics.far_fraction;
+    }
+    out.ok[j] = 1;
   }
   return out;
 }

@@ -44,16 +44,48 @@ double FreshRelRms(const Model& model, const AnalyticBrdf& truth, const hsh::Dir
   return MeasureErrors(PredictBrdf(model, x).col(0), truth.Evaluate(x)).rel_rms;
 }
 
+// The fit of candidate c as the library maps it (cod, no checks: quick).
 FitOptions Fixed(const Candidate& c) {
   FitOptions o;
-  o.family = c.family;
-  o.order = c.order;
-  o.target = c.target;
-  o.regulariser = Regulariser::kSmoothness;
-  o.lambda = c.lambda;
   o.solver.solver = Solver::kCod;
   o.physical_checks = o.nonreciprocal_check = o.covariance = false;
-  return o;
+  return CandidateFitOptions(c, o);
+}
+
+TEST(ModelSelection, ChosenFitOptionsAreTheChoiceWithItsKeptFunctionsAndFolds) {
+  AutoReport r;
+  r.chosen = {hsh::Family::kZernikeIso, Target::kBrdfCosCos, 6, 30, 2.5e-6, 0.01, 0.001};
+  r.fold_kind = FoldKind::kIncidence;
+  r.n_folds = 3;
+  r.fold = {0, 1, 2, 0, 1, 2};
+  r.pruning.n_before = 30;
+  r.pruning.n_after = 2;
+  r.pruning.kept = {hsh::MakeBasis(hsh::Family::kZernikeIso, 6)->index()[0],
+                    hsh::MakeBasis(hsh::Family::kZernikeIso, 6)->index()[5]};
+  FitOptions base;
+  base.use_sigma = false;
+  base.physical_checks = false;
+  const FitOptions o = ChosenFitOptions(r, base);
+  EXPECT_EQ(o.family, hsh::Family::kZernikeIso);
+  EXPECT_EQ(o.order, 6);
+  EXPECT_EQ(o.target, Target::kBrdfCosCos);
+  EXPECT_EQ(o.regulariser, Regulariser::kSmoothness);
+  EXPECT_EQ(o.lambda_rule, LambdaRule::kFixed);
+  EXPECT_EQ(o.lambda, 2.5e-6);
+  EXPECT_EQ(o.solver.solver, Solver::kCod);  // qr has no rank threshold
+  EXPECT_TRUE(o.validate);
+  EXPECT_EQ(o.validation_fold, r.fold);
+  EXPECT_EQ(o.fold_kind, FoldKind::kIncidence);
+  EXPECT_EQ(o.folds, 3);
+  EXPECT_EQ(o.columns, r.pruning.kept);
+  EXPECT_FALSE(o.use_sigma);  // the rest is the caller's
+  EXPECT_FALSE(o.physical_checks);
+  // Nothing pruned: every function of the order; an explicit solver is kept.
+  r.pruning.n_after = 30;
+  base.solver.solver = Solver::kLlt;
+  const FitOptions full = ChosenFitOptions(r, base);
+  EXPECT_TRUE(full.columns.empty());
+  EXPECT_EQ(full.solver.solver, Solver::kLlt);
 }
 
 TEST(ModelSelection, LambertianDataGetsOneCoefficient) {
@@ -159,8 +191,14 @@ TEST(ModelSelection, PruningShrinksTheModelWithinOneStandardError) {
   // The fit of the kept functions predicts fresh data as well as the CV
   // score says: its held-out rel_rms over all samples is finite and the
   // model has exactly the kept functions.
-  const FitReport f = FitKept(m, hsh::Family::kIsotropicHsh, 6, Target::kBrdfCosCos, 1e-7, p.kept, fold, n_folds,
-                              true, false);
+  AutoReport selection;
+  selection.chosen = {hsh::Family::kIsotropicHsh, Target::kBrdfCosCos, 6, 84, 1e-7, 0, 0};
+  selection.pruning = p;
+  selection.fold = fold;
+  selection.n_folds = n_folds;
+  FitOptions base;
+  base.physical_checks = false;
+  const FitReport f = Fit(m, ChosenFitOptions(selection, base));
   EXPECT_EQ(f.model.n_coefficients(), p.n_after);
   ASSERT_EQ(f.validation.size(), 1u);
   EXPECT_TRUE(std::isfinite(f.validation[0].rel_rms));
@@ -191,8 +229,7 @@ TEST(ModelSelection, PtfeAt532nmReachesTheReferenceLeaveOneIncidenceOutError) {
   EXPECT_FALSE(r.anisotropy.determined);  // every incidence at phi_i = 0
   EXPECT_LE(r.pruning.score_after, r.pruning.score_before + r.pruning.score_se_before);
   // The auto model is the pruned one: it meets the target too.
-  const FitReport kept = FitKept(m, r.chosen.family, r.chosen.order, r.chosen.target, r.chosen.lambda, r.pruning.kept,
-                                 r.fold, r.n_folds, true, true);
+  const FitReport kept = Fit(m, ChosenFitOptions(r, FitOptions()));
   EXPECT_LE(kept.validation[0].rel_rms, 0.0125) << r.pruning.n_after << " of " << r.pruning.n_before << " functions";
   EXPECT_GT(kept.physics.min_value, 0.0);
   EXPECT_LT(kept.physics.albedo_max, 1.0);

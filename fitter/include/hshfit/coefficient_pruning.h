@@ -17,10 +17,9 @@
 //     standard error of the best score on the path and no worse than the
 //     start's score plus tolerance_se of its standard errors. The default
 //     0 drops only functions whose removal costs no CV error at all: with
-//     few folds the standard error is large (NIST PTFE, 6 incidence folds:
-//     0.27 % on 1.24 %), and a one-SE tolerance (tolerance_se = 1) prunes
-//     zernike-iso 6 from 30 to 16 functions at 1.36 %, above the 1.25 %
-//     target of issue 6.
+//     few folds the standard error is large, and a one-SE tolerance trades
+//     measurable held-out error for size (docs/MODEL_SELECTION.md has the
+//     numbers).
 // Cost per step: K_folds + 1 Cholesky (or, at lambda = 0, eigen pseudo-
 // inverse) solves of K x K systems from the fold Gram matrices, which are
 // built once.
@@ -62,13 +61,5 @@ struct Pruning {
 // `fold` / `n_folds`: the folds of the selection (one per sample).
 Pruning PruneCoefficients(const Measurements& data, hsh::Family family, int order, Target target, double lambda,
                           const std::vector<int>& fold, int n_folds, const PruningOptions& options = {});
-
-// The fit of the kept functions of a pruning: Fit() with
-// FitOptions::columns = kept, the smoothness penalty at `lambda` (solver
-// cod), held-out errors over the selection's `fold` (validation_fold), and
-// physical checks unless `physical_checks` is false.
-FitReport FitKept(const Measurements& data, hsh::Family family, int order, Target target, double lambda,
-                  const std::vector<hsh::BasisIndex>& kept, const std::vector<int>& fold, int n_folds,
-                  bool use_sigma, bool physical_checks);
 
 }  // namespace hshfit

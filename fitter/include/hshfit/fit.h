@@ -15,6 +15,7 @@
 #include "hshfit/cross_validation.h"
 #include "hshfit/design_matrix.h"
 #include "hshfit/error_measures.h"
+#include "hshfit/fit_target.h"
 #include "hshfit/measurements.h"
 #include "hshfit/model.h"
 #include "hshfit/physical_checks.h"
@@ -67,7 +68,20 @@ struct ChannelFit {
   double sigma2 = 0;  // residual variance estimate (weighted), RSS / (S - dof)
 };
 
+// How a fit ended (compare Ceres' Solver::Summary::termination_type).
+enum class FitStatus {
+  kOk,        // fitted, nothing to warn about
+  kWarnings,  // fitted, with warnings (FitReport::warnings; message holds the first)
+  kFailed,    // not fitted (message says why); used where a failure is a result, e.g. one texel of many
+};
+std::string ToString(FitStatus s);  // "ok" | "warnings" | "failed"
+
+// The one result of a fit: read by the model file writer (the attributes
+// FinishFitReport records), the JSON writer (report_json.h) and the human
+// summaries below.
 struct FitReport {
+  FitStatus status = FitStatus::kOk;
+  std::string message;  // one line: the first warning, or why the fit failed
   Model model;
   std::vector<ChannelFit> channels;
   Eigen::Index n_samples = 0;
@@ -87,12 +101,27 @@ struct FitReport {
   std::vector<std::string> warnings;
   double design_zero_fraction = -1;  // exact zeros in the design (when built; sparse-qr pays only if high)
   double time_build_s = 0, time_solve_s = 0, time_total_s = 0;
+
+  // Mean of the per-channel training errors (rms, nrmse, rel_rms; max_rel
+  // is the largest), and the same of the held-out errors.
+  ErrorMeasures MeanTrain() const;
+  ErrorMeasures MeanValidation() const;
+  // One line: family, order, size, samples, solver, training errors.
+  std::string BriefReport() const;
+  // The summary `hshfit fit` prints: the line above, lambda, condition,
+  // rank, dof, held-out and training errors per channel, residual and
+  // non-reciprocal energy, physical checks, time.
+  std::string FullReport() const;
 };
 
+// Throws hsh::Error for invalid options and for data the fit cannot use
+// (too few samples, a problem the solver refuses, ...).
 FitReport Fit(const Measurements& data, const FitOptions& options);
+// The same, but a fit the data cannot support is a result: status kFailed
+// and the reason in `message` (used where one failure must not stop the
+// rest, e.g. the texels of a texture). Invalid options still throw.
+FitReport TryFit(const Measurements& data, const FitOptions& options);
 
-// Target values y for a fit: BRDF values of `data`, times cos cos for brdf-coscos.
-Eigen::MatrixXd TargetValues(const Measurements& data, Target target);
 
 // --- The same fit in stages, for samples spread over several processes ---
 // Fit of the streaming solvers (llt, ldlt, tsqr) is AccumulateFitSums over
@@ -101,7 +130,7 @@ Eigen::MatrixXd TargetValues(const Measurements& data, Target target);
 // distributed fit (fitter/mpi) accumulates each process's rows, combines,
 // and calls the same SolveFitSums: one solve and one set of statistics.
 
-// Row weights w_s = 1/sigma_s in target units (empty when unweighted).
+// Row weights of the fit (TargetRowWeights of options.target and use_sigma).
 Eigen::VectorXd FitRowWeights(const Measurements& data, const FitOptions& options);
 
 // What a streaming fit accumulates over the samples (rows weighted by w_s).

@@ -54,14 +54,7 @@
 // order that do not pay for themselves are dropped by backward elimination
 // scored by the same CV (by default only while the CV error does not rise).
 //
-// JSON of `fit --auto` (key "auto"): chosen, best, candidates[] (basis,
-// target, order, n_coefficients, lambda, cv_rel_rms, cv_rel_rms_se), rule,
-// folds {kind, n, reason}, n_scored, time_s, anisotropy {tested, order,
-// cv_gain, cv_z, cv_p_value, anisotropy_l2, f_statistic, p_value, df1, df2, azimuth_spread_deg,
-// determined, anisotropic, reason}, rejected[] {basis, reason}, stability
-// {supported, zero_score, verdict, physics_pass, min_value, albedo_max,
-// fallback}, pruning {n_before, n_after, n_dropped, cv_rel_rms_before,
-// cv_rel_rms_se_before, cv_rel_rms_after, cv_rel_rms_se_after, path[]}.
+// The JSON of the report is in report_json.h.
 #pragma once
 
 #include <cstdint>
@@ -74,6 +67,7 @@
 #include "hshfit/anisotropy_test.h"
 #include "hshfit/coefficient_pruning.h"
 #include "hshfit/cross_validation.h"
+#include "hshfit/fit.h"
 #include "hshfit/measurements.h"
 #include "hshfit/model.h"
 #include "hshfit/physical_checks.h"
@@ -146,8 +140,23 @@ struct AutoReport {
   Pruning pruning;                       // pruning.kept: the final model's functions
   std::vector<int> fold;                 // fold of each sample
   double time_s = 0;
+
+  // One sentence when no candidate predicts held-out data to better than
+  // 25 % rel_rms; "" otherwise.
+  std::string Warning() const;
+  // The summary `hshfit fit --auto` prints before the fit's own.
+  std::string FullReport() const;
 };
 
 AutoReport SelectModel(const Measurements& data, const AutoOptions& options);
+
+// The options of a fit of candidate `c`: `base` (solver, sigma, checks, ...)
+// with c's family, order, target and smoothness lambda; the default qr
+// becomes the rank-revealing cod for more than one coefficient.
+FitOptions CandidateFitOptions(const Candidate& c, FitOptions base);
+// The options of the final fit of a selection: its chosen candidate as
+// above, the functions pruning kept, and held-out validation over the
+// selection's own folds. `hshfit fit --auto` fits exactly this.
+FitOptions ChosenFitOptions(const AutoReport& report, FitOptions base);
 
 }  // namespace hshfit

@@ -1,0 +1,75 @@
+// AutoReport's summaries and the fit options of its choice (model_selection.h).
+#include <sstream>
+
+#include "hsh/family.h"
+#include "hshfit/model_selection.h"
+
+namespace hshfit {
+
+std::string AutoReport::Warning() const {
+  if (!(best.score > 0.25)) return "";
+  return "no candidate predicts held-out " + std::string(fold_kind == FoldKind::kIncidence ? "incidences" : "samples") +
+         " to better than " + std::to_string(int(100 * best.score + 0.5)) +
+         " % rel_rms: the data cannot support a model that is trustworthy away from the measured samples";
+}
+
+std::string AutoReport::FullReport() const {
+  std::ostringstream h;
+  if (const std::string w = Warning(); !w.empty()) h << "  warning: " << w << "\n";
+  h.precision(4);
+  h << "model selection (" << candidates.size() << " candidates, " << time_s << " s): " << fold_reason << "\n";
+  h << "  anisotropy: " << (anisotropy_tested ? anisotropy.reason : anisotropy_note);
+  if (anisotropy_tested && !anisotropy_note.empty()) h << " (" << anisotropy_note << ")";
+  h << "\n";
+  for (const auto& rj : rejected) h << "  rejected " << hsh::ToString(rj.family) << ": " << rj.reason << "\n";
+  const Stability& st = stability;
+  h << "  chosen by the " << rule << " rule" << (st.fallback ? " and the stability checks" : "") << ": "
+    << hsh::ToString(chosen.family) << " order " << chosen.order << " (" << chosen.n_coefficients
+    << " coefficients, target " << ToString(chosen.target) << ", lambda " << chosen.lambda << "), CV rel_rms "
+    << chosen.score << " +- " << chosen.score_se << "\n";
+  if (st.checked) {
+    h << "  stability: " << (st.supported ? "supported" : "not supported") << " (f = 0 scores " << st.zero_score
+      << "), physical checks of the choice " << (st.physics_pass ? "pass" : "fail") << " (min f "
+      << st.physics.min_value << ", albedo max " << st.physics.albedo_max << ")\n";
+    if (!st.verdict.empty()) h << "  verdict: " << st.verdict << "\n";
+  }
+  const Pruning& p = pruning;
+  if (pruned)
+    h << "  pruning: kept " << p.n_after << " of " << p.n_before << " functions (dropped " << p.n_before - p.n_after
+      << "), CV rel_rms " << p.score_before << " +- " << p.score_se_before << " -> " << p.score_after << " +- "
+      << p.score_se_after << "\n";
+  h << "  runner-ups:\n";
+  for (size_t k = 0; k < candidates.size() && k < 8; ++k) {
+    const auto& c = candidates[k];
+    h << "    " << hsh::ToString(c.family) << " order " << c.order << " " << ToString(c.target) << ": "
+      << c.n_coefficients << " coefficients, CV rel_rms " << c.score << " +- " << c.score_se << "\n";
+  }
+  return h.str();
+}
+
+FitOptions CandidateFitOptions(const Candidate& c, FitOptions base) {
+  base.family = c.family;
+  base.order = c.order;
+  base.target = c.target;
+  base.regulariser = Regulariser::kSmoothness;
+  base.lambda_rule = LambdaRule::kFixed;
+  base.lambda = c.lambda;
+  base.columns.clear();
+  // The default Householder QR has no rank threshold, and a smooth model of
+  // scattered data may be rank deficient without its penalty (lambda = 0 is
+  // on the selection's grid): the rank-revealing cod instead.
+  if (c.n_coefficients > 1 && base.solver.solver == Solver::kQr) base.solver.solver = Solver::kCod;
+  return base;
+}
+
+FitOptions ChosenFitOptions(const AutoReport& r, FitOptions base) {
+  base = CandidateFitOptions(r.chosen, std::move(base));
+  base.fold_kind = r.fold_kind;
+  base.folds = r.n_folds;
+  base.validate = true;
+  base.validation_fold = r.fold;  // held-out errors over the selection's own folds
+  if (r.pruning.n_after < r.pruning.n_before) base.columns = r.pruning.kept;
+  return base;
+}
+
+}  // namespace hshfit

@@ -95,17 +95,20 @@ TEST(FitReport, SummariesAndJsonReadTheSameFields) {
 }
 
 TEST(FitReport, MeanOverChannelsAveragesAndKeepsTheLargestMaxRel) {
-  Measurements m = CookTorrance(2000, 5);
-  m.value.conservativeResize(Eigen::NoChange, 2);
-  m.value.col(1) = 2.0 * m.value.col(0);
-  m.value(0, 1) *= 1.5;  // one outlier in channel 1 only
+  // Channel a is a constant (fitted exactly at order 2), channel b the same
+  // with one outlier: their errors differ by orders of magnitude.
+  Measurements m;
+  m.x = testing::UniformPairs(2000, 5);
+  m.value = Eigen::MatrixXd::Constant(m.x.size(), 2, 0.3);
+  m.value(0, 1) = 3.0;
   m.channels = {"a", "b"};
   const FitReport r = Fit(m, Quick(2));
+  ASSERT_GT(r.channels[1].train.max_rel, 1e6 * r.channels[0].train.max_rel);
   const ErrorMeasures mean = r.MeanTrain();
+  // The same arithmetic as the per-channel sums: equal to rounding.
   EXPECT_DOUBLE_EQ(mean.rms, 0.5 * (r.channels[0].train.rms + r.channels[1].train.rms));
   EXPECT_DOUBLE_EQ(mean.rel_rms, 0.5 * (r.channels[0].train.rel_rms + r.channels[1].train.rel_rms));
-  EXPECT_EQ(mean.max_rel, std::max(r.channels[0].train.max_rel, r.channels[1].train.max_rel));
-  EXPECT_GT(r.channels[1].train.max_rel, r.channels[0].train.max_rel);
+  EXPECT_EQ(mean.max_rel, r.channels[1].train.max_rel);
 }
 
 }  // namespace

@@ -10,8 +10,10 @@ find_package(CLI11 CONFIG QUIET)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
 
-# One concept per file in src/; new files are picked up on the next cmake run.
-file(GLOB HSHFIT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# One concept per file, in src/<concern>/ (io, model, synth, solve, fit,
+# select, reciprocity); private headers in src/internal/, included as
+# "internal/x.h". New files are picked up on the next cmake run.
+file(GLOB_RECURSE HSHFIT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(hshfit_core ${HSHFIT_CORE_SOURCES})
 add_library(hsh::fitter ALIAS hshfit_core)
 target_include_directories(hshfit_core PUBLIC

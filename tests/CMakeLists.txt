@@ -7,13 +7,14 @@ find_package(Boost 1.74 REQUIRED)  # Boost.Math, header-only, as a test oracle
 set(HSH_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Shared measurement data (read-only)")
 
 function(hsh_test_binary name dir)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
   if(NOT sources)
     return()
   endif()
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main Boost::boost)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # Test helpers of a layer (tests/<dir>/*_util.h) serve its subfolders too.
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/${dir})
   target_compile_definitions(${name} PRIVATE
     HSH_SHARED_DATA="${HSH_SHARED_DATA}"
     HSHFIT_BINARY="$<TARGET_FILE:hshfit>"

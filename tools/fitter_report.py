@@ -52,7 +52,7 @@ w("```\nhshfit synth -o ct.h5 --model cook-torrance --samples 20000 --noise 0.01
 w("nrmse on 20 000 fresh noise-free samples, over all of Omega x Omega and over "
   "theta_i, theta_o <= 80 degrees. The all-domain number is dominated by the few samples "
   "nearest grazing, where the BRDF grows without bound (CONVENTIONS 5); the <= 80 degree "
-  "number is the informative one. `tests/fitter/fit_test.cpp` "
+  "number is the informative one. `tests/fitter/fit/fit_test.cpp` "
   "(CookTorranceAccuracyByOrderMatchesTheDocs) guards the isotropic-HSH rows with its own seeds.\n")
 w("| basis | order | coefficients | train nrmse | fresh nrmse (all) | fresh nrmse (<= 80 deg) | fresh rel_rms (<= 80 deg) | fit time s |")
 w("|---|---|---|---|---|---|---|---|")

@@ -1,6 +1,6 @@
 """Analytic BRDFs of CONVENTIONS.md section 4 in numpy, for the truth that
 tools/plot_model.py draws beside a fitted model. A line-by-line port of
-fitter/src/analytic_brdf.cpp (same clamping, same canonical order of the
+fitter/src/synth/analytic_brdf.cpp (same clamping, same canonical order of the
 pair), checked against `hshfit synth` samples to 1e-12 by
 `tools/plot_model.py --check`.
 

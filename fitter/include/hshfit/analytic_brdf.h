@@ -24,7 +24,7 @@
 //   NOTE: this model is not energy conserving at grazing incidence: as
 //   t_i -> pi/2 its directional albedo tends to rho (A + B / 2), which exceeds
 //   rho for 0 < sigma < 0.326 (sigma^2 < 0.02925 / 0.275; by up to 1.518 % at
-//   sigma = 0.1985). See tests/fitter/analytic_brdf_test.cpp.
+//   sigma = 0.1985). See tests/fitter/synth/analytic_brdf_test.cpp.
 //
 // Anisotropic Cook-Torrance ("cook-torrance-aniso"; rho_d, rho_s, m_x, m_y,
 // phi_a, n_ior): the Cook-Torrance formula above with the anisotropic

@@ -20,7 +20,7 @@
 // The chosen model is the smallest (fewest coefficients, then lowest order)
 // whose score is within one standard error of the best (one-SE rule).
 //
-// Anisotropy (anisotropy_test.h): before the scan the data are tested for
+// Anisotropy (anisotropy.h): before the scan the data are tested for
 // anisotropy (halfdiff-hsh with and without phi_h harmonics, held out). Anisotropic
 // data: the isotropic families are not scored and are listed in `rejected`
 // with the reason. Isotropic or undetermined data (e.g. every incidence at
@@ -64,7 +64,7 @@
 #include <Eigen/Core>
 
 #include "hsh/family.h"
-#include "hshfit/anisotropy_test.h"
+#include "hshfit/anisotropy.h"
 #include "hshfit/coefficient_pruning.h"
 #include "hshfit/cross_validation.h"
 #include "hshfit/fit.h"

@@ -17,7 +17,7 @@
 // the larger radial order first (n >= m); with D taken from that column the
 // PTFE 532 nm fit reproduces its data to rel_rms 0.93 % (D from the smaller
 // order gives 3.7 %, a sign (-1)^l on dphi 12 %), see
-// tests/fitter/scatmech_ptfe_test.cpp. S is proportional to the zernike-iso
+// tests/fitter/io/scatmech_ptfe_test.cpp. S is proportional to the zernike-iso
 // function (min(n, m), l, max(n, m), l); the reader converts each
 // coefficient by the ratio of the two functions, computed numerically (for
 // n >= m the ratio is 1 up to rounding: these S are orthonormal; for n < m,

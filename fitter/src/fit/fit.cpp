@@ -1,0 +1,674 @@
+#include "hshfit/fit.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "internal/enum_names.h"
+#include "hsh/error.h"
+#include "hshfit/design_matrix.h"
+#include "hshfit/model_evaluation.h"
+#include "hshfit/subset_basis.h"
+#include "hshfit/tsqr.h"
+#include "internal/symmetric_eigen.h"
+#include "internal/text_format.h"
+
+namespace hshfit {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
+
+// Largest basis for which the covariance is kept (K x K doubles in the file).
+constexpr int kMaxCovarianceSize = 3000;
+// Largest reciprocal + complement size for the non-reciprocal energy check.
+constexpr int kMaxComplementCheckSize = 2000;
+// Singular values below this fraction of the largest count as zero for the
+// reported rank: Gram eigenvalues resolve singular-value ratios down to ~1e-8.
+constexpr double kRankThreshold = 1e-7;
+// Largest design (S x P doubles, 1.6 GB) held for the dense solvers: above
+// it, qr runs as tsqr (the same Householder QR, blocked over streamed rows).
+constexpr double kMaxHeldDesign = 2e8;
+
+using internal::Format;
+
+// Status and message from the warnings of a finished fit.
+void SetStatus(FitReport* rep) {
+  rep->status = rep->warnings.empty() ? FitStatus::kOk : FitStatus::kWarnings;
+  rep->message = rep->warnings.empty() ? std::string() : rep->warnings.front();
+}
+
+constexpr internal::EnumName<LambdaRule> kLambdaRules[] = {
+    {LambdaRule::kFixed, "fixed"}, {LambdaRule::kGcv, "gcv"}, {LambdaRule::kCv, "cv"}};
+
+}  // namespace
+
+std::string ToString(LambdaRule r) { return internal::EnumToString(kLambdaRules, r, "lambda rule"); }
+
+LambdaRule LambdaRuleFromString(const std::string& name) {
+  return internal::EnumFromString(kLambdaRules, name, "lambda rule");
+}
+
+std::string FitOptions::Invalid() const {
+  if (order < 0 || order > hsh::kMaxOrder) return "order must be in [0, " + std::to_string(hsh::kMaxOrder) + "]";
+  if (!(lambda >= 0) || !std::isfinite(lambda)) return "lambda must be finite and >= 0";
+  if (lambda_rule == LambdaRule::kCv && folds < 2) return "cross-validation needs at least 2 folds";
+  if (!(solver.rcond > 0 && solver.rcond < 1)) return "rcond must be in (0, 1)";
+  if (solver.loss != Loss::kNone && solver.solver != Solver::kCeresDenseQr &&
+      solver.solver != Solver::kCeresSparseNormalCholesky && solver.solver != Solver::kCeresCgnr)
+    return "a robust loss needs a Ceres solver (ceres-dense-qr, ceres-sparse-normal-cholesky, ceres-cgnr)";
+  return "";
+}
+
+namespace {
+
+// The functions a fit uses: the whole order, or options.columns of it.
+std::unique_ptr<hsh::Basis> FitBasis(const FitOptions& options) {
+  if (options.columns.empty()) return hsh::MakeBasis(options.family, options.order);
+  return MakeSubsetBasis(options.family, options.order, options.columns);
+}
+
+// Size of the complement the non-reciprocal check fits beside the basis
+// (0: no check).
+int ComplementSize(const FitOptions& options, int P) {
+  const int Pc = hsh::BasisSize(options.family, options.order, hsh::Part::kComplement);
+  return options.nonreciprocal_check && Pc > 0 && P + Pc <= kMaxComplementCheckSize ? Pc : 0;
+}
+
+// A fit's samples prepared once and handed to every stage, so the samples
+// flow one way: the target y and row weights w (fit_target.h), the weighted
+// target W y, the BRDF values the errors are measured against, and the folds
+// of the cv lambda rule and of held-out validation.
+struct FitProblem {
+  const Measurements& data;
+  const FitOptions& options;
+  Eigen::MatrixXd Y;   // target values, S x C
+  Eigen::VectorXd w;   // row weights 1 / sigma_y; empty: unweighted
+  Eigen::MatrixXd Yw;  // W Y
+  Eigen::MatrixXd f;   // BRDF values, S x C
+  std::vector<int> fold;  // fold of each sample (empty unless the cv rule or validation needs it)
+  int n_folds = 0;
+  bool weighted() const { return w.size() > 0; }
+};
+
+FitProblem PrepareFitProblem(const Measurements& data, const FitOptions& options) {
+  FitProblem p{data, options, TargetValues(data, options.target), FitRowWeights(data, options), {}, {}, {}, 0};
+  p.Yw = p.weighted() ? Eigen::MatrixXd(p.w.asDiagonal() * p.Y) : p.Y;
+  p.f = options.target == Target::kBrdf ? p.Y : data.BrdfValues();
+  const bool validation_folds = options.validate && options.validation_fold.empty();
+  if (options.lambda_rule == LambdaRule::kCv || validation_folds)
+    p.fold = MakeFolds(data.x, options.fold_kind, options.folds, hsh::IsIsotropic(options.family), options.seed,
+                       &p.n_folds);
+  return p;
+}
+
+// Residual sums of weighted predictions fit_target = W A c against the data.
+ResidualSums ResidualsOf(Eigen::MatrixXd fit_target, const FitProblem& p) {
+  ResidualSums r;
+  r.rss = (p.Yw - fit_target).colwise().squaredNorm().transpose();
+  if (p.weighted()) fit_target = p.w.cwiseInverse().asDiagonal() * fit_target;
+  if (p.options.target == Target::kBrdfCosCos)
+    fit_target = CosCos(p.data.x).cwiseInverse().asDiagonal() * fit_target;
+  r.errors.resize(p.f.cols());
+  for (Eigen::Index c = 0; c < p.f.cols(); ++c) r.errors[c].Add(fit_target.col(c), p.f.col(c));
+  return r;
+}
+
+// Streamed sums of the problem's rows for `solver` (llt, ldlt: normal
+// equations, of [basis, complement] too for the non-reciprocal check; tsqr:
+// the R factor of [basis, complement, Y]).
+FitSums AccumulateSums(const FitProblem& p, const hsh::Basis& basis, Solver solver) {
+  HSH_CHECK(solver == Solver::kTsqr || UsesNormalEquations(solver), "fit sums: solver must stream (llt, ldlt, tsqr)");
+  const int P = basis.size();
+  const int Pc = ComplementSize(p.options, P);
+  const auto comp = Pc > 0 ? hsh::MakeBasis(p.options.family, p.options.order, hsh::Part::kComplement) : nullptr;
+  std::vector<const hsh::Basis*> bases{&basis};
+  if (comp) bases.push_back(comp.get());
+  FitSums sums;
+  sums.solver = solver;
+  sums.complement = Pc > 0;
+  if (solver == Solver::kTsqr) {
+    sums.tsqr = TsqrFactorise(bases, p.data.x, p.Y, p.w);
+  } else if (comp) {
+    sums.joint = AccumulateNormalEquations(bases, p.data.x, p.Y, p.w);
+    sums.ne.G = sums.joint.G.topLeftCorner(P, P);
+    sums.ne.B = sums.joint.B.topRows(P);
+    sums.ne.yy = sums.joint.yy;
+  } else {
+    sums.ne = AccumulateNormalEquations(basis, p.data.x, p.Y, p.w);
+  }
+  sums.ne.n_samples = sums.joint.n_samples = p.data.size();
+  return sums;
+}
+
+// The samples-dependent parts of the solve stage, supplied by Fit (the
+// dense solvers and cross-validation need the samples); empty in a fit from
+// sums alone.
+struct SampleHooks {
+  std::function<Solution(const Eigen::VectorXd& penalty, const SolverOptions&)> dense_solve;
+  std::function<CvCurve(const Eigen::VectorXd& R, const std::vector<double>& abs_grid, int* n_folds)> cross_validate;
+};
+
+// --- The stages of a solve, in the order Solve runs them ---
+
+// The normal equations of the basis (and of [basis, complement] when Pc > 0):
+// those accumulated in the sums, or (tsqr) formed from the R factor.
+class NormalSystem {
+ public:
+  NormalSystem(const FitSums& sums, int P, int Pc) {
+    if (sums.solver != Solver::kTsqr) {
+      ne_ = &sums.ne;
+      joint_ = &sums.joint;
+      return;
+    }
+    TsqrNormalEquations(sums.tsqr, P, &tsqr_ne_.G, &tsqr_ne_.B, &tsqr_ne_.yy);
+    tsqr_ne_.n_samples = sums.tsqr.n_rows;
+    if (Pc > 0) TsqrNormalEquations(sums.tsqr, P + Pc, &tsqr_joint_.G, &tsqr_joint_.B, &tsqr_joint_.yy);
+  }
+  const NormalEquations& ne() const { return *ne_; }
+  const NormalEquations& joint() const { return *joint_; }
+
+ private:
+  NormalEquations tsqr_ne_, tsqr_joint_;
+  const NormalEquations* ne_ = &tsqr_ne_;
+  const NormalEquations* joint_ = &tsqr_joint_;
+};
+
+// Warnings about the problem's size and the solver that runs it.
+void WarnAboutSize(Eigen::Index S, int P, Solver asked, Solver runs, FitReport* rep) {
+  if (S < P)
+    rep->warnings.push_back(std::to_string(S) + " samples for " + std::to_string(P) +
+                            " coefficients: the data cannot determine the model without regularisation");
+  if (runs != asked)
+    rep->warnings.push_back("solver " + ToString(asked) + " ran as " + ToString(runs) + " (the " + std::to_string(S) +
+                            " x " + std::to_string(P) + " design is not held in memory)");
+}
+
+// Condition and numerical rank of the weighted design from the Gram
+// eigenvalues lambda_k = sigma_k^2: condition = sigma_max / sigma_min, rank =
+// #{sigma_k > kRankThreshold sigma_max}. The eigenvectors are kept when
+// `vectors` (they serve the statistics of an unpenalised fit).
+internal::SymmetricEigen AnalyseConditioning(const Eigen::MatrixXd& G, bool vectors, FitReport* rep) {
+  internal::SymmetricEigen eig = internal::EigenDecompose(G, vectors);
+  const Eigen::VectorXd sv = eig.values.cwiseMax(0.0).cwiseSqrt();
+  const double smax = sv.maxCoeff(), smin = sv.minCoeff();
+  rep->condition = smin > 0 ? smax / smin : std::numeric_limits<double>::infinity();
+  rep->rank = static_cast<int>((sv.array() > kRankThreshold * smax).count());
+  return eig;
+}
+
+// Lambda of the objective (1/S) sum_s w_s r_s^2 + lambda sum_j R_j c_j^2 (so
+// lambda does not scale with the number of samples): fixed, or the GCV / CV
+// minimum on a grid relative to the problem's scale trace(G) / (S trace(R)).
+void ChooseLambda(const NormalEquations& ne, const Eigen::VectorXd& R, const FitOptions& options,
+                  const SampleHooks& hooks, FitReport* rep) {
+  const Eigen::Index S = ne.n_samples;
+  rep->lambda = options.lambda;
+  rep->lambda_rule = ToString(options.lambda_rule);
+  if (options.lambda_rule == LambdaRule::kFixed) return;
+  const RegularisationPath path(ne.G, ne.B, ne.yy, R, S);
+  const double base = path.scale() / double(S);
+  rep->lambda_grid = LogSpace(1e-12 * base, 1e1 * base, 53);
+  if (options.lambda_rule == LambdaRule::kGcv) {
+    for (double l : rep->lambda_grid) rep->lambda_score.push_back(path.Gcv(l * S));
+    rep->lambda = rep->lambda_grid[std::min_element(rep->lambda_score.begin(), rep->lambda_score.end()) -
+                                   rep->lambda_score.begin()];
+    return;
+  }
+  if (!hooks.cross_validate) throw hsh::Error("fit: the cv lambda rule needs the samples in one process (use gcv)");
+  int n_folds = 0;
+  std::vector<double> abs_grid;
+  for (double l : rep->lambda_grid) abs_grid.push_back(l * S);
+  const CvCurve cv = hooks.cross_validate(R, abs_grid, &n_folds);
+  rep->lambda_score = cv.mse;
+  rep->lambda = rep->lambda_grid[cv.best];
+  rep->lambda_rule += " (" + std::to_string(n_folds) + " " + ToString(options.fold_kind) + " folds)";
+}
+
+// Warnings about a rank-deficient or ill-conditioned unpenalised problem.
+void WarnAboutConditioning(int P, FitReport* rep) {
+  if (rep->lambda != 0) return;
+  if (rep->rank < P) {
+    rep->warnings.push_back("design is rank deficient (rank " + std::to_string(rep->rank) + " of " +
+                            std::to_string(P) + ", condition " + Format(rep->condition) +
+                            "): coefficients are not determined by the data; use --lambda-rule gcv|cv, "
+                            "--lambda or --regulariser smoothness, or a lower order");
+  } else if (rep->condition > 1e8) {
+    rep->warnings.push_back("design is ill-conditioned (condition " + Format(rep->condition) +
+                            "): expect noise amplification away from the samples");
+  }
+}
+
+// The coefficients from the solver that runs: normal equations, the tsqr R
+// factor, or a dense solver of the held design.
+Solution SolveCoefficients(const FitSums& sums, const NormalEquations& ne, int P, const Eigen::VectorXd& penalty,
+                           const FitOptions& options, const SampleHooks& hooks, FitReport* rep) {
+  const Solver solver = sums.solver;
+  SolverOptions solver_options = options.solver;
+  solver_options.solver = solver;
+  const bool dense = solver != Solver::kTsqr && !UsesNormalEquations(solver);
+  if (dense && !hooks.dense_solve)
+    throw hsh::Error("fit: solver " + ToString(solver) + " needs the design in one process (use llt, ldlt or tsqr)");
+  const auto ts = Clock::now();
+  Solution sol = solver == Solver::kTsqr           ? TsqrSolve(sums.tsqr, P, penalty)
+                 : UsesNormalEquations(solver) ? SolveNormalEquations(ne.G, ne.B, penalty, solver)
+                                               : hooks.dense_solve(penalty, solver_options);
+  rep->time_solve_s = Seconds(ts);
+  rep->solver_rank = sol.rank;
+  if (!sol.coefficients.allFinite())
+    throw hsh::Error("solver " + ToString(solver) + " returned non-finite coefficients: the design is rank deficient (rank " +
+                     std::to_string(rep->rank) + " of " + std::to_string(P) +
+                     "); use a rank-revealing solver (cod, svd), --lambda-rule gcv|cv or --lambda, or a lower order");
+  return sol;
+}
+
+// Degrees of freedom and covariance from one eigen-decomposition of
+// N = G + D, D = diag(penalty) (G's own, `eigG`, when there is no penalty and
+// it holds vectors): with N^+ = Q diag(inv) Q^T (eigenvalues below 1e-14 of
+// the largest dropped),
+//   dof = trace(N^+ G) = sum_kept (1 - inv_k (Q^T D Q)_kk)     (O(P^2)),
+//   covariance N^+ G N^+ = N^+ - (N^+ D^1/2)(N^+ D^1/2)^T       (rank-k updates).
+// The covariance (into the model) only when `covariance`.
+void ComputeCoefficientStatistics(const NormalEquations& ne, const internal::SymmetricEigen& eigG,
+                                  const Eigen::VectorXd& penalty, bool covariance, FitReport* rep) {
+  const int P = static_cast<int>(ne.G.rows());
+  const bool has_penalty = (penalty.array() > 0).any();
+  const bool own = has_penalty || eigG.vectors.size() == 0;
+  internal::SymmetricEigen eigN_own;
+  if (own) {
+    Eigen::MatrixXd N = ne.G;
+    N.diagonal() += penalty;
+    eigN_own = internal::EigenDecompose(N, true);
+  }
+  const internal::SymmetricEigen& eigN = own ? eigN_own : eigG;
+  const Eigen::VectorXd& ev = eigN.values;
+  const Eigen::MatrixXd& Q = eigN.vectors;
+  const double evmax = ev.maxCoeff();
+  Eigen::VectorXd inv(P);
+  for (int k = 0; k < P; ++k) inv[k] = ev[k] > 1e-14 * evmax ? 1.0 / ev[k] : 0.0;
+  rep->dof = 0;
+  const Eigen::VectorXd qdq =
+      has_penalty ? Eigen::VectorXd(Q.cwiseAbs2().transpose() * penalty) : Eigen::VectorXd::Zero(P).eval();
+  for (int k = 0; k < P; ++k)
+    if (inv[k] > 0) rep->dof += 1.0 - inv[k] * qdq[k];
+  if (!covariance) return;
+  const Eigen::MatrixXd W = Q * inv.cwiseSqrt().asDiagonal();
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(P, P);
+  cov.selfadjointView<Eigen::Lower>().rankUpdate(W);  // N^+
+  if (has_penalty) {
+    Eigen::MatrixXd Ninv = cov;
+    Ninv.triangularView<Eigen::StrictlyUpper>() = Ninv.transpose();
+    const Eigen::MatrixXd X = Ninv * penalty.cwiseSqrt().asDiagonal();
+    cov.selfadjointView<Eigen::Lower>().rankUpdate(X, -1.0);
+  }
+  cov.triangularView<Eigen::StrictlyUpper>() = cov.transpose();
+  rep->model.covariance = std::move(cov);
+}
+
+// The model (basis, coefficients, lambda, solver) and its per-channel
+// statistics: training errors and the residual variance
+// sigma2 = RSS / (S - dof). Known sigmas make the covariance absolute
+// (scale 1); otherwise it is scaled by sigma2.
+void RecordModel(const FitOptions& options, const hsh::Basis& basis, Solver solver,
+                 const std::vector<std::string>& channels, bool weighted, Eigen::MatrixXd coefficients,
+                 const ResidualSums& res, FitReport* rep) {
+  const int C = static_cast<int>(channels.size());
+  Model& m = rep->model;
+  m.family = options.family;
+  m.order = options.order;
+  m.target = options.target;
+  m.index = basis.index();
+  if (!options.columns.empty()) m.numbers["pruned_from"] = hsh::BasisSize(options.family, options.order);
+  m.coefficients = std::move(coefficients);
+  m.channels = channels;
+  m.lambda = rep->lambda;
+  m.solver = ToString(solver);
+  m.sigma2.resize(C);
+  const double dfree = double(rep->n_samples) - rep->dof;
+  for (int c = 0; c < C; ++c) {
+    ChannelFit ch;
+    ch.name = channels[c];
+    ch.train = res.errors[c].Measures();
+    ch.sigma2 = dfree > 0 ? res.rss[c] / dfree : std::numeric_limits<double>::quiet_NaN();
+    m.sigma2[c] = weighted ? 1.0 : (std::isfinite(ch.sigma2) ? ch.sigma2 : 0.0);
+    rep->channels.push_back(ch);
+  }
+  m.strings["weighted"] = weighted ? "sigma" : "none";
+}
+
+// Energy the non-reciprocal complement would add, / ||y||^2: what the
+// projection onto the reciprocal subspace removed. The residual of the joint
+// fit of [B, complement] is yy - b^T N^+ b, with N^+ a truncated eigen
+// pseudo-inverse (eigenvalues below 1e-12 of the largest dropped): an
+// estimate accurate to ~1e-12 cond^2 of ||y||^2, far below the energies it
+// reports. `rss` is the reciprocal fit's residual over all channels.
+double NonreciprocalEnergyFraction(const NormalEquations& joint, const NormalEquations& ne, const FitOptions& options,
+                                   int P, double lambda, const Eigen::VectorXd& penalty, double rss) {
+  const auto comp = hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement);
+  Eigen::MatrixXd Nf = joint.G;
+  Nf.diagonal().head(P) += penalty;
+  Nf.diagonal().tail(comp->size()) +=
+      (lambda * double(ne.n_samples)) * PenaltyWeights(comp->index(), options.regulariser);
+  const internal::SymmetricEigen eigF = internal::EigenDecompose(Nf, true);
+  const Eigen::VectorXd& evf = eigF.values;
+  const Eigen::MatrixXd z = eigF.vectors.transpose() * joint.B;
+  double explained_full = 0;
+  for (Eigen::Index k = 0; k < evf.size(); ++k)
+    if (evf[k] > 1e-12 * evf.maxCoeff()) explained_full += z.row(k).squaredNorm() / evf[k];
+  const double rss_full = std::max(0.0, ne.yy.sum() - explained_full);
+  return std::max(0.0, rss - rss_full) / std::max(ne.yy.sum(), 1e-300);
+}
+
+// The solve from the sums, as a sequence of the stages above.
+FitReport Solve(const FitSums& sums, const FitOptions& options, const std::vector<std::string>& channels,
+                bool weighted, const std::function<ResidualSums(const Eigen::MatrixXd&)>& residuals,
+                const SampleHooks& hooks) {
+  auto progress = [&](const std::string& stage, double f) {
+    if (options.progress) options.progress(stage, f);
+  };
+  const auto basis = FitBasis(options);
+  const int P = basis->size();
+  const int Pc = sums.complement ? ComplementSize(options, P) : 0;
+  HSH_CHECK(sums.complement == (Pc > 0), "fit sums: complement columns do not match the options");
+  const NormalSystem sys(sums, P, Pc);
+  const NormalEquations& ne = sys.ne();
+  const int C = static_cast<int>(ne.B.cols());
+  HSH_CHECK(static_cast<int>(channels.size()) == C, "fit sums: channel names do not match the values");
+
+  FitReport rep;
+  rep.n_samples = ne.n_samples;
+  WarnAboutSize(ne.n_samples, P, options.solver.solver, sums.solver, &rep);
+  const bool unpenalised = options.lambda_rule == LambdaRule::kFixed && options.lambda == 0;
+  const internal::SymmetricEigen eigG = AnalyseConditioning(ne.G, unpenalised, &rep);
+
+  const bool choose_lambda = options.lambda_rule != LambdaRule::kFixed;
+  if (choose_lambda) progress("choosing lambda", 0.0);
+  const Eigen::VectorXd R = PenaltyWeights(basis->index(), options.regulariser);
+  ChooseLambda(ne, R, options, hooks, &rep);
+  if (choose_lambda) progress("choosing lambda", 1.0);
+  const Eigen::VectorXd penalty = (rep.lambda * double(ne.n_samples)) * R;
+  WarnAboutConditioning(P, &rep);
+
+  progress("solving", 0.0);
+  Solution sol = SolveCoefficients(sums, ne, P, penalty, options, hooks, &rep);
+  progress("solving", 1.0);
+
+  ComputeCoefficientStatistics(ne, eigG, penalty, options.covariance && P <= kMaxCovarianceSize, &rep);
+  const ResidualSums res = residuals(sol.coefficients);
+  HSH_CHECK(res.rss.size() == C && static_cast<int>(res.errors.size()) == C, "residual sums: one per channel");
+  rep.residual_energy_fraction = res.rss.sum() / std::max(ne.yy.sum(), 1e-300);
+  RecordModel(options, *basis, sums.solver, channels, weighted, std::move(sol.coefficients), res, &rep);
+
+  if (Pc > 0) {
+    progress("complement check", 0.0);
+    rep.nonreciprocal_energy_fraction =
+        NonreciprocalEnergyFraction(sys.joint(), ne, options, P, rep.lambda, penalty, res.rss.sum());
+    progress("complement check", 1.0);
+  }
+  return rep;
+}
+
+}  // namespace
+
+Eigen::VectorXd FitRowWeights(const Measurements& data, const FitOptions& options) {
+  return TargetRowWeights(data, options.target, options.use_sigma);
+}
+
+Solver FitSolver(const FitOptions& options, Eigen::Index S, bool streaming) {
+  Solver solver = options.solver.solver;
+  const double P = options.columns.empty() ? hsh::BasisSize(options.family, options.order, hsh::Part::kReciprocal)
+                                            : double(options.columns.size());
+  if (solver == Solver::kQr && double(S) * P > kMaxHeldDesign) solver = Solver::kTsqr;
+  if (streaming && solver != Solver::kTsqr && !UsesNormalEquations(solver))
+    throw hsh::Error("solver " + ToString(solver) + " holds the whole design: a fit from sums needs llt, ldlt or tsqr");
+  return solver;
+}
+
+FitSums AccumulateFitSums(const Measurements& data, const FitOptions& options, Solver solver) {
+  FitOptions no_folds = options;
+  no_folds.lambda_rule = LambdaRule::kFixed;
+  no_folds.validate = false;
+  return AccumulateSums(PrepareFitProblem(data, no_folds), *FitBasis(options), solver);
+}
+
+void CombineFitSums(FitSums* sums, const FitSums& other) {
+  HSH_CHECK(sums->solver == other.solver && sums->complement == other.complement, "fit sums of different fits");
+  if (sums->solver == Solver::kTsqr) {
+    TsqrCombine(&sums->tsqr, other.tsqr);
+  } else {
+    for (auto [a, b] : {std::pair{&sums->ne, &other.ne}, std::pair{&sums->joint, &other.joint}}) {
+      if (b->G.size() == 0) continue;
+      a->G += b->G;
+      a->B += b->B;
+      a->yy += b->yy;
+    }
+  }
+  sums->ne.n_samples += other.ne.n_samples;
+  sums->joint.n_samples += other.joint.n_samples;
+}
+
+void ResidualSums::Add(const ResidualSums& part) {
+  if (rss.size() == 0) {
+    *this = part;
+    return;
+  }
+  HSH_CHECK(rss.size() == part.rss.size(), "residual sums of different channel counts");
+  rss += part.rss;
+  for (size_t c = 0; c < errors.size(); ++c) errors[c].Add(part.errors[c]);
+}
+
+ResidualSums FitResiduals(const Measurements& data, const FitOptions& options, const Eigen::MatrixXd& coefficients) {
+  FitOptions no_folds = options;
+  no_folds.lambda_rule = LambdaRule::kFixed;
+  no_folds.validate = false;
+  const FitProblem p = PrepareFitProblem(data, no_folds);
+  return ResidualsOf(PredictRows(*FitBasis(options), data.x, coefficients, p.w), p);
+}
+
+FitReport SolveFitSums(const FitSums& sums, const FitOptions& options, const std::vector<std::string>& channels,
+                       bool weighted, const std::function<ResidualSums(const Eigen::MatrixXd&)>& residuals) {
+  if (const std::string why = options.Invalid(); !why.empty()) throw hsh::Error("fit options: " + why);
+  return Solve(sums, options, channels, weighted, residuals, SampleHooks{});
+}
+
+void FinishFitReport(FitReport* report, const FitOptions& options, const PhysicalCheck* physics,
+                     double total_seconds) {
+  FitReport& rep = *report;
+  Model& m = rep.model;
+  if (physics) {
+    rep.physics = *physics;
+    rep.physics_checked = true;
+    if (rep.physics.min_value < 0)
+      rep.warnings.push_back("model is negative somewhere (min " + Format(rep.physics.min_value) + " sr^-1 on " +
+                             Format(100 * rep.physics.negative_fraction) + " % of the check grid)");
+    if (rep.physics.albedo_max > 1)
+      rep.warnings.push_back("directional albedo exceeds 1 (max " + Format(rep.physics.albedo_max) +
+                             " at theta_i = " + Format(rep.physics.albedo_max_theta_i * 180 / hsh::kPi) + " deg)");
+  }
+
+  // Provenance and statistics in the model file.
+  m.numbers["n_samples"] = double(rep.n_samples);
+  m.numbers["condition"] = rep.condition;
+  m.numbers["rank"] = rep.rank;
+  if (rep.solver_rank >= 0) m.numbers["solver_rank"] = rep.solver_rank;
+  m.numbers["dof"] = rep.dof;
+  m.numbers["residual_energy_fraction"] = rep.residual_energy_fraction;
+  if (rep.nonreciprocal_energy_fraction >= 0) m.numbers["nonreciprocal_energy_fraction"] = rep.nonreciprocal_energy_fraction;
+  const ErrorMeasures train = rep.MeanTrain();
+  m.numbers["train_rms"] = train.rms;
+  m.numbers["train_nrmse"] = train.nrmse;
+  m.numbers["train_rel_rms"] = train.rel_rms;
+  if (rep.physics_checked) {
+    m.numbers["check_min_value"] = rep.physics.min_value;
+    m.numbers["check_albedo_max"] = rep.physics.albedo_max;
+    m.numbers["check_far_fraction"] = rep.physics.far_fraction;
+  }
+  m.strings["regulariser"] = ToString(options.regulariser);
+  m.strings["lambda_rule"] = rep.lambda_rule;
+  if (options.solver.loss != Loss::kNone) m.strings["loss"] = ToString(options.solver.loss);
+  std::string warn;
+  for (const auto& s : rep.warnings) warn += (warn.empty() ? "" : "; ") + s;
+  if (!warn.empty()) m.strings["warnings"] = warn;
+  SetStatus(&rep);
+  rep.time_total_s = total_seconds;
+  m.numbers["time_build_s"] = rep.time_build_s;
+  m.numbers["time_solve_s"] = rep.time_solve_s;
+  m.numbers["time_s"] = rep.time_total_s;
+}
+
+namespace {
+
+// Per-channel sigmas that differ between channels need one weighting each:
+// the channels are fitted one by one and merged.
+FitReport FitChannelsOneByOne(const Measurements& data, const FitOptions& options) {
+  FitReport merged;
+  for (int c = 0; c < data.n_channels(); ++c) {
+    FitReport r = Fit(data.Channel(c), options);
+    if (c == 0) {
+      merged = r;
+      continue;
+    }
+    merged.channels.push_back(r.channels[0]);
+    Eigen::MatrixXd coef(r.model.coefficients.rows(), merged.model.coefficients.cols() + 1);
+    coef << merged.model.coefficients, r.model.coefficients;
+    merged.model.coefficients = coef;
+    merged.model.channels.push_back(r.model.channels[0]);
+    Eigen::VectorXd s2(merged.model.sigma2.size() + r.model.sigma2.size());
+    s2 << merged.model.sigma2, r.model.sigma2;
+    merged.model.sigma2 = s2;
+    for (const auto& w : r.warnings) merged.warnings.push_back(data.channels[c] + ": " + w);
+  }
+  merged.warnings.push_back("per-channel sigmas: channels fitted one by one (covariance is channel 0's)");
+  return merged;
+}
+
+// The design a dense solver holds (empty for the streaming solvers) and the
+// sums every solve works from: normal equations of the held design, or the
+// streamed normal equations / R factor.
+struct DesignAndSums {
+  Eigen::MatrixXd A;
+  FitSums sums;
+  double zero_fraction = -1;  // exact zeros in A (when held)
+};
+
+DesignAndSums BuildDesignOrSums(const FitProblem& p, const hsh::Basis& basis, Solver solver) {
+  DesignAndSums d;
+  const bool hold_design = !UsesNormalEquations(solver) && solver != Solver::kTsqr;
+  if (!hold_design) {
+    d.sums = AccumulateSums(p, basis, solver);
+    return d;
+  }
+  d.A = BuildDesignMatrix(basis, p.data.x, p.w);
+  d.sums.solver = solver;
+  d.sums.ne.G = Gram(d.A);
+  d.sums.ne.B = d.A.transpose() * p.Yw;
+  d.sums.ne.yy = p.Yw.colwise().squaredNorm().transpose();
+  d.sums.ne.n_samples = p.data.size();
+  if (ComplementSize(p.options, basis.size()) > 0) {
+    const auto comp = hsh::MakeBasis(p.options.family, p.options.order, hsh::Part::kComplement);
+    d.sums.complement = true;
+    d.sums.joint = AccumulateNormalEquations({&basis, comp.get()}, p.data.x, p.Y, p.w);
+  }
+  d.zero_fraction = double((d.A.array() == 0.0).count()) / double(std::max<Eigen::Index>(d.A.size(), 1));
+  return d;
+}
+
+// Held-out errors at the chosen lambda: every sample predicted by the fit
+// without its fold (the options' validation folds, else the problem's), in
+// BRDF units; recorded in the report and the model's attributes.
+void ValidateHeldOut(const FitProblem& p, const hsh::Basis& basis, FitReport* rep) {
+  const FitOptions& options = p.options;
+  std::vector<int> fold = options.validation_fold.empty() ? p.fold : options.validation_fold;
+  int n_folds = p.n_folds;
+  if (!options.validation_fold.empty()) {
+    if (static_cast<Eigen::Index>(fold.size()) != p.data.size())
+      throw hsh::Error("fit: " + std::to_string(fold.size()) + " validation folds for " +
+                       std::to_string(p.data.size()) + " samples");
+    n_folds = *std::max_element(fold.begin(), fold.end()) + 1;
+  }
+  const Eigen::VectorXd R = PenaltyWeights(basis.index(), options.regulariser);
+  Eigen::MatrixXd held =
+      CrossValidatedPredictions(basis, p.data.x, p.Y, p.w, fold, n_folds, R, rep->lambda * double(p.data.size()));
+  if (options.target == Target::kBrdfCosCos) held = CosCos(p.data.x).cwiseInverse().asDiagonal() * held;
+  const int C = static_cast<int>(p.f.cols());
+  for (int c = 0; c < C; ++c) rep->validation.push_back(MeasureErrors(held.col(c), p.f.col(c)));
+  rep->validation_folds = std::to_string(n_folds) + " " + ToString(options.fold_kind) + " folds";
+  Model& m = rep->model;
+  const ErrorMeasures mean = rep->MeanValidation();
+  m.numbers["validation_rel_rms"] = mean.rel_rms;
+  m.numbers["validation_nrmse"] = mean.nrmse;
+  m.strings["validation_folds"] = rep->validation_folds;
+}
+
+}  // namespace
+
+FitReport Fit(const Measurements& data, const FitOptions& options) {
+  const auto t0 = Clock::now();
+  if (const std::string why = options.Invalid(); !why.empty()) throw hsh::Error("fit options: " + why);
+  auto progress = [&](const std::string& stage, double f) {
+    if (options.progress) options.progress(stage, f);
+  };
+  if (options.use_sigma && data.sigma.cols() > 1 && data.n_channels() > 1) {
+    FitReport merged = FitChannelsOneByOne(data, options);
+    SetStatus(&merged);
+    merged.time_total_s = Seconds(t0);
+    return merged;
+  }
+
+  const FitProblem problem = PrepareFitProblem(data, options);
+  const auto basis = FitBasis(options);
+  const Solver solver = FitSolver(options, data.size(), false);
+
+  progress("building design", 0.0);
+  const auto tb = Clock::now();
+  const DesignAndSums design = BuildDesignOrSums(problem, *basis, solver);
+  const double time_build = Seconds(tb);
+  progress("building design", 1.0);
+
+  SampleHooks hooks;
+  hooks.dense_solve = [&](const Eigen::VectorXd& penalty, const SolverOptions& so) {
+    return SolveLeastSquares(design.A, problem.Yw, penalty, so);
+  };
+  hooks.cross_validate = [&](const Eigen::VectorXd& R, const std::vector<double>& abs_grid, int* n_folds) {
+    *n_folds = problem.n_folds;
+    return CrossValidate(*basis, data.x, problem.Y, problem.w, problem.fold, problem.n_folds, R, abs_grid);
+  };
+  auto residuals = [&](const Eigen::MatrixXd& c) {
+    return ResidualsOf(design.A.size() ? Eigen::MatrixXd(design.A * c) : PredictRows(*basis, data.x, c, problem.w),
+                       problem);
+  };
+  FitReport rep = Solve(design.sums, options, data.channels, problem.weighted(), residuals, hooks);
+  rep.time_build_s = time_build;
+  rep.design_zero_fraction = design.zero_fraction;
+
+  if (options.validate) {
+    progress("validating", 0.0);
+    ValidateHeldOut(problem, *basis, &rep);
+    progress("validating", 1.0);
+  }
+  PhysicalCheck physics;
+  if (options.physical_checks) {
+    progress("physical checks", 0.0);
+    physics = CheckPhysics(rep.model, data);
+    progress("physical checks", 1.0);
+  }
+  FinishFitReport(&rep, options, options.physical_checks ? &physics : nullptr, Seconds(t0));
+  return rep;
+}
+
+FitReport TryFit(const Measurements& data, const FitOptions& options) {
+  if (const std::string why = options.Invalid(); !why.empty()) throw hsh::Error("fit options: " + why);
+  try {
+    return Fit(data, options);
+  } catch (const hsh::Error& e) {
+    FitReport failed;
+    failed.status = FitStatus::kFailed;
+    failed.message = e.what();
+    failed.n_samples = data.size();
+    return failed;
+  }
+}
+
+}  // namespace hshfit

@@ -1,0 +1,210 @@
+#include "hshfit/model_file.h"
+
+#include <openssl/evp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <set>
+
+#include "internal/hdf5_util.h"
+#include "internal/model_datasets.h"
+#include "hsh/error.h"
+
+namespace hshfit {
+namespace {
+
+constexpr const char* kFormat = "hsh-model";
+constexpr int kFormatVersion = 1;
+// Root attributes with a field of their own in Model; every other root
+// attribute is a Model::numbers or Model::strings entry.
+const std::set<std::string> kReserved = {"format", "format_version", "basis", "order",
+                                         "target", "channels",       "lambda", "solver"};
+// Models whose full basis is larger than this are rejected on reading: the
+// index check builds the basis (helmholtz-hsh order 40 has 1.4e6 functions).
+constexpr long long kMaxBasisSize = 5'000'000;
+
+using IntMatrix = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic>;
+
+template <typename T>
+T Parse(const h5::File& f, const std::string& what, T (*parse)(const std::string&),
+        const std::string& text) {
+  try {
+    return parse(text);
+  } catch (const hsh::Error& e) {
+    f.Fail(what, e.what());
+  }
+}
+
+void ReadCoefficients(const h5::File& f, Model* m) {
+  const Eigen::Index k = m->n_coefficients();
+  if (f.Shape("/model/coefficients").size() != 2)
+    f.Fail("/model/coefficients", "expected a 2-D dataset [K, C]");
+  m->coefficients = f.ReadDoubles("/model/coefficients");
+  if (m->coefficients.rows() != k)
+    f.Fail("/model/coefficients", std::to_string(m->coefficients.rows()) +
+                                      " rows, /model/index has K = " + std::to_string(k));
+  if (m->coefficients.cols() == 0) f.Fail("/model/coefficients", "no channels (C = 0)");
+  if (!m->coefficients.allFinite()) f.Fail("/model/coefficients", "contains NaN or inf");
+  if (static_cast<Eigen::Index>(m->channels.size()) != m->coefficients.cols())
+    f.Fail("attribute channels", std::to_string(m->channels.size()) + " names for " +
+                                     std::to_string(m->coefficients.cols()) + " coefficient columns");
+
+  if (f.HasObject("/model/covariance")) {
+    m->covariance = f.ReadDoubles("/model/covariance");
+    if (m->covariance.rows() != k || m->covariance.cols() != k)
+      f.Fail("/model/covariance", "expected shape [K, K] with K = " + std::to_string(k));
+  }
+  if (f.HasObject("/model/sigma2")) {
+    if (f.Shape("/model/sigma2").size() != 1) f.Fail("/model/sigma2", "expected a 1-D dataset [C]");
+    m->sigma2 = f.ReadDoubles("/model/sigma2").col(0);
+    if (m->sigma2.size() != m->coefficients.cols())
+      f.Fail("/model/sigma2", "length " + std::to_string(m->sigma2.size()) + ", expected C = " +
+                                  std::to_string(m->coefficients.cols()));
+  }
+}
+
+}  // namespace
+
+void ReadModelAttributes(const h5::File& f, Model* out) {
+  Model& m = *out;
+  m.family = Parse(f, "attribute basis", hsh::FamilyFromString, f.ReadString("/", "basis"));
+  const long long order = f.ReadInteger("/", "order");
+  if (order < 0 || order > hsh::kMaxOrder)
+    f.Fail("attribute order", std::to_string(order) + " out of range [0, " +
+                                  std::to_string(hsh::kMaxOrder) + "]");
+  m.order = static_cast<int>(order);
+  if (hsh::BasisSize(m.family, m.order) > kMaxBasisSize)
+    f.Fail("attribute order", "basis " + hsh::ToString(m.family) + " of order " +
+                                  std::to_string(order) + " is too large");
+  if (f.HasAttribute("/", "target"))
+    m.target = Parse(f, "attribute target", TargetFromString, f.ReadString("/", "target"));
+  if (!f.HasAttribute("/", "channels")) f.Fail("attribute channels", "missing");
+  m.channels = f.ReadStrings("/", "channels");
+  if (f.HasAttribute("/", "lambda")) m.lambda = f.ReadDouble("/", "lambda");
+  if (!std::isfinite(m.lambda) || m.lambda < 0) f.Fail("attribute lambda", "must be finite and >= 0");
+  if (f.HasAttribute("/", "solver")) m.solver = f.ReadString("/", "solver");
+
+  for (const std::string& name : f.AttributeNames("/")) {
+    if (kReserved.count(name)) continue;
+    switch (f.KindOfAttribute("/", name)) {
+      case h5::AttributeKind::kFloat:
+      case h5::AttributeKind::kInteger:
+        m.numbers[name] = f.ReadDouble("/", name);
+        break;
+      case h5::AttributeKind::kString:
+        m.strings[name] = f.ReadString("/", name);
+        break;
+      default:
+        break;  // other kinds (arrays, compounds) carry nothing Model keeps
+    }
+  }
+}
+
+void ReadModelIndex(const h5::File& f, Model* m) {
+  const IntMatrix index = f.ReadIntegers("/model/index");
+  if (f.Shape("/model/index").size() != 2 || index.cols() != 4)
+    f.Fail("/model/index", "expected shape [K, 4]");
+  if (index.rows() == 0) f.Fail("/model/index", "empty dataset (no coefficients)");
+  m->index.clear();
+  for (Eigen::Index r = 0; r < index.rows(); ++r)
+    m->index.push_back({index(r, 0), index(r, 1), index(r, 2), index(r, 3)});
+}
+
+void CheckModelIndex(const h5::File& f, const Model& m) {
+  try {
+    m.MakeBasis();
+  } catch (const hsh::Error& e) {
+    f.Fail("/model/index", e.what());
+  }
+}
+
+Model ReadModel(const std::string& path) {
+  const h5::File f = h5::File::OpenRead(path);
+  h5::CheckFormat(f, kFormat, kFormatVersion);
+  Model m;
+  ReadModelAttributes(f, &m);
+  ReadModelIndex(f, &m);
+  ReadCoefficients(f, &m);
+  CheckModelIndex(f, m);
+  return m;
+}
+
+void CheckModelAttributes(const std::string& path, const Model& m) {
+  auto fail = [&](const std::string& what) { throw hsh::Error(path + ": " + what); };
+  for (const auto& [name, v] : m.numbers) {
+    (void)v;
+    if (kReserved.count(name) || m.strings.count(name))
+      fail("attribute name '" + name + "' is reserved or used twice");
+  }
+  for (const auto& [name, v] : m.strings) {
+    (void)v;
+    if (kReserved.count(name)) fail("attribute name '" + name + "' is reserved");
+  }
+  try {
+    m.MakeBasis();
+  } catch (const hsh::Error& e) {
+    fail(e.what());
+  }
+}
+
+void WriteModelAttributes(h5::File& f, const Model& m, const std::string& format, int version) {
+  h5::WriteFormat(f, format, version);
+  f.WriteString("/", "basis", hsh::ToString(m.family));
+  f.WriteInteger("/", "order", m.order);
+  f.WriteString("/", "target", ToString(m.target));
+  f.WriteStrings("/", "channels", m.channels);
+  f.WriteDouble("/", "lambda", m.lambda);
+  f.WriteString("/", "solver", m.solver);
+  for (const auto& [name, v] : m.numbers) f.WriteDouble("/", name, v);
+  for (const auto& [name, v] : m.strings) f.WriteString("/", name, v);
+  IntMatrix index(m.n_coefficients(), 4);
+  for (int k = 0; k < m.n_coefficients(); ++k)
+    index.row(k) << m.index[k].n, m.index[k].m, m.index[k].p, m.index[k].q;
+  f.CreateGroup("/model");
+  f.WriteIntegers("/model/index", index);
+}
+
+void WriteModel(const std::string& path, const Model& m) {
+  auto fail = [&](const std::string& what) { throw hsh::Error(path + ": " + what); };
+  if (m.coefficients.rows() != m.n_coefficients() || m.coefficients.cols() == 0)
+    fail("coefficients must be K x C with K = " + std::to_string(m.n_coefficients()) + ", C > 0");
+  if (static_cast<Eigen::Index>(m.channels.size()) != m.coefficients.cols())
+    fail(std::to_string(m.channels.size()) + " channel names for " +
+         std::to_string(m.coefficients.cols()) + " coefficient columns");
+  CheckModelAttributes(path, m);
+  h5::WriteAtomically(path, [&](h5::File& f) {
+    WriteModelAttributes(f, m, kFormat, kFormatVersion);
+    f.WriteDoubles("/model/coefficients", m.coefficients, 2);
+    if (m.covariance.size()) f.WriteDoubles("/model/covariance", m.covariance, 2);
+    if (m.sigma2.size()) f.WriteDoubles("/model/sigma2", m.sigma2, 1);
+  });
+}
+
+std::string Sha256File(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw hsh::Error(path + ": cannot open for reading");
+  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
+  if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1)
+    throw hsh::Error(path + ": SHA-256 unavailable");
+  std::vector<char> buf(1 << 16);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    const std::streamsize got = in.gcount();
+    if (got > 0) EVP_DigestUpdate(ctx.get(), buf.data(), static_cast<size_t>(got));
+  }
+  if (in.bad()) throw hsh::Error(path + ": read error");
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  EVP_DigestFinal_ex(ctx.get(), digest, &len);
+  static const char* kHex = "0123456789abcdef";
+  std::string hex;
+  for (unsigned int k = 0; k < len; ++k) {
+    hex += kHex[digest[k] >> 4];
+    hex += kHex[digest[k] & 15];
+  }
+  return hex;
+}
+
+}  // namespace hshfit

@@ -1,0 +1,278 @@
+#include "internal/cv_problem.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "hsh/error.h"
+#include "hshfit/design_matrix.h"
+#include "hshfit/fit.h"
+#include "hshfit/model_evaluation.h"
+#include "hshfit/regularisation.h"
+
+namespace hshfit::internal {
+namespace {
+
+// Eigenvalues of N below this fraction of the largest are dropped in the
+// pseudo-inverse (directions neither determined by the data nor penalised:
+// lambda = 0 on gonio data), as in RegularisationPath.
+constexpr double kPinvThreshold = 1e-13;
+// Cholesky is used when every pivot is above this fraction of the largest
+// diagonal entry (well away from the pseudo-inverse's threshold).
+constexpr double kCholeskyPivot = 1e-10;
+
+Eigen::MatrixXd Sub(const Eigen::MatrixXd& M, const std::vector<int>& cols) {
+  const Eigen::Index n = static_cast<Eigen::Index>(cols.size());
+  Eigen::MatrixXd out(n, n);
+  for (Eigen::Index b = 0; b < n; ++b)
+    for (Eigen::Index a = 0; a < n; ++a) out(a, b) = M(cols[a], cols[b]);
+  return out;
+}
+
+Eigen::MatrixXd Rows(const Eigen::MatrixXd& M, const std::vector<int>& cols) {
+  Eigen::MatrixXd out(cols.size(), M.cols());
+  for (size_t a = 0; a < cols.size(); ++a) out.row(a) = M.row(cols[a]);
+  return out;
+}
+
+}  // namespace
+
+Eigen::MatrixXd SolvePenalised(const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty, const Eigen::MatrixXd& B,
+                               Eigen::MatrixXd* inverse) {
+  Eigen::MatrixXd N = G;
+  N.diagonal() += penalty;
+  {
+    // Cholesky pivots L_jj^2 bound the smallest eigenvalue from above: a
+    // pivot below kCholeskyPivot max_j N_jj flags a nearly singular N.
+    const Eigen::LLT<Eigen::MatrixXd> llt(N);
+    if (llt.info() == Eigen::Success &&
+        llt.matrixLLT().diagonal().array().square().minCoeff() > kCholeskyPivot * N.diagonal().maxCoeff()) {
+      if (inverse) *inverse = llt.solve(Eigen::MatrixXd::Identity(N.rows(), N.cols()));
+      return llt.solve(B);
+    }
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(N);
+  if (eig.info() != Eigen::Success) throw hsh::Error("cross-validation: eigen-decomposition failed");
+  const Eigen::VectorXd& ev = eig.eigenvalues();
+  const double top = std::max(ev.maxCoeff(), 1e-300);
+  Eigen::VectorXd inv(ev.size());
+  for (Eigen::Index k = 0; k < ev.size(); ++k) inv[k] = ev[k] > kPinvThreshold * top ? 1.0 / ev[k] : 0.0;
+  const Eigen::MatrixXd& V = eig.eigenvectors();
+  if (inverse) *inverse = V * inv.asDiagonal() * V.transpose();
+  return V * (inv.asDiagonal() * (V.transpose() * B));
+}
+
+std::vector<int> FirstColumns(int n) {
+  std::vector<int> c(std::max(n, 0));
+  std::iota(c.begin(), c.end(), 0);
+  return c;
+}
+
+ScoreSetup MakeScoreSetup(const Measurements& data, const std::vector<int>& fold, int n_folds, double max_theta) {
+  ScoreSetup s;
+  const Eigen::Index S = data.size();
+  HSH_CHECK(static_cast<Eigen::Index>(fold.size()) == S, "one fold per sample");
+  s.fold = fold;
+  s.n_folds = n_folds;
+  s.rows.resize(n_folds);
+  for (Eigen::Index k = 0; k < S; ++k) s.rows[fold[k]].push_back(k);
+  for (int k = 0; k < n_folds; ++k)
+    if (s.rows[k].empty()) throw hsh::Error("model selection: cross-validation fold " + std::to_string(k) + " is empty");
+  s.f = data.BrdfValues();
+  const double floor = 0.01 * s.f.cwiseAbs().mean();
+  s.inv_d = s.f.cwiseAbs().cwiseMax(std::max(floor, 1e-300)).cwiseInverse();
+  s.fold_scored.assign(n_folds, 0);
+  for (Eigen::Index k = 0; k < S; ++k) {
+    if (data.x.theta_i[k] > max_theta || data.x.theta_o[k] > max_theta) {
+      s.inv_d.row(k).setZero();  // outside the score domain
+    } else {
+      ++s.n_scored;
+      ++s.fold_scored[fold[k]];
+    }
+  }
+  if (s.n_scored == 0) throw hsh::Error("model selection: no sample inside the score domain (theta <= max)");
+  return s;
+}
+
+CvScore ScoreOf(const ScoreSetup& setup, int n_channels, const std::vector<double>& fold_errors) {
+  const int K = setup.n_folds;
+  double total = 0;
+  for (double e : fold_errors) total += e;
+  CvScore r;
+  r.score = std::sqrt(total / (double(setup.n_scored) * n_channels));
+  std::vector<double> mse(K);
+  double mean = 0;
+  for (int k = 0; k < K; ++k) {
+    mse[k] = fold_errors[k] / (double(std::max<Eigen::Index>(setup.fold_scored[k], 1)) * n_channels);
+    mean += mse[k] / K;
+  }
+  double var = 0;
+  for (double v : mse) var += (v - mean) * (v - mean);
+  var /= std::max(1, K - 1);
+  r.se = std::sqrt(var / K) / (2 * std::max(r.score, 1e-300));
+  return r;
+}
+
+CvProblem::CvProblem(const Measurements& data, const hsh::Basis& basis, Target target, const ScoreSetup& setup,
+                     bool use_sigma)
+    : setup_(setup), target_(target), S_(data.size()) {
+  const int C = data.n_channels();
+  cc_ = CosCos(data.x);
+  const Eigen::MatrixXd Y = TargetValues(data, target);
+  w_ = TargetRowWeights(data, target, use_sigma);
+  weighted_ = w_.size() > 0;
+  const Eigen::MatrixXd A = BuildDesignMatrix(basis, data.x, w_);
+  const Eigen::MatrixXd Yw = weighted_ ? Eigen::MatrixXd(w_.asDiagonal() * Y) : Y;
+  const int P = basis.size();
+  R_ = PenaltyWeights(basis.index(), Regulariser::kSmoothness);
+  index_ = basis.index();
+  G_ = Eigen::MatrixXd::Zero(P, P);
+  B_ = Eigen::MatrixXd::Zero(P, C);
+  yy_ = Eigen::VectorXd::Zero(C);
+  const int K = setup.n_folds;
+  Gk_.resize(K);
+  Bk_.resize(K);
+  Ak_.resize(K);
+  yyk_.resize(K);
+  for (int k = 0; k < K; ++k) {
+    const auto& rows = setup.rows[k];
+    const Eigen::Index n = static_cast<Eigen::Index>(rows.size());
+    Eigen::MatrixXd a(n, P), y(n, C);
+    for (Eigen::Index r = 0; r < n; ++r) {
+      a.row(r) = A.row(rows[r]);
+      y.row(r) = Yw.row(rows[r]);
+    }
+    Gk_[k] = Eigen::MatrixXd::Zero(P, P);
+    Gk_[k].selfadjointView<Eigen::Lower>().rankUpdate(a.transpose());
+    Gk_[k].triangularView<Eigen::StrictlyUpper>() = Gk_[k].transpose();
+    Bk_[k] = a.transpose() * y;
+    yyk_[k] = y.colwise().squaredNorm().transpose();
+    G_ += Gk_[k];
+    B_ += Bk_[k];
+    yy_ += yyk_[k];
+    Ak_[k] = std::move(a);
+  }
+}
+
+double CvProblem::LambdaScale(int n) const {
+  const double r = R_.head(n).sum();
+  return r > 0 ? G_.topLeftCorner(n, n).trace() / (double(S_) * r) : 1.0;
+}
+
+double CvProblem::ToBrdf(double v, Eigen::Index s) const {
+  if (weighted_) v /= w_[s];
+  if (target_ == Target::kBrdfCosCos) v /= cc_[s];
+  return v;
+}
+
+double CvProblem::HeldOutError(int k, const std::vector<int>& cols, const Eigen::MatrixXd& c) const {
+  const auto& rows = setup_.rows[k];
+  Eigen::MatrixXd a(rows.size(), cols.size());
+  bool prefix = true;
+  for (size_t j = 0; j < cols.size() && prefix; ++j) prefix = cols[j] == static_cast<int>(j);
+  if (prefix) {
+    a = Ak_[k].leftCols(cols.size());
+  } else {
+    for (size_t j = 0; j < cols.size(); ++j) a.col(j) = Ak_[k].col(cols[j]);
+  }
+  const Eigen::MatrixXd pred = a * c;  // weighted target units
+  double e = 0;
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const Eigen::Index s = rows[r];
+    for (Eigen::Index ch = 0; ch < pred.cols(); ++ch) {
+      const double d = (ToBrdf(pred(r, ch), s) - setup_.f(s, ch)) * setup_.inv_d(s, ch);
+      e += d * d;
+    }
+  }
+  return e;
+}
+
+std::vector<std::vector<double>> CvProblem::PrefixFoldErrors(int n, const std::vector<double>& lambdas) const {
+  const int K = setup_.n_folds;
+  const std::vector<int> cols = FirstColumns(n);
+  const Eigen::VectorXd R = R_.head(n);
+  std::vector<std::vector<double>> err(lambdas.size(), std::vector<double>(K, 0.0));
+  for (int k = 0; k < K; ++k) {
+    const Eigen::Index n_train = S_ - static_cast<Eigen::Index>(setup_.rows[k].size());
+    const RegularisationPath path(G_.topLeftCorner(n, n) - Gk_[k].topLeftCorner(n, n), B_.topRows(n) - Bk_[k].topRows(n),
+                                  yy_ - yyk_[k], R, n_train);
+    for (size_t l = 0; l < lambdas.size(); ++l) err[l][k] = HeldOutError(k, cols, path.Solve(lambdas[l] * double(n_train)));
+  }
+  return err;
+}
+
+std::vector<double> CvProblem::FoldErrors(const std::vector<int>& cols, double lambda) const {
+  const int K = setup_.n_folds;
+  std::vector<double> err(K);
+  Eigen::VectorXd R(cols.size());
+  for (size_t j = 0; j < cols.size(); ++j) R[j] = R_[cols[j]];
+  const Eigen::MatrixXd Gs = Sub(G_, cols), Bs = Rows(B_, cols);
+  for (int k = 0; k < K; ++k) {
+    const Eigen::Index n_train = S_ - static_cast<Eigen::Index>(setup_.rows[k].size());
+    err[k] = HeldOutError(k, cols, SolvePenalised(Gs - Sub(Gk_[k], cols), (lambda * double(n_train)) * R,
+                                                  Bs - Rows(Bk_[k], cols)));
+  }
+  return err;
+}
+
+Eigen::MatrixXd CvProblem::HeldOutBrdf(const std::vector<int>& cols, double lambda) const {
+  Eigen::MatrixXd out(S_, B_.cols());
+  Eigen::VectorXd R(cols.size());
+  for (size_t j = 0; j < cols.size(); ++j) R[j] = R_[cols[j]];
+  const Eigen::MatrixXd Gs = Sub(G_, cols), Bs = Rows(B_, cols);
+  for (int k = 0; k < setup_.n_folds; ++k) {
+    const auto& rows = setup_.rows[k];
+    const Eigen::Index n_train = S_ - static_cast<Eigen::Index>(rows.size());
+    const Eigen::MatrixXd c =
+        SolvePenalised(Gs - Sub(Gk_[k], cols), (lambda * double(n_train)) * R, Bs - Rows(Bk_[k], cols));
+    Eigen::MatrixXd a(rows.size(), cols.size());
+    for (size_t j = 0; j < cols.size(); ++j) a.col(j) = Ak_[k].col(cols[j]);
+    const Eigen::MatrixXd pred = a * c;
+    for (size_t r = 0; r < rows.size(); ++r) {
+      const Eigen::Index s = rows[r];
+      for (Eigen::Index ch = 0; ch < pred.cols(); ++ch) {
+        out(s, ch) = ToBrdf(pred(r, ch), s);
+      }
+    }
+  }
+  return out;
+}
+
+Eigen::MatrixXd CvProblem::Gram(const std::vector<int>& cols) const { return Sub(G_, cols); }
+
+Eigen::MatrixXd CvProblem::Rhs(const std::vector<int>& cols) const { return Rows(B_, cols); }
+
+std::vector<int> CvProblem::ColumnsOf(const std::vector<hsh::BasisIndex>& keep) const {
+  std::vector<int> cols;
+  for (const auto& b : keep) {
+    const auto it = std::find(index_.begin(), index_.end(), b);
+    if (it == index_.end())
+      throw hsh::Error("function (" + std::to_string(b.n) + ", " + std::to_string(b.m) + ", " + std::to_string(b.p) +
+                       ", " + std::to_string(b.q) + ") is not in the basis");
+    cols.push_back(static_cast<int>(it - index_.begin()));
+  }
+  return cols;
+}
+
+Eigen::MatrixXd CvProblem::FitAll(const std::vector<int>& cols, double lambda, Eigen::MatrixXd* se) const {
+  const Eigen::MatrixXd G = Sub(G_, cols), B = Rows(B_, cols);
+  Eigen::VectorXd pen(cols.size());
+  for (size_t j = 0; j < cols.size(); ++j) pen[j] = lambda * double(S_) * R_[cols[j]];
+  Eigen::MatrixXd Ninv;
+  const Eigen::MatrixXd c = SolvePenalised(G, pen, B, se ? &Ninv : nullptr);
+  if (se) {
+    const Eigen::VectorXd v = (Ninv * G * Ninv).diagonal().cwiseMax(0.0);
+    const double dfree = std::max<double>(1.0, double(S_) - double(cols.size()));
+    se->resize(c.rows(), c.cols());
+    for (Eigen::Index ch = 0; ch < c.cols(); ++ch) {
+      // RSS = yy - 2 c^T B + c^T G c (weighted).
+      const Eigen::VectorXd cc = c.col(ch);
+      const double rss = std::max(0.0, yy_[ch] - 2 * cc.dot(B.col(ch)) + cc.dot(G * cc));
+      se->col(ch) = (v * (rss / dfree)).cwiseSqrt();
+    }
+  }
+  return c;
+}
+
+}  // namespace hshfit::internal

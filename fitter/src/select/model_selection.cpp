@@ -1,0 +1,340 @@
+#include "hshfit/model_selection.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <utility>
+#include <sstream>
+
+#include "internal/cv_problem.h"
+#include "hsh/basis.h"
+#include "hsh/error.h"
+#include "hshfit/regularisation.h"
+#include "internal/text_format.h"
+
+namespace hshfit {
+namespace {
+
+// Stop raising the order once this many consecutive orders failed to beat
+// the best score of the family: the one-SE rule will not pick them, and the
+// CV curve of a nested family is unimodal up to noise.
+constexpr int kPatience = 3;
+// At most this many candidates are fitted and checked when looking for a
+// physically plausible one (each costs a design build and the checks).
+constexpr int kMaxPhysicsTries = 12;
+// Relative lambda grid (times trace(G)/(S trace(R)) of the order's
+// problem), with lambda = 0 in front.
+const std::vector<double>& RelativeLambdas() {
+  static const std::vector<double> g = [] {
+    std::vector<double> v = {0.0};
+    for (double l : LogSpace(1e-9, 1e1, 11)) v.push_back(l);
+    return v;
+  }();
+  return g;
+}
+
+std::string Name(const Candidate& c) {
+  return hsh::ToString(c.family) + " order " + std::to_string(c.order) + " " + ToString(c.target) + " (" +
+         std::to_string(c.n_coefficients) + " coefficients)";
+}
+
+// The candidate fitted on all samples, as a model for the physical checks.
+Model FitCandidate(const Measurements& data, const internal::ScoreSetup& setup, const Candidate& c, bool use_sigma) {
+  const auto basis = hsh::MakeBasis(c.family, c.order);
+  const internal::CvProblem cv(data, *basis, c.target, setup, use_sigma);
+  Model m;
+  m.family = c.family;
+  m.order = c.order;
+  m.target = c.target;
+  m.index = basis->index();
+  m.channels = data.channels;
+  m.lambda = c.lambda;
+  m.coefficients = cv.FitAll(internal::FirstColumns(basis->size()), c.lambda);
+  return m;
+}
+
+// --- The stages of a selection, in the order SelectModel runs them ---
+
+// The families to score: all given (or all), less the isotropic ones when
+// the anisotropy test finds the data anisotropic (recorded in `rep`).
+std::vector<hsh::Family> FamiliesToScore(const Measurements& data, const AutoOptions& options, AutoReport* rep) {
+  std::vector<hsh::Family> families = options.families.empty() ? hsh::AllFamilies() : options.families;
+  if (!options.test_anisotropy) {
+    rep->anisotropy_note = "not tested (disabled)";
+    return families;
+  }
+  try {
+    AnisotropyOptions ao = options.anisotropy;
+    ao.use_sigma = options.use_sigma;
+    rep->anisotropy = TestAnisotropy(data, ao);
+    rep->anisotropy_tested = true;
+  } catch (const hsh::Error& e) {
+    rep->anisotropy_note = std::string("not tested (treated as isotropic): ") + e.what();
+  }
+  if (!rep->anisotropy_tested || !rep->anisotropy.anisotropic) return families;
+  const bool any_aniso =
+      std::any_of(families.begin(), families.end(), [](hsh::Family f) { return !hsh::IsIsotropic(f); });
+  if (!any_aniso) {
+    rep->anisotropy_note = "the data are anisotropic but no anisotropic family is a candidate";
+    return families;
+  }
+  std::vector<hsh::Family> keep;
+  for (hsh::Family f : families) {
+    if (hsh::IsIsotropic(f))
+      rep->rejected.push_back({f, "isotropic family, but the data are " + rep->anisotropy.reason});
+    else
+      keep.push_back(f);
+  }
+  return keep;
+}
+
+// Folds grouped by incidence for gonioreflectometer data (2..30 distinct
+// incidences: the score then measures prediction between measured
+// incidences), else random 5-fold.
+void ChooseFolds(const Measurements& data, const AutoOptions& options, AutoReport* rep) {
+  int n_groups = 0;
+  (void)IncidenceGroups(data.x, false, &n_groups);
+  rep->n_incidences = n_groups;
+  if (n_groups >= 2 && n_groups <= 30) {
+    rep->fold_kind = FoldKind::kIncidence;
+    rep->fold = MakeFolds(data.x, FoldKind::kIncidence, options.max_folds, false, options.seed, &rep->n_folds);
+    rep->fold_reason = std::to_string(n_groups) + " distinct incidence directions (<= 30): folds grouped by incidence" +
+                       (n_groups <= options.max_folds ? " (leave-one-incidence-out)" : "") +
+                       ", so the score measures prediction between measured incidences";
+  } else {
+    rep->fold_kind = FoldKind::kRandom;
+    rep->fold = MakeFolds(data.x, FoldKind::kRandom, 5, false, options.seed, &rep->n_folds);
+    rep->fold_reason = std::to_string(n_groups) + " distinct incidence directions: random 5-fold";
+  }
+}
+
+// The best lambda of the relative grid for the first Pn functions of `cv`
+// (order 0 has nothing to penalise: lambda 0 only).
+Candidate BestLambda(const internal::CvProblem& cv, const internal::ScoreSetup& setup, int C, hsh::Family family,
+                     Target target, int order, int Pn) {
+  const double base = cv.LambdaScale(Pn);
+  const auto& rel = RelativeLambdas();
+  const bool penalised = cv.penalty_weights().head(Pn).sum() > 0;
+  const size_t L = penalised ? rel.size() : 1;
+  std::vector<double> lambdas(L);
+  for (size_t l = 0; l < L; ++l) lambdas[l] = rel[l] * base;
+  const auto err = cv.PrefixFoldErrors(Pn, lambdas);
+  Candidate best{family, target, order, Pn, 0.0, std::numeric_limits<double>::infinity(), 0.0};
+  for (size_t l = 0; l < L; ++l) {
+    const internal::CvScore s = internal::ScoreOf(setup, C, err[l]);
+    if (!(s.score < best.score)) continue;
+    best = {family, target, order, Pn, lambdas[l], s.score, s.se};
+  }
+  return best;
+}
+
+// Every family x target x order up to the size cap, each at its best
+// lambda; a family's scan stops after kPatience orders that do not beat its
+// best score.
+std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vector<hsh::Family>& families,
+                                       const internal::ScoreSetup& setup, const AutoOptions& options, int cap) {
+  std::vector<Candidate> out;
+  for (hsh::Family family : families) {
+    int n_max = -1;
+    for (int n = 0; n <= options.max_order; ++n) {
+      if (hsh::BasisSize(family, n) > cap) break;
+      n_max = n;
+    }
+    if (n_max < 0) continue;
+    const auto basis = hsh::MakeBasis(family, n_max);
+    for (Target target : options.targets) {
+      const internal::CvProblem cv(data, *basis, target, setup, options.use_sigma);
+      double family_best = std::numeric_limits<double>::infinity();
+      int misses = 0;
+      for (int order = 0; order <= n_max && misses < kPatience; ++order) {
+        const Candidate best =
+            BestLambda(cv, setup, data.n_channels(), family, target, order, basis->size_at_order(order));
+        out.push_back(best);
+        if (best.score < family_best) {
+          family_best = best.score;
+          misses = 0;
+        } else {
+          ++misses;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+// Candidates by the one-SE preference: by size, then score.
+std::vector<Candidate> BySize(std::vector<Candidate> c) {
+  std::stable_sort(c.begin(), c.end(), [](const Candidate& a, const Candidate& b) {
+    return a.n_coefficients != b.n_coefficients ? a.n_coefficients < b.n_coefficients : a.score < b.score;
+  });
+  return c;
+}
+
+// The one-SE rule: the smallest candidate whose score is within one standard
+// error of the best.
+Candidate OneStandardErrorChoice(const std::vector<Candidate>& by_size, const Candidate& best) {
+  for (const Candidate& c : by_size)
+    if (c.score <= best.score + best.score_se) return c;
+  return best;
+}
+
+// What the stability checks judge a candidate by (model_selection.h).
+class PhysicsJudge {
+ public:
+  PhysicsJudge(const Measurements& data, const internal::ScoreSetup& setup, const AutoOptions& options,
+               double albedo_limit)
+      : data_(data), setup_(setup), options_(options), fmax_(setup.f.cwiseAbs().maxCoeff()),
+        albedo_limit_(albedo_limit) {}
+  // The checks of c fitted on all samples.
+  PhysicalCheck Check(const Candidate& c) const {
+    return CheckPhysics(FitCandidate(data_, setup_, c, options_.use_sigma), data_);
+  }
+  bool Passes(const PhysicalCheck& p) const {
+    return p.min_value >= -options_.max_negative * fmax_ && p.albedo_max <= albedo_limit_ &&
+           p.far_max_ratio <= options_.max_far_ratio;
+  }
+  // The smallest of the first kMaxPhysicsTries candidates of `by_size` that
+  // `eligible` admits and that passes the checks, with its checks.
+  template <class Eligible>
+  std::optional<std::pair<Candidate, PhysicalCheck>> SmallestPassing(const std::vector<Candidate>& by_size,
+                                                                     const Eligible& eligible) const {
+    int tries = 0;
+    for (const Candidate& c : by_size) {
+      if (!eligible(c)) continue;
+      if (tries++ >= kMaxPhysicsTries) break;
+      const PhysicalCheck p = Check(c);
+      if (Passes(p)) return std::make_pair(c, p);
+    }
+    return std::nullopt;
+  }
+
+ private:
+  const Measurements& data_;
+  const internal::ScoreSetup& setup_;
+  const AutoOptions& options_;
+  double fmax_, albedo_limit_;
+};
+
+std::string PhysicsText(const PhysicalCheck& p) {
+  std::ostringstream os;
+  os.precision(3);
+  os << "min f " << p.min_value << " sr^-1, albedo max " << p.albedo_max << ", far from the samples up to "
+     << p.far_max_ratio << " x the largest measured value";
+  return os.str();
+}
+
+// Stability (model_selection.h): is anything supported, and is the choice
+// physically plausible? Returns the verdict and sets *chosen to the choice
+// that the checks lead to.
+Stability CheckStability(const Measurements& data, const internal::ScoreSetup& setup,
+                         const std::vector<Candidate>& by_size, const AutoReport& rep, const AutoOptions& options,
+                         Candidate* chosen) {
+  const Eigen::Index S = data.size();
+  const int C = data.n_channels();
+  Stability st;
+  st.checked = true;
+  double z = 0;
+  for (Eigen::Index s = 0; s < S; ++s)
+    for (int ch = 0; ch < C; ++ch) z += std::pow(setup.f(s, ch) * setup.inv_d(s, ch), 2);
+  st.zero_score = std::sqrt(z / (double(setup.n_scored) * C));
+  st.supported = rep.best.score + rep.best.score_se < st.zero_score;
+  // The albedo the data's own level implies: that of their least-squares
+  // constant (brdf target).
+  const Candidate c0{hsh::Family::kIsotropicHsh, Target::kBrdf, 0, 1, 0, 0, 0};
+  st.data_albedo = CheckPhysics(FitCandidate(data, setup, c0, options.use_sigma), data).albedo_max;
+  st.albedo_limit = std::max(options.max_albedo, options.max_albedo * st.data_albedo);
+  const PhysicsJudge judge(data, setup, options, st.albedo_limit);
+  const double threshold = rep.best.score + rep.best.score_se;
+
+  const std::string held = rep.fold_kind == FoldKind::kIncidence ? "incidences" : "samples";
+  const PhysicalCheck first = judge.Check(*chosen);
+  st.physics_checked = true;
+  st.physics_pass = judge.Passes(first);
+  st.physics = first;
+  std::ostringstream why;
+  if (!st.supported) {
+    why << "the data cannot support a high order: no candidate predicts held-out " << held
+        << " significantly better than f = 0 (best " << Name(rep.best) << ": CV rel_rms " << internal::Percent(rep.best.score)
+        << " +- " << internal::Percent(rep.best.score_se) << ", f = 0: " << internal::Percent(st.zero_score) << ")";
+    if (const auto found = judge.SmallestPassing(by_size, [](const Candidate&) { return true; })) {
+      *chosen = found->first;
+      st.physics = found->second;
+      st.physics_pass = true;
+      why << "; chose the smallest model that passes the physical checks, " << Name(*chosen);
+    } else {
+      *chosen = by_size.front();
+      why << "; none of the " << std::min<int>(kMaxPhysicsTries, static_cast<int>(by_size.size()))
+          << " smallest candidates passes the physical checks, chose the smallest, " << Name(*chosen);
+      st.physics = judge.Check(*chosen);
+      st.physics_pass = judge.Passes(st.physics);
+    }
+    st.fallback = true;
+  } else if (!st.physics_pass) {
+    why << "the one-SE choice " << Name(*chosen) << " fails the physical checks (" << PhysicsText(first) << ")";
+    const Candidate one_se = *chosen;
+    const auto found = judge.SmallestPassing(by_size, [&](const Candidate& x) {
+      return x.score <= threshold && !(x.family == one_se.family && x.order == one_se.order && x.target == one_se.target);
+    });
+    if (found) {
+      *chosen = found->first;
+      st.physics = found->second;
+      st.physics_pass = true;
+      st.fallback = true;
+      why << "; chose the smallest candidate within one standard error that passes them, " << Name(*chosen);
+    } else {
+      why << "; no candidate within one standard error passes them, so the choice stands: the data cannot "
+             "support a model of this accuracy that is also physical where it was not scored";
+    }
+  }
+  st.verdict = why.str();
+  return st;
+}
+
+// Pruning of the chosen order (or, without pruning, every function of it).
+void PruneChoice(const Measurements& data, const AutoOptions& options, AutoReport* rep) {
+  const Candidate& c = rep->chosen;
+  if (options.prune && c.n_coefficients > 1) {
+    PruningOptions po = options.pruning;
+    po.use_sigma = options.use_sigma;
+    po.score_max_theta = options.score_max_theta;
+    rep->pruning = PruneCoefficients(data, c.family, c.order, c.target, c.lambda, rep->fold, rep->n_folds, po);
+    rep->pruned = true;
+    return;
+  }
+  const auto basis = hsh::MakeBasis(c.family, c.order);
+  rep->pruning.kept = basis->index();
+  rep->pruning.n_before = rep->pruning.n_after = basis->size();
+  rep->pruning.score_before = rep->pruning.score_after = c.score;
+  rep->pruning.score_se_before = rep->pruning.score_se_after = c.score_se;
+}
+
+}  // namespace
+
+AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  AutoReport rep;
+  const Eigen::Index S = data.size();
+  const std::vector<hsh::Family> families = FamiliesToScore(data, options, &rep);
+  ChooseFolds(data, options, &rep);
+  const internal::ScoreSetup setup = internal::MakeScoreSetup(data, rep.fold, rep.n_folds, options.score_max_theta);
+  rep.n_scored = setup.n_scored;
+  const int cap = static_cast<int>(std::min<Eigen::Index>(options.max_coefficients, std::max<Eigen::Index>(S / 4, 1)));
+
+  rep.candidates = ScoreCandidates(data, families, setup, options, cap);
+  if (rep.candidates.empty())
+    throw hsh::Error("model selection: no candidate fits in " + std::to_string(cap) + " coefficients (" +
+                     std::to_string(S) + " samples)");
+  std::sort(rep.candidates.begin(), rep.candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
+  rep.best = rep.candidates.front();
+  const std::vector<Candidate> by_size = BySize(rep.candidates);
+  rep.chosen = OneStandardErrorChoice(by_size, rep.best);
+  if (options.check_stability) rep.stability = CheckStability(data, setup, by_size, rep, options, &rep.chosen);
+  PruneChoice(data, options, &rep);
+  rep.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return rep;
+}
+
+}  // namespace hshfit

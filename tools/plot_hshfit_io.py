@@ -9,14 +9,14 @@ target), C_se (standard error of the prediction, only when the model has a
 covariance) and C_measured (the file's values converted to BRDF).
 """
 import os
-import subprocess
+import sys
 
 import h5py
 import numpy as np
 
-
-class ToolError(Exception):
-    """Bad input or a failed hshfit run: one line for the user, exit status 1."""
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from hshtools import cli  # noqa: E402
+from hshtools.cli import ToolError  # noqa: E402,F401  (re-exported for the plotting tools)
 
 
 def _text(v):
@@ -74,19 +74,12 @@ def write_query(path, theta_i, phi_i, theta_o, phi_o, channel):
         d.attrs["channels"] = np.array([channel.encode()], dtype=f"S{max(1, len(channel.encode()))}")
 
 
-class Hshfit:
-    def __init__(self, binary, workdir):
-        self.binary = binary
-        self.workdir = workdir
-        self.n_queries = 0
+class Hshfit(cli.Hshfit):
+    """hshtools' client with the plotting tools' queries."""
 
-    def run(self, *args):
-        r = subprocess.run([self.binary, *map(str, args)], capture_output=True, text=True)
-        if r.returncode != 0:
-            lines = [ln for ln in r.stderr.strip().splitlines() if ln.strip()]
-            msg = lines[-1] if lines else f"exit status {r.returncode}"
-            raise ToolError(f"hshfit {args[0]} failed: {msg}")
-        return r.stdout
+    def __init__(self, binary, workdir):
+        super().__init__(binary, workdir)
+        self.n_queries = 0
 
     def eval_file(self, model, data, channel):
         """Predictions at the samples of `data` (any format hshfit reads):

@@ -7,7 +7,7 @@ pkgs=(
   libeigen3-dev libceres-dev libhdf5-dev libopenblas-dev
   libgtest-dev libgmock-dev libbenchmark-dev libboost-math-dev
   libcli11-dev nlohmann-json3-dev libnanoflann-dev libssl-dev
-  python3 python3-numpy python3-scipy python3-matplotlib python3-h5py
+  python3 python3-numpy python3-scipy python3-matplotlib python3-h5py python3-pytest
   libopenmpi-dev openmpi-bin jq
 )
 missing=()

@@ -3,8 +3,10 @@
 //   slow reference HshReference evaluating the same functions one by one,
 //   in directions per second, with the batch's largest deviation from the
 //   reference as an accuracy counter;
-// - Basis::Evaluate (design-matrix rows) of isotropic-hsh and helmholtz-hsh,
-//   in rows (direction pairs) per second.
+// - Basis::Evaluate (design-matrix rows) of isotropic-hsh and helmholtz-hsh
+//   and of their Zernike counterparts zernike-iso and zernike-aniso (the seed
+//   paper's evaluation-cost claim, docs/PAPER.md), in rows (direction pairs)
+//   per second.
 // Orders 4, 8 and 16. Run through run_basis_bench.sh.
 #include <benchmark/benchmark.h>
 
@@ -101,7 +103,9 @@ BENCHMARK(BM_HshReference)->ArgName("order")->Arg(4)->Arg(8)->Arg(16);
 BENCHMARK(BM_BasisEvaluate)
     ->ArgNames({"family", "order"})
     ->ArgsProduct({{static_cast<int>(hsh::Family::kIsotropicHsh),
-                    static_cast<int>(hsh::Family::kHelmholtzHsh)},
+                    static_cast<int>(hsh::Family::kHelmholtzHsh),
+                    static_cast<int>(hsh::Family::kZernikeIso),
+                    static_cast<int>(hsh::Family::kZernikeAniso)},
                    {4, 8, 16}});
 
 }  // namespace

@@ -577,7 +577,7 @@ def filtering_verdict(runs):
     if not base:
         return NOT_TESTABLE, "no noise-free reference fit", ""
     b0 = base[0]
-    checks, nums = [], [f"noise-free: removed {b0['nonrec_fraction']:.2e} of ||y||^2 (misfit)"]
+    checks, nums = [], [f"noise-free: removed {b0['nonrec_fraction']:.2e} of sum y^2 (misfit)"]
     for r in runs:
         if r["inject"] > 0:
             removed = r["nonrec_fraction"] / r["inject"] ** 2
@@ -590,7 +590,7 @@ def filtering_verdict(runs):
             expected = r["k_complement"] / r["samples"] * r["noise"] ** 2
             removed = r["nonrec_fraction"] - b0["nonrec_fraction"]
             checks.append((f"noise {r['noise']:g}", removed >= 0.5 * expected))
-            nums.append(f"noise {r['noise']:g}: removed {removed:.2e} of ||y||^2 = {100 * removed / r['noise'] ** 2:.2g} % "
+            nums.append(f"noise {r['noise']:g}: removed {removed:.2e} of sum y^2 = {100 * removed / r['noise'] ** 2:.2g} % "
                         f"of the noise energy (in-span expectation {100 * expected / r['noise'] ** 2:.2g} %), fresh "
                         f"error {100 * r['fresh_rel_rms']:.3g} %")
     ok = [lab for lab, w in checks if w]

@@ -336,7 +336,8 @@ def run_filtering(args, hshfit, work):
         runs.append({"noise": noise, "inject": inject, "k": fit["n_coefficients"],
                      "k_complement": fit["n_coefficients"] - (order + 1) * (order + 2) // 2, "samples": n_train,
                      "nonrec_fraction": fit["nonreciprocal_energy_fraction"], "fresh_rel_rms": ev["rel_rms"]})
-    return {"basis": basis, "order": order, "samples": n_train, "brdf": "Lambert (oren-nayar sigma 0)", "runs": runs}
+    return {"basis": basis, "order": order, "samples": n_train, "brdf": "Lambert (`--model oren-nayar --sigma 0`)",
+            "runs": runs}
 
 
 def run_extra(args, paths, hshfit, work):
@@ -862,13 +863,13 @@ def write_extra_sections(w, extra):
     w("## Reciprocity filtering\n")
     if recip:
         w(f"`hshfit fit --basis {recip['basis']} --order {recip['order']} --solver qr --lambda 0` on "
-          f"{recip['samples']} uniform samples of {recip['brdf']} (seed 1; the basis represents it exactly, so "
+          f"{recip['samples']} uniform samples of {recip['brdf']}, seed 1 (the basis represents it exactly, so "
           "whatever the projection removes comes from the noise or the injected part), with relative "
           "noise (`synth --noise`) or an injected non-reciprocal part (`synth --nonreciprocal EPS`); the fit's "
           "`nonreciprocal_energy_fraction` is the energy the reciprocal projection removed (what the "
-          "non-reciprocal complement would add), / ||y||^2; fresh rel_rms against the noise-free truth "
+          "non-reciprocal complement would add) over sum y^2; fresh rel_rms against the noise-free truth "
           f"(seed 2, theta <= {SCORE_MAX_THETA_DEG:g} deg).\n")
-        w("| noise | injected eps | coefficients (complement) | removed / ||y||^2 | fresh rel_rms |")
+        w("| noise | injected eps | coefficients (complement) | removed energy / sum y^2 | fresh rel_rms |")
         w("| --- | --- | --- | --- | --- |")
         for r in recip["runs"]:
             w(f"| {r['noise']:g} | {r['inject']:g} | {r['k']} ({r['k_complement']}) | {r['nonrec_fraction']:.3e} | "

@@ -17,6 +17,7 @@ if(HSH_BUILD_STUDIES)
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/paper_study.py --quick
                    --exe $<TARGET_FILE:paper_study> --hshfit $<TARGET_FILE:hshfit> ${_paper_bench}
                    --out-dir ${CMAKE_CURRENT_BINARY_DIR}/paper_quick)
-  # A few seconds on an idle machine; 300 s leaves room for a loaded one.
-  set_tests_properties(tools.paper_quick PROPERTIES TIMEOUT 300 ENVIRONMENT "MPLBACKEND=Agg")
+  # A few seconds on an idle machine; about 2.5 minutes measured at load average
+  # 13 (paper_study 100 s, fits 12 s, basis_bench 12 s): 600 s leaves room.
+  set_tests_properties(tools.paper_quick PROPERTIES TIMEOUT 600 ENVIRONMENT "MPLBACKEND=Agg")
 endif()

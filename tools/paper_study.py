@@ -830,6 +830,7 @@ def zernike_wins_paragraph(S):
     """Why Zernike wins where it does, scoped to where it does (issue 20 point 4)."""
     d = paper_claims.StudyData(S)
     t = paper_claims.slice_tally(d, "ng", "count")
+    to = paper_claims.slice_tally(d, "ng", "order")
     won = {g: t.where("hsh", g) for g in t.groups()}
     tied = {g: t.where("tie", g) for g in t.groups()}
     exc = "; ".join(f"{g}: HSH better at {paper_claims._cases(c)}" for g, c in won.items() if c)
@@ -841,8 +842,10 @@ def zernike_wins_paragraph(S):
             "through max(0, cos dphi) sin theta_o tan theta_i, Cook-Torrance through its lobe as theta_i grows. "
             "This explains the results for Oren-Nayar and the skin distribution (claims 1-2); it is not a "
             "general law. At equal numbers of functions (non-grazing) the exceptions in these runs are: "
-            + (exc or "none") + (f"; and {ties}" if ties else "") + ". At equal order HSH (which then has more "
-            "functions) wins more often (claims 3, 9, 10).\n")
+            + (exc or "none") + (f"; and {ties}" if ties else "") + f". Counted over every BRDF and order "
+            f"(non-grazing slices), HSH is better in {t.count('hsh')} of {t.total()} comparisons at equal numbers of "
+            f"functions and in {to.count('hsh')} of {to.total()} at equal order, where it has more functions "
+            "(claims 3, 9, 10).\n")
 
 
 def write_extra_sections(w, extra):

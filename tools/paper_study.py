@@ -202,6 +202,7 @@ def sanity_checks(S):
         dev = max(abs(b[k][0] - 1) for k in ("e_hsh_ng", "e_hsh_g", "e_zer_ng", "e_zer_g"))
         dev = max([dev] + [abs(row[0] - 1) for k in ("e_hsh", "e_zer") for row in b[k]])
         check(dev < TOL_LAMBERT, f"Oren-Nayar sigma = 0: |e_0 - 1| = {dev}")
+        lambert_dev = dev
     rs = S["checks"]["reference_slice"]
     ref_h, ref_z = reference_slice(rs["sigma"], math.radians(rs["theta_i_deg"]), 6)
     ref_dev = max(max(abs(a - b) for a, b in zip(ref_h, rs["e_hsh"])), max(abs(a - b) for a, b in zip(ref_z, rs["e_zer"])))
@@ -297,6 +298,7 @@ def run_cost(args, paths):
            "--benchmark_report_aggregates_only=true", "--benchmark_format=json"]
     if args.quick:
         cmd.append("--benchmark_min_time=0.01")
+    load_before = os.getloadavg()[0]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise ToolError(f"{' '.join(cmd)} failed: {r.stderr.strip()[-500:]}")
@@ -309,7 +311,8 @@ def run_cost(args, paths):
             continue
         out.append({"family": m.group(1), "order": int(m.group(2)), "size": int(m.group(3)),
                     "rows_per_s": b["items_per_second"]})
-    return {"runs": out, "repetitions": reps, "context": {k: data["context"].get(k) for k in ("date", "num_cpus")}}
+    return {"runs": out, "repetitions": reps, "context": {k: data["context"].get(k) for k in ("date", "num_cpus")},
+            "load": [load_before, os.getloadavg()[0]]}
 
 
 # ------------------------------------------------ reciprocity filtering
@@ -854,13 +857,18 @@ def write_extra_sections(w, extra):
     if cost:
         w(f"`basis_bench --benchmark_filter=BM_BasisEvaluate --benchmark_repetitions={cost['repetitions']}` "
           "(tools/bench/basis_bench.cpp; one thread, medians, design-matrix rows per second and, times the number "
-          "of functions, function values per second):\n")
+          "of functions, function values per second)"
+          + (f"; load average {cost['load'][0]:.1f} before, {cost['load'][1]:.1f} after" if cost.get("load") else "")
+          + ":\n")
         w("| family | order | functions | rows/s | function values/s |")
         w("| --- | --- | --- | --- | --- |")
         for c in sorted(cost["runs"], key=lambda c: (c["family"], c["order"])):
             w(f"| {c['family']} | {c['order']} | {c['size']} | {c['rows_per_s']:.3g} | "
               f"{c['rows_per_s'] * c['size']:.3g} |")
-        w("")
+        w("\nGoogle Benchmark reports CPU time, but on a loaded machine the two vCPUs' caches and memory bandwidth "
+          "are shared: design blocks of ~100 MB and more (helmholtz-hsh orders 8 and 16) are the first to slow down. "
+          "Compare with the quiet-machine table in the README (`tools/bench/run_basis_bench.sh`) before trusting "
+          "a ratio at those sizes.\n")
     else:
         w("Not measured in this run (basis_bench not given).\n")
     w("## Reciprocity filtering\n")

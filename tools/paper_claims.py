@@ -39,7 +39,7 @@ INSIGNIFICANT = 0.01
 
 @dataclass
 class Claim:
-    where: str  # the paper's figure or section, as the issue cites it
+    where: str  # the paper's figure as issue 20 cites it, or "text" (the prose)
     claim: str  # the claim in a sentence
     test: str  # what was measured
     numbers: str  # what the measurement gave
@@ -272,7 +272,7 @@ def relabel(t, suffix):
 def claim_compact(d):
     t = merge(relabel(slice_tally(d, "ng", "count"), "slices"), relabel(energy_tally(d, "count"), "E_N"))
     v, cond = comparison_verdict(t)
-    return Claim("Sec. 5, Figs. 2", "HSH represent BRDFs more compactly than Zernike: a better approximation "
+    return Claim("text", "HSH represent BRDFs more compactly than Zernike: a better approximation "
                  "with the same number of coefficients (at non-grazing incidence).",
                  "Non-grazing slice residual 1 - e_N at HSH order N against Zernike interpolated to (N+1)^2 "
                  "functions; captured energy E at equal numbers K of 4D coefficients.",
@@ -283,7 +283,7 @@ def claim_compact(d):
 def claim_grazing_not_better(d):
     t = slice_tally(d, "g", "count")
     v, cond = comparison_verdict(t, hsh_claimed_better=False)
-    return Claim("Sec. 5", "HSH are not better than Zernike at grazing incidence.",
+    return Claim("text", "HSH are not better than Zernike at grazing incidence.",
                  "Grazing (theta_i > 70 deg) slice residual at equal numbers of functions.",
                  tally_summary(t), v, cond, f"ties within {100 * TIE_REL:g} % or {TIE_ABS:g}", key="grazing-hsh")
 
@@ -320,7 +320,7 @@ def claim_low_orders(d):
         for part, pn in (("ng", "non-grazing"), ("g", "grazing")):
             items.append((f"{lab} {pn}", float(np.mean([b[f"e_hsh_{part}"][min(4, d.NH)] for b in bs]))))
     v, cond = threshold_verdict(items, MOST_ENERGY)
-    return Claim("Sec. 5", "Most of the energy is captured at low orders.",
+    return Claim("text", "Most of the energy is captured at low orders.",
                  "Mean HSH slice fraction e_4 (25 functions), non-grazing and grazing.",
                  ", ".join(f"{lab} {x:.4f}" for lab, x in items), v, cond,
                  f"the paper gives no threshold; ours: mean e_4 >= {MOST_ENERGY}", key="low-orders")
@@ -464,7 +464,7 @@ def claim_oren_nayar_6(d):
         nums.append(f"{pn}: spread over sigma of 1 - e_N, N = 0: {100 * spread(0):.3g} %, largest for N >= 6: "
                     f"{100 * s6:.3g} %")
     v, cond = threshold_verdict(items, INSIGNIFICANT, above=False)
-    return Claim("Sec. 5 (Oren-Nayar)", "Beyond order N = 6 the roughness sigma no longer matters significantly "
+    return Claim("text (Oren-Nayar)", "Beyond order N = 6 the roughness sigma no longer matters significantly "
                  "(read here: the HSH slice fraction no longer depends noticeably on sigma).",
                  f"Spread of the HSH slice residual over sigma = 0.25-1 at N = 0 and at N = 6-{d.NH}.",
                  "; ".join(nums), v, cond, f"insignificant: a spread below {100 * INSIGNIFICANT:g} % of the slice energy",
@@ -478,7 +478,7 @@ def claim_grazing_degrades(d):
     rz = [(1 - b["e_zer_g"][n]) / max(1 - b["e_zer_ng"][n], 1e-16) for b in bs]
     v, cond = threshold_verdict([(lab, min(r, z)) for (lab, r), z in zip(ratio, rz)], 1.0)
     rs = [r for _, r in ratio]
-    return Claim("Sec. 6 (limitations)", "Both bases degrade at grazing incidence.",
+    return Claim("limitations", "Both bases degrade at grazing incidence.",
                  f"Grazing / non-grazing slice residual at order {n}, HSH and Zernike, every Oren-Nayar and "
                  "Cook-Torrance BRDF.",
                  f"HSH ratio median {np.median(rs):.1f} (range {min(rs):.1f}-{max(rs):.1f}); Zernike median "
@@ -517,7 +517,7 @@ def halfdiff_verdict(rows, max_k=120):
 
 def claim_halfdiff(halfdiff):
     v, cond, num = halfdiff_verdict(halfdiff)
-    return Claim("Sec. 7 (future work)", "Half/difference coordinates would fix the specular and grazing cases.",
+    return Claim("future work", "Half/difference coordinates would fix the specular and grazing cases.",
                  "Fit error (rel_rms of f, fresh samples, theta <= 80 deg) of halfdiff-hsh with <= 120 "
                  "coefficients against the best isotropic-hsh or zernike-iso model of at most its size, each "
                  "standard family fitted on both targets (f and f cos cos) so that it is scored on its better one.",
@@ -526,10 +526,10 @@ def claim_halfdiff(halfdiff):
 
 def claim_cost(cost):
     if not cost:
-        return Claim("Sec. 4", "HSH are cheaper to evaluate than Zernike.", "basis_bench", "not measured in this run",
+        return Claim("text", "HSH are cheaper to evaluate than Zernike.", "basis_bench", "not measured in this run",
                      NOT_TESTABLE, "basis_bench was not run (no --basis-bench, or --quick without it)", key="cost")
     v, cond, num = evaluation_cost_verdict(cost)
-    return Claim("Sec. 4", "HSH are cheaper to evaluate than Zernike.",
+    return Claim("text", "HSH are cheaper to evaluate than Zernike.",
                  "basis_bench (Google Benchmark, one thread, median of repetitions): design-matrix rows per second "
                  "of isotropic-hsh against zernike-iso and helmholtz-hsh against zernike-aniso at orders 4, 8, 16 "
                  "(equal order), and function values per second (rows/s x functions: equal numbers of functions).",
@@ -600,10 +600,10 @@ def filtering_verdict(runs):
 
 def claim_filtering(recip):
     if not recip:
-        return Claim("Sec. 3", "A reciprocal basis filters non-reciprocal noise out of measurements.", "hshfit fit",
+        return Claim("text", "A reciprocal basis filters non-reciprocal noise out of measurements.", "hshfit fit",
                      "not measured in this run", NOT_TESTABLE, "the reciprocity fits were not run", key="filtering")
     v, cond, num = filtering_verdict(recip["runs"])
-    return Claim("Sec. 3", "A reciprocal basis filters non-reciprocal noise out of measurements.",
+    return Claim("text", "A reciprocal basis filters non-reciprocal noise out of measurements.",
                  f"hshfit fit --basis {recip['basis']} --order {recip['order']} on {recip['samples']} uniform "
                  f"samples of {recip.get('brdf', 'Lambert')} with relative noise or an injected non-reciprocal part "
                  "(synth --noise / --nonreciprocal); nonreciprocal_energy_fraction (the energy the reciprocal "
@@ -613,7 +613,7 @@ def claim_filtering(recip):
 
 
 def claim_energy_fraction():
-    return Claim("Eqs. 11-18, Figs. 2", "The fraction of a BRDF's 4D energy captured at order N (the values the "
+    return Claim("eqs. 11-18", "The fraction of a BRDF's 4D energy captured at order N (the values the "
                  "paper plots).", "-", "-", NOT_TESTABLE,
                  "the 4D energy of Oren-Nayar (sigma > 0) and Cook-Torrance is infinite (CONVENTIONS 5), so the "
                  "fraction does not exist; any quadrature value reflects only how close its nodes come to "

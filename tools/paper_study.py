@@ -593,7 +593,8 @@ def write_report(args, paths, S, halfdiff, extra, claims, info, times):
       "`tests/tools/paper_claims_test.py`, with numbers where each claim fails); the sanity checks the script "
       "applies (and `ctest -R tools.paper_quick` runs on a reduced configuration) are listed at the end.\n")
     w("## The paper's claims, one verdict each\n")
-    w("One row per claim of the seed paper (figure and section as issue 20 cites them). Verdicts: **supported**, "
+    w("One row per claim of the seed paper (\"where\": the figure as issue 20 cites it, or \"text\" for a claim "
+      "made in the prose). Verdicts: **supported**, "
       "**partly** (with the conditions under which it holds), **not supported**, **not testable** (with the "
       "reason). Each is judged against what the paper states; where this report adds a criterion of its own "
       "(a tie band, a threshold, what \"low orders\" means) the verdict says so (\"criterion ours\"). Slice "

@@ -25,8 +25,9 @@ namespace hshfit {
 // brdf-coscos.
 Eigen::MatrixXd TargetValues(const Measurements& data, Target target);
 
-// w (S): 1 / sigma_y from the first column of /samples/sigma; empty when
-// `use_sigma` is false or the data carry no sigma (an unweighted fit).
-Eigen::VectorXd TargetRowWeights(const Measurements& data, Target target, bool use_sigma);
+// w (S): 1 / sigma_y from channel `channel`'s sigma (Measurements::Sigma:
+// the one column when sigma has one); empty when `use_sigma` is false or the
+// data carry no sigma (an unweighted fit).
+Eigen::VectorXd TargetRowWeights(const Measurements& data, Target target, bool use_sigma, int channel = 0);
 
 }  // namespace hshfit

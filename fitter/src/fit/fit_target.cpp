@@ -12,10 +12,10 @@ Eigen::MatrixXd TargetValues(const Measurements& data, Target target) {
   return y;
 }
 
-Eigen::VectorXd TargetRowWeights(const Measurements& data, Target target, bool use_sigma) {
+Eigen::VectorXd TargetRowWeights(const Measurements& data, Target target, bool use_sigma, int channel) {
   Eigen::VectorXd w;
   if (!use_sigma || data.sigma.size() == 0) return w;
-  w = data.sigma.col(0).cwiseInverse();
+  w = data.sigma.col(data.sigma.cols() == 1 ? 0 : channel).cwiseInverse();
   if (target == Target::kBrdfCosCos) w = w.cwiseQuotient(CosCos(data.x));
   if (data.quantity == Quantity::kBrdfCos) {
     // sigma is in the units of the stored values (f cos theta_o).

@@ -2,7 +2,6 @@
 // its complement, nested-model F test (reciprocity.h, section 1).
 #include <Eigen/QR>
 #include <algorithm>
-#include <boost/math/distributions/fisher_f.hpp>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -10,33 +9,16 @@
 #include "hsh/error.h"
 #include "hshfit/design_matrix.h"
 #include "hshfit/reciprocity.h"
+#include "internal/nested_models.h"
 
 namespace hshfit {
+using internal::FisherUpperTail;
+using internal::RankRevealingFit;
+using internal::SolveCod;
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-struct RankRevealingFit {
-  int rank = 0;
-  Eigen::MatrixXd coefficients;
-};
-
-// Minimum-norm least squares by complete orthogonal decomposition; pivots
-// below rank_tolerance times the largest count as zero.
-RankRevealingFit SolveCod(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y, double rank_tolerance) {
-  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
-  cod.setThreshold(rank_tolerance);
-  cod.compute(A);
-  return {static_cast<int>(cod.rank()), cod.solve(Y)};
-}
-
-// Upper tail of F(d1, d2) at f; 0 when it underflows.
-double FisherUpperTail(double f, double d1, double d2) {
-  if (!(f > 0)) return 1.0;
-  if (!std::isfinite(f)) return 0.0;
-  const boost::math::fisher_f dist(d1, d2);
-  return boost::math::cdf(boost::math::complement(dist, f));
-}
 
 }  // namespace
 

@@ -4,19 +4,21 @@
 
 #include <Eigen/QR>
 #include <algorithm>
-#include <boost/math/distributions/fisher_f.hpp>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
-#include "internal/cv_problem.h"
 #include "hsh/angles.h"
 #include "hsh/basis.h"
 #include "hsh/error.h"
 #include "hsh/halfdiff.h"
 #include "hshfit/cross_validation.h"
 #include "hshfit/design_matrix.h"
+#include "hshfit/fit_target.h"
 #include "hshfit/model_evaluation.h"
+#include "internal/cv_problem.h"
+#include "internal/fold_systems.h"
+#include "internal/nested_models.h"
 #include "internal/text_format.h"
 
 namespace hshfit {
@@ -55,26 +57,10 @@ void HeldOutErrors(const Eigen::MatrixXd& Aw, const Eigen::VectorXd& yw, const s
   const Eigen::Index S = Aw.rows(), P = Aw.cols();
   std::vector<std::vector<Eigen::Index>> rows(n_folds);
   for (Eigen::Index s = 0; s < S; ++s) rows[fold[s]].push_back(s);
-  std::vector<Eigen::MatrixXd> G(n_folds, Eigen::MatrixXd::Zero(P, P)), a(n_folds);
-  std::vector<Eigen::VectorXd> b(n_folds), y(n_folds);
-  Eigen::MatrixXd Gt = Eigen::MatrixXd::Zero(P, P);
-  Eigen::VectorXd bt = Eigen::VectorXd::Zero(P);
+  const internal::FoldSystems f = internal::SplitIntoFolds(Aw, yw, rows);
   for (int k = 0; k < n_folds; ++k) {
-    a[k].resize(rows[k].size(), P);
-    y[k].resize(rows[k].size());
-    for (size_t r = 0; r < rows[k].size(); ++r) {
-      a[k].row(r) = Aw.row(rows[k][r]);
-      y[k][r] = yw[rows[k][r]];
-    }
-    G[k].selfadjointView<Eigen::Lower>().rankUpdate(a[k].transpose());
-    G[k].triangularView<Eigen::StrictlyUpper>() = G[k].transpose();
-    b[k] = a[k].transpose() * y[k];
-    Gt += G[k];
-    bt += b[k];
-  }
-  for (int k = 0; k < n_folds; ++k) {
-    const Eigen::VectorXd c = internal::SolvePenalised(Gt - G[k], Eigen::VectorXd::Zero(P), bt - b[k]);
-    const Eigen::VectorXd e = y[k] - a[k] * c;
+    const Eigen::MatrixXd c = internal::SolvePenalised(f.G_total - f.G[k], Eigen::VectorXd::Zero(P), f.B_total - f.B[k]);
+    const Eigen::VectorXd e = f.Y[k] - f.A[k] * c;
     for (size_t r = 0; r < rows[k].size(); ++r) (*err)[rows[k][r]] += e[r] * e[r];
   }
 }
@@ -85,13 +71,6 @@ int HarmonicSize(int n, const AnisotropyOptions& o) {
   int m = 0;
   for (const auto& i : b->index()) m += i.p <= o.harmonic_max_p;
   return b->size() + 2 * o.harmonics * m;
-}
-
-double FisherUpperTail(double f, double d1, double d2) {
-  if (!(f > 0)) return 1.0;
-  if (!std::isfinite(f)) return 0.0;
-  const boost::math::fisher_f dist(d1, d2);
-  return boost::math::cdf(boost::math::complement(dist, f));
 }
 
 }  // namespace
@@ -117,8 +96,7 @@ AnisotropyTest TestAnisotropy(const Measurements& data, const AnisotropyOptions&
   t.azimuth_spread = IncidenceAzimuthSpread(data.x);
 
   // The tested quantity y = f cos t_i cos t_o and its sigma.
-  const Eigen::VectorXd cc = CosCos(data.x);
-  const Eigen::MatrixXd y = cc.asDiagonal() * data.BrdfValues();
+  const Eigen::MatrixXd y = TargetValues(data, Target::kBrdfCosCos);
   const bool weighted = options.use_sigma && data.sigma.size() > 0;
   const Eigen::MatrixXd I = BuildDesignMatrix(*iso, data.x);
   // H = [I, M sin^k(theta_h) cos(k phi_h), M sin^k(theta_h) sin(k phi_h), k = 1..K]
@@ -154,27 +132,19 @@ AnisotropyTest TestAnisotropy(const Measurements& data, const AnisotropyOptions&
 
   double d2 = 0, yy2 = 0, p_min = 2, f_at_min = kNaN;
   for (int c = 0; c < C; ++c) {
-    Eigen::VectorXd w = Eigen::VectorXd::Ones(S);  // row weights 1 / sigma_y
-    if (weighted) {
-      for (Eigen::Index s = 0; s < S; ++s) {
-        double sig = data.Sigma(s, c) * cc[s];
-        if (data.quantity == Quantity::kBrdfCos) sig /= std::cos(data.x.theta_o[s]);
-        w[s] = 1.0 / sig;
-      }
-    }
+    // Row weights 1 / sigma_y of the tested quantity y = f cos t_i cos t_o.
+    const Eigen::VectorXd w =
+        weighted ? TargetRowWeights(data, Target::kBrdfCosCos, true, c) : Eigen::VectorXd::Ones(S).eval();
     const Eigen::VectorXd yw = w.cwiseProduct(y.col(c));
     HeldOutErrors(w.asDiagonal() * I, yw, fold, n_folds, &e_i);
     HeldOutErrors(w.asDiagonal() * H, yw, fold, n_folds, &e_h);
-    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> ci, ch;
-    ci.setThreshold(options.rank_tolerance);
-    ch.setThreshold(options.rank_tolerance);
-    ci.compute(w.asDiagonal() * I);
-    ch.compute(w.asDiagonal() * H);
-    const Eigen::VectorXd fit_i = I * ci.solve(yw), fit_h = H * ch.solve(yw);
-    t.rank_isotropic = std::max(t.rank_isotropic, static_cast<int>(ci.rank()));
-    t.rank_anisotropic = std::max(t.rank_anisotropic, static_cast<int>(ch.rank()));
-    const long long df1 = static_cast<long long>(ch.rank()) - static_cast<long long>(ci.rank());
-    const long long df2 = static_cast<long long>(S) - static_cast<long long>(ch.rank());
+    const internal::RankRevealingFit ci = internal::SolveCod(w.asDiagonal() * I, yw, options.rank_tolerance);
+    const internal::RankRevealingFit ch = internal::SolveCod(w.asDiagonal() * H, yw, options.rank_tolerance);
+    const Eigen::VectorXd fit_i = I * ci.coefficients, fit_h = H * ch.coefficients;
+    t.rank_isotropic = std::max(t.rank_isotropic, ci.rank);
+    t.rank_anisotropic = std::max(t.rank_anisotropic, ch.rank);
+    const long long df1 = static_cast<long long>(ch.rank) - static_cast<long long>(ci.rank);
+    const long long df2 = static_cast<long long>(S) - static_cast<long long>(ch.rank);
     t.df1 = df1;
     t.df2 = df2;
     const double rss_i = (w.cwiseProduct(y.col(c) - fit_i)).squaredNorm();
@@ -189,7 +159,7 @@ AnisotropyTest TestAnisotropy(const Measurements& data, const AnisotropyOptions&
       p = delta > 0 ? 0.0 : 1.0;
     } else {
       f = (delta / double(df1)) / (rss_h / double(df2));
-      p = FisherUpperTail(f, double(df1), double(df2));
+      p = internal::FisherUpperTail(f, double(df1), double(df2));
     }
     if (p < p_min) {
       p_min = p;

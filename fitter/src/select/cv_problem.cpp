@@ -10,6 +10,7 @@
 #include "hshfit/fit.h"
 #include "hshfit/model_evaluation.h"
 #include "hshfit/regularisation.h"
+#include "internal/fold_systems.h"
 
 namespace hshfit::internal {
 namespace {
@@ -127,32 +128,14 @@ CvProblem::CvProblem(const Measurements& data, const hsh::Basis& basis, Target t
   const int P = basis.size();
   R_ = PenaltyWeights(basis.index(), Regulariser::kSmoothness);
   index_ = basis.index();
-  G_ = Eigen::MatrixXd::Zero(P, P);
-  B_ = Eigen::MatrixXd::Zero(P, C);
-  yy_ = Eigen::VectorXd::Zero(C);
-  const int K = setup.n_folds;
-  Gk_.resize(K);
-  Bk_.resize(K);
-  Ak_.resize(K);
-  yyk_.resize(K);
-  for (int k = 0; k < K; ++k) {
-    const auto& rows = setup.rows[k];
-    const Eigen::Index n = static_cast<Eigen::Index>(rows.size());
-    Eigen::MatrixXd a(n, P), y(n, C);
-    for (Eigen::Index r = 0; r < n; ++r) {
-      a.row(r) = A.row(rows[r]);
-      y.row(r) = Yw.row(rows[r]);
-    }
-    Gk_[k] = Eigen::MatrixXd::Zero(P, P);
-    Gk_[k].selfadjointView<Eigen::Lower>().rankUpdate(a.transpose());
-    Gk_[k].triangularView<Eigen::StrictlyUpper>() = Gk_[k].transpose();
-    Bk_[k] = a.transpose() * y;
-    yyk_[k] = y.colwise().squaredNorm().transpose();
-    G_ += Gk_[k];
-    B_ += Bk_[k];
-    yy_ += yyk_[k];
-    Ak_[k] = std::move(a);
-  }
+  internal::FoldSystems folds = internal::SplitIntoFolds(A, Yw, setup.rows);
+  G_ = std::move(folds.G_total);
+  B_ = std::move(folds.B_total);
+  yy_ = std::move(folds.yy_total);
+  Gk_ = std::move(folds.G);
+  Bk_ = std::move(folds.B);
+  Ak_ = std::move(folds.A);
+  yyk_ = std::move(folds.yy);
 }
 
 double CvProblem::LambdaScale(int n) const {

@@ -1,0 +1,23 @@
+#include "internal/nested_models.h"
+
+#include <Eigen/QR>
+#include <boost/math/distributions/fisher_f.hpp>
+#include <cmath>
+
+namespace hshfit::internal {
+
+RankRevealingFit SolveCod(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y, double rank_tolerance) {
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
+  cod.setThreshold(rank_tolerance);
+  cod.compute(A);
+  return {static_cast<int>(cod.rank()), cod.solve(Y)};
+}
+
+double FisherUpperTail(double f, double d1, double d2) {
+  if (!(f > 0)) return 1.0;
+  if (!std::isfinite(f)) return 0.0;
+  const boost::math::fisher_f dist(d1, d2);
+  return boost::math::cdf(boost::math::complement(dist, f));
+}
+
+}  // namespace hshfit::internal

@@ -2,7 +2,8 @@
 # README command 2 (and .ci/run): install what is missing, build everything
 # and run the whole test suite with ctest. With CI=true it also builds the
 # fitter tests with AddressSanitizer + UndefinedBehaviorSanitizer and runs
-# the bad-input and random-corruption tests under them.
+# the bad-input and random-corruption tests (and the CLI's bad-input sweep)
+# under them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
@@ -14,7 +15,10 @@ ctest --test-dir "$BUILD_DIR" -j"$JOBS" --output-on-failure --timeout 600
 if [ "${CI:-}" = "true" ] || [ "${HSH_SANITIZE_TESTS:-}" = "1" ]; then
   cmake -S . -B "$BUILD_DIR-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHSH_SANITIZE=ON \
     -DHSH_BUILD_BENCHMARKS=OFF >/dev/null
-  cmake --build "$BUILD_DIR-asan" -j"$JOBS" --target fitter_tests
-  ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp" UBSAN_OPTIONS=print_stacktrace=1 \
-    "$BUILD_DIR-asan/tests/fitter_tests" --gtest_filter='*Corrupt*:*BadInput*:*Malformed*'
+  cmake --build "$BUILD_DIR-asan" -j"$JOBS" --target fitter_tests cli_tests
+  # cli_tests runs the sanitized hshfit of the same build (the bad-input sweep).
+  for t in fitter_tests cli_tests; do
+    ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp" UBSAN_OPTIONS=print_stacktrace=1 \
+      "$BUILD_DIR-asan/tests/$t" --gtest_filter='*Corrupt*:*BadInput*:*Malformed*'
+  done
 fi

@@ -6,10 +6,12 @@
 #include <sstream>
 
 #include "cli.h"
+#include "cli_data.h"
 #include "hsh/basis.h"
 #include "hsh/error.h"
 #include "hshfit/csv_table.h"
 #include "hshfit/measurements.h"
+#include "validators.h"
 
 namespace hshfit::cli {
 namespace {
@@ -23,6 +25,7 @@ struct BasisOptions {
 int RunBasis(const BasisOptions& o) {
   const auto family = hsh::FamilyFromString(o.basis);
   const auto part = hsh::PartFromString(o.part);
+  if (!o.output.empty()) RefuseOverwritingInput(o.output, {o.input});
   const CsvTable t = ReadCsvTable(o.input);
   Measurements m;  // reuse its validation of angles
   const Eigen::Index n = t.data.rows();
@@ -60,9 +63,9 @@ void RegisterBasis(CLI::App& app, Runner* run) {
   auto* sub = app.add_subcommand("basis", "evaluate a basis family at direction pairs from a CSV");
   sub->add_option("input", o->input, "CSV with theta_i, phi_i, theta_o, phi_o (radians)")->required();
   sub->add_option("-o,--output", o->output, "output CSV (default: stdout)");
-  sub->add_option("--basis", o->basis, "basis family")->capture_default_str();
+  sub->add_option("--basis", o->basis, "basis family")->capture_default_str()->check(NameOf(hsh::FamilyFromString));
   sub->add_option("--order", o->order, "order N")->capture_default_str()->check(CLI::Range(0, hsh::kMaxOrder));
-  sub->add_option("--part", o->part, "reciprocal or complement")->capture_default_str();
+  sub->add_option("--part", o->part, "reciprocal or complement")->capture_default_str()->check(NameOf(hsh::PartFromString));
   AddJsonFlag(sub, &o->json);
   sub->callback([o, run] { *run = [o] { return RunBasis(*o); }; });
 }

@@ -1,4 +1,5 @@
-// hshfit convert INPUT -o OUTPUT [--format auto|hdf5|csv|ptfe|alta|merl] [--degrees] [--json]
+// hshfit convert INPUT -o OUTPUT [--format auto|hdf5|csv|ptfe|alta|merl] [--quantity brdf|brdf_cos]
+//   [--degrees] [--json]
 // Imports measurements (CONVENTIONS 6, text inputs) and writes them as a
 // measurement file; the output's extension chooses its format: .csv -> CSV
 // (radians), .binary -> MERL, anything else -> HDF5. The output is written
@@ -6,6 +7,7 @@
 #include <iostream>
 
 #include "cli.h"
+#include "cli_data.h"
 #include "hsh/error.h"
 #include "hshfit/importers.h"
 #include "hshfit/measurement_file.h"
@@ -15,8 +17,9 @@ namespace hshfit::cli {
 namespace {
 
 struct ConvertOptions {
-  std::string input, output, format = "auto";
-  bool degrees = false, json = false;
+  std::string input, output;
+  ImportFlags import;
+  bool json = false;
 };
 
 bool EndsWith(const std::string& s, const std::string& suffix) {
@@ -24,13 +27,10 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 }
 
 int RunConvert(const ConvertOptions& o) {
-  InputFormat format = InputFormatFromString(o.format);
-  if (format == InputFormat::kAuto) format = DetectFormat(o.input);
-  ImportOptions options;
-  options.degrees = o.degrees;
+  RefuseOverwritingInput(o.output, {o.input});
+  InputFormat format;
   ImportNotes notes;
-  const Measurements m = Import(o.input, format, options, &notes);
-  for (const auto& n : notes) std::cerr << "hshfit: note: " << n << "\n";
+  const Measurements m = LoadMeasurements(o.input, o.import, &format, &notes);
   std::string written;
   if (EndsWith(o.output, ".csv")) {
     ExportCsv(o.output, m);
@@ -61,9 +61,7 @@ void RegisterConvert(CLI::App& app, Runner* run) {
   auto* sub = app.add_subcommand("convert", "import CSV / PTFE / ALTA / MERL measurements");
   sub->add_option("input", o->input, "input file")->required();
   sub->add_option("-o,--output", o->output, "output: .h5 (HDF5), .csv or .binary (MERL)")->required();
-  sub->add_option("--format", o->format, "input format: auto, hdf5, csv, ptfe, alta, merl")
-      ->capture_default_str();
-  sub->add_flag("--degrees", o->degrees, "plain CSV angles are in degrees");
+  AddImportFlags(sub, &o->import);
   AddJsonFlag(sub, &o->json);
   sub->callback([o, run] { *run = [o] { return RunConvert(*o); }; });
 }

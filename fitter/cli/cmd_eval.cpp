@@ -4,6 +4,8 @@
 //   texel T's samples of a texel set; either may be an ordinary file)
 // Predictions (always BRDF values) with standard errors where the model has
 // a covariance, and the CONVENTIONS 5 errors per channel (and their mean).
+#include <cmath>
+#include <iostream>
 #include <sstream>
 
 #include "cli.h"
@@ -12,6 +14,7 @@
 #include "hshfit/csv_table.h"
 #include "hshfit/error_measures.h"
 #include "hshfit/measurement_file.h"
+#include "hshfit/memory_budget.h"
 #include "hshfit/model_evaluation.h"
 #include "hshfit/model_file.h"
 #include "hshfit/texel_models.h"
@@ -21,7 +24,8 @@ namespace hshfit::cli {
 namespace {
 
 struct EvalOptions {
-  std::string model, input, output, channel, format = "auto";
+  std::string model, input, output, channel;
+  ImportFlags import;
   int grid = 0;
   long long texel = -1;  // texel of a texel-models file / texel set (-1: none)
   double max_theta_deg = 90;
@@ -47,10 +51,19 @@ hsh::DirectionPairs Grid(int n, bool isotropic) {
   return x;
 }
 
+bool IsTexelModels(const std::string& path) {
+  return IsHdf5File(path) && ReadFormatAttribute(path) == "hsh-texel-models";
+}
+bool IsTexelSet(const std::string& path) { return IsHdf5File(path) && HasTexelLayout(path); }
+
 // The model to evaluate: the model file, or texel o.texel of a
 // texel-models file (texel_models.h).
 Model LoadModel(const EvalOptions& o) {
-  if (IsHdf5File(o.model) && ReadFormatAttribute(o.model) == "hsh-texel-models") {
+  if (o.texel >= 0 && !IsTexelModels(o.model) && (o.input.empty() || !IsTexelSet(o.input)))
+    throw hsh::Error(o.model + ": --texel " + std::to_string(o.texel) + " needs a texel-models file or a texel set " +
+                     "(docs/TEXELS.md), and " + (o.input.empty() ? "this is an ordinary model file"
+                                                                 : "neither this nor " + o.input + " is one"));
+  if (IsTexelModels(o.model)) {
     const TexelModels models = ReadTexelModels(o.model);
     if (o.texel < 0)
       throw hsh::Error(o.model + ": a texel-models file (" + std::to_string(models.n_texels()) +
@@ -66,8 +79,8 @@ Model LoadModel(const EvalOptions& o) {
 
 // The samples: the input file, or only texel o.texel's rows of a texel set.
 Measurements LoadSamples(const EvalOptions& o) {
-  if (o.texel < 0) return LoadMeasurements(o.input, o.format);
-  if (!IsHdf5File(o.input) || !HasTexelLayout(o.input)) return LoadMeasurements(o.input, o.format);
+  if (o.texel < 0) return LoadMeasurements(o.input, o.import);
+  if (!IsTexelSet(o.input)) return LoadMeasurements(o.input, o.import);
   const TexelLayout layout = ReadTexelLayout(o.input);
   if (o.texel >= layout.n_texels())
     throw hsh::Error(o.input + ": texel " + std::to_string(o.texel) + " is out of range (the set has " +
@@ -77,8 +90,38 @@ Measurements LoadSamples(const EvalOptions& o) {
   return ReadMeasurements(o.input, layout.begin(o.texel), layout.end(o.texel));
 }
 
+// Throws naming the model file and the first sample where `v` (predictions
+// or their standard errors, `what`) is not finite: nothing non-finite is
+// ever written or reported with exit status 0.
+void CheckFinite(const Eigen::MatrixXd& v, const std::string& what, const std::string& model,
+                 const std::string& cause) {
+  for (Eigen::Index c = 0; c < v.cols(); ++c)
+    for (Eigen::Index s = 0; s < v.rows(); ++s)
+      if (!std::isfinite(v(s, c)))
+        throw hsh::Error(model + ": " + what + " of channel " + std::to_string(c) + " at sample " +
+                         std::to_string(s) + " is " + std::to_string(v(s, c)) + " (" + cause + ")");
+}
+
+// A model whose numbers cannot give finite, meaningful predictions is
+// refused before evaluation: coefficients not finite, a covariance with a
+// negative or non-finite variance (not a covariance; its standard errors
+// would silently read 0 or NaN), a negative noise variance.
+void CheckModelNumbers(const Model& m, const std::string& path) {
+  if (!m.coefficients.allFinite()) throw hsh::Error(path + ": /model/coefficients: not all finite");
+  for (Eigen::Index k = 0; k < m.covariance.rows() && k < m.covariance.cols(); ++k)
+    if (!(m.covariance(k, k) >= 0) || !std::isfinite(m.covariance(k, k)))
+      throw hsh::Error(path + ": /model/covariance: diagonal entry " + std::to_string(k) + " is " +
+                       std::to_string(m.covariance(k, k)) + ", not a variance (the matrix is not positive semi-definite)");
+  for (Eigen::Index c = 0; c < m.sigma2.size(); ++c)
+    if (!(m.sigma2[c] >= 0) || !std::isfinite(m.sigma2[c]))
+      throw hsh::Error(path + ": the noise variance of channel " + std::to_string(c) + " is " +
+                       std::to_string(m.sigma2[c]) + ", not a variance");
+}
+
 int RunEval(const EvalOptions& o) {
+  if (!o.output.empty()) RefuseOverwritingInput(o.output, {o.model, o.input});
   Model model = LoadModel(o);
+  CheckModelNumbers(model, o.model);
   if (!o.channel.empty()) {
     int c = -1;
     for (int k = 0; k < model.n_channels(); ++k)
@@ -94,7 +137,15 @@ int RunEval(const EvalOptions& o) {
   if (on_grid) {
     if (o.grid <= 0) throw CLI::ValidationError("eval needs a measurement file or --grid N");
     if (o.output.empty()) throw CLI::ValidationError("eval --grid needs -o OUTPUT");
-    data.x = Grid(o.grid, hsh::IsIsotropic(model.family));
+    // The grid's pairs (twice while built), predictions, standard errors and
+    // the output table, as doubles, plus ~25 bytes of CSV text per field.
+    const bool iso = hsh::IsIsotropic(model.family);
+    const double pairs = double(o.grid) * o.grid * (iso ? o.grid + 1 : 4 * o.grid);
+    const double fields = 4 + 3.0 * C;
+    CheckMemory(o.output, "eval --grid " + std::to_string(o.grid) + " (" + std::to_string(static_cast<long long>(pairs)) +
+                              " direction pairs x " + std::to_string(C) + " channels)",
+                pairs * (64 + 16 * fields + (EndsWith(o.output, ".csv") ? 25 * fields : 0)));
+    data.x = Grid(o.grid, iso);
   } else {
     data = LoadSamples(o);
     if (o.max_theta_deg < 90) {
@@ -110,6 +161,8 @@ int RunEval(const EvalOptions& o) {
   }
   const Eigen::MatrixXd pred = PredictBrdf(model, data.x);
   const Eigen::MatrixXd se = PredictionStandardError(model, data.x);
+  CheckFinite(pred, "the prediction", o.model, "coefficients too large for double arithmetic?");
+  CheckFinite(se, "the standard error", o.model, "a covariance that is not positive semi-definite?");
 
   // Model channel c is compared with the data channel of the same name (or
   // the only one).
@@ -120,6 +173,9 @@ int RunEval(const EvalOptions& o) {
     for (int c = 0; c < C; ++c) {
       if (C == 1 && data.n_channels() == 1) {
         data_col[c] = 0;
+        if (model.channels[0] != data.channels[0])
+          std::cerr << "hshfit: warning: " << o.input << ": comparing the model's only channel '" << model.channels[0]
+                    << "' with the data's only channel '" << data.channels[0] << "' (the names differ)\n";
         continue;
       }
       for (int k = 0; k < data.n_channels(); ++k)
@@ -139,6 +195,9 @@ int RunEval(const EvalOptions& o) {
     ErrorMeasures mean;
     for (int c = 0; c < C; ++c) {
       const ErrorMeasures e = MeasureErrors(pred.col(c), truth.col(data_col[c]));
+      if (!std::isfinite(e.rms) || !std::isfinite(e.nrmse) || !std::isfinite(e.rel_rms) || !std::isfinite(e.max_rel))
+        throw hsh::Error(o.input + ": the errors of channel '" + model.channels[c] +
+                         "' are not finite (values or predictions too large for double arithmetic)");
       j["channels"][model.channels[c]] = {{"n_samples", e.n}, {"rms", e.rms}, {"nrmse", e.nrmse},
                                           {"rel_rms", e.rel_rms}, {"max_rel", e.max_rel}};
       if (se.size()) j["channels"][model.channels[c]]["mean_standard_error"] = se.col(c).mean();
@@ -158,7 +217,6 @@ int RunEval(const EvalOptions& o) {
   }
 
   if (!o.output.empty()) {
-    if (o.output == o.model || o.output == o.input) throw hsh::Error(o.output + ": refusing to overwrite an input file");
     if (EndsWith(o.output, ".h5") || EndsWith(o.output, ".hdf5")) {
       Measurements out;
       out.x = data.x;
@@ -206,7 +264,7 @@ void RegisterEval(CLI::App& app, Runner* run) {
   sub->add_option("model", o->model, "model file (HDF5)")->required();
   sub->add_option("input", o->input, "measurement file to evaluate at");
   sub->add_option("-o,--output", o->output, "predictions: .csv or .h5");
-  sub->add_option("--format", o->format, "input format (auto, hdf5, csv, ptfe, alta, merl)")->capture_default_str();
+  AddImportFlags(sub, &o->import);
   sub->add_option("--grid", o->grid, "evaluate on an N-per-angle grid instead of samples")->check(CLI::Range(1, 1000));
   sub->add_option("--channel", o->channel, "evaluate only this channel");
   sub->add_option("--texel", o->texel,

@@ -7,6 +7,7 @@
 //   [--auto [--families F,...] [--max-order N] [--max-coefficients K] [--score-max-theta-deg T] [--no-prune]]
 // CONVENTIONS 7: JSON keys basis, order, n_coefficients, lambda, solver,
 // train.{rms,nrmse,rel_rms}, time_s (mean over channels) and per channel.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -16,10 +17,13 @@
 #include "fit_report_json.h"
 #include "hsh/error.h"
 #include "hshfit/coefficient_pruning.h"
+#include "hsh/basis.h"
 #include "hshfit/fit.h"
+#include "hshfit/memory_budget.h"
 #include "hshfit/model_file.h"
 #include "hshfit/model_selection.h"
 #include "progress_bar.h"
+#include "validators.h"
 
 namespace hshfit::cli {
 namespace {
@@ -27,7 +31,8 @@ namespace {
 struct FitCliOptions {
   std::string input, output, basis = "isotropic-hsh", solver = "qr", lambda_rule = "fixed",
                              regulariser = "ridge", fold_kind = "random", target = "brdf", loss = "none",
-                             channel, format = "auto";
+                             channel;
+  ImportFlags import;
   int order = 4, folds = 5;
   double lambda = 0, loss_scale = 0, rcond = 1e-12;
   std::uint64_t seed = 1;
@@ -119,9 +124,50 @@ void AutoJson(const AutoReport& ar, nlohmann::json* jout, std::ostringstream* ho
   }
 }
 
+// Bytes a fit needs at least (memory_budget.h): the P x P normal matrix or
+// covariance, (P + Pc)^2 with the complement check, and the design rows held
+// at once (a streaming solver holds at most kStreamingDoubles of them).
+void CheckFitMemory(const std::string& input, const Measurements& data, const FitOptions& f) {
+  constexpr double kStreamingDoubles = 2e8;  // fit.h: qr streams as tsqr above this
+  const double p = hsh::BasisSize(f.family, f.order);
+  const double pc = f.nonreciprocal_check ? hsh::BasisSize(f.family, f.order, hsh::Part::kComplement) : 0;
+  const double s = static_cast<double>(data.size());
+  const double bytes = 8 * ((p + pc) * (p + pc) + std::min(s * (p + pc), kStreamingDoubles));
+  CheckMemory(input, "fitting " + hsh::ToString(f.family) + " order " + std::to_string(f.order) + " (" +
+                         std::to_string(static_cast<long long>(p)) + " coefficients" +
+                         (pc > 0 ? " + " + std::to_string(static_cast<long long>(pc)) + " complement" : "") +
+                         ", " + std::to_string(data.size()) + " samples)",
+              bytes);
+}
+
+// Fit(), with a data error from the library named by the input file (e.g.
+// "1 samples for 10 coefficients" -> "in.h5: 1 samples ...").
+FitReport FitNamingInput(const Measurements& data, const FitOptions& f, const std::string& input) {
+  try {
+    return Fit(data, f);
+  } catch (const hsh::PreconditionError&) {
+    throw;
+  } catch (const hsh::Error& e) {
+    const std::string what = e.what();
+    if (what.rfind(input, 0) == 0) throw;
+    throw hsh::Error(input + ": " + what);
+  }
+}
+
+// Nothing non-finite is written with exit status 0: values whose squares
+// overflow (|f| near 1e300) give finite coefficients but inf/NaN errors.
+void CheckFiniteResults(const FitReport& r, const std::string& input) {
+  if (!r.model.coefficients.allFinite())
+    throw hsh::Error(input + ": the fitted coefficients are not finite (values too large for double arithmetic?)");
+  for (const auto& ch : r.channels)
+    if (!std::isfinite(ch.train.rms) || !std::isfinite(ch.train.nrmse) || !std::isfinite(ch.train.rel_rms))
+      throw hsh::Error(input + ": channel '" + ch.name + "': the training errors are not finite (rms " +
+                       std::to_string(ch.train.rms) + "): values too large for double arithmetic (rescale them)");
+}
+
 int RunFit(const FitCliOptions& o) {
   if (o.output.empty()) throw CLI::RequiredError("-o MODEL.h5");
-  if (o.output == o.input) throw hsh::Error(o.output + ": refusing to overwrite the input file");
+  RefuseOverwritingInput(o.output, {o.input});
   FitOptions f;
   f.family = hsh::FamilyFromString(o.basis);
   f.order = o.order;
@@ -141,10 +187,11 @@ int RunFit(const FitCliOptions& o) {
   f.nonreciprocal_check = !o.no_complement;
   f.covariance = !o.no_covariance;
   f.validate = o.validate;
-  if (const std::string why = f.Invalid(); !why.empty()) throw hsh::Error(why);
+  // Options that do not go together (e.g. --loss huber with --solver qr) are usage errors.
+  if (const std::string why = f.Invalid(); !why.empty()) throw CLI::ValidationError(why);
 
-  Measurements data = LoadMeasurements(o.input, o.format);
-  if (!o.channel.empty()) data = data.Channel(data.ChannelIndex(o.channel));
+  Measurements data = LoadMeasurements(o.input, o.import);
+  if (!o.channel.empty()) data = SelectChannel(data, o.channel, o.input);
   ProgressBar bar(o.quiet || o.json);
   f.progress = [&bar](const std::string& stage, double x) { bar.Update(stage, x); };
   nlohmann::json jauto;
@@ -180,8 +227,10 @@ int RunFit(const FitCliOptions& o) {
     f.validation_fold = ar.fold;  // held-out errors over the selection's own folds
     if (ar.pruning.n_after < ar.pruning.n_before) f.columns = ar.pruning.kept;
   }
-  FitReport r = Fit(data, f);
+  if (!o.autoselect) CheckFitMemory(o.input, data, f);
+  FitReport r = FitNamingInput(data, f, o.input);
   bar.Clear();
+  CheckFiniteResults(r, o.input);
 
   Model& m = r.model;
   m.strings["software_version"] = "hshfit " HSHFIT_VERSION;
@@ -230,21 +279,30 @@ void RegisterFit(CLI::App& app, Runner* run) {
   auto* sub = app.add_subcommand("fit", "fit a reciprocal basis to a measurement file");
   sub->add_option("input", o->input, "measurement file (HDF5, or any importable format)")->required();
   sub->add_option("-o,--output", o->output, "model file to write (HDF5)")->required();
-  sub->add_option("--format", o->format, "input format (auto, hdf5, csv, ptfe, alta, merl)")->capture_default_str();
-  sub->add_option("--basis", o->basis, "basis family")->capture_default_str();
+  AddImportFlags(sub, &o->import);
+  sub->add_option("--basis", o->basis, "basis family")->capture_default_str()->check(NameOf(hsh::FamilyFromString));
   sub->add_option("--order", o->order, "basis order N")->capture_default_str()->check(CLI::Range(0, hsh::kMaxOrder));
-  sub->add_option("--solver", o->solver, "least-squares solver")->capture_default_str();
-  sub->add_option("--lambda", o->lambda, "Tikhonov weight (0 = none) with --lambda-rule fixed")->capture_default_str();
-  sub->add_option("--lambda-rule", o->lambda_rule, "fixed, gcv or cv")->capture_default_str();
-  sub->add_option("--regulariser", o->regulariser, "ridge or smoothness")->capture_default_str();
-  sub->add_option("--folds", o->folds, "cross-validation folds")->capture_default_str();
-  sub->add_option("--fold-kind", o->fold_kind, "random or incidence (group folds by incidence direction)")->capture_default_str();
-  sub->add_option("--target", o->target, "fitted quantity: brdf or brdf-coscos")->capture_default_str();
-  sub->add_option("--loss", o->loss, "robust loss for Ceres solvers: none, huber, cauchy")->capture_default_str();
-  sub->add_option("--loss-scale", o->loss_scale, "robust loss scale (0: 1.4826 MAD of LS residuals)");
-  sub->add_option("--rcond", o->rcond, "relative singular value threshold of rank-revealing solvers")->capture_default_str();
+  sub->add_option("--solver", o->solver, "least-squares solver")->capture_default_str()->check(NameOf(SolverFromString));
+  sub->add_option("--lambda", o->lambda, "Tikhonov weight (0 = none) with --lambda-rule fixed")
+      ->capture_default_str()
+      ->check(FiniteIn(0, 1e300));
+  sub->add_option("--lambda-rule", o->lambda_rule, "fixed, gcv or cv")->capture_default_str()->check(NameOf(LambdaRuleFromString));
+  sub->add_option("--regulariser", o->regulariser, "ridge or smoothness")->capture_default_str()->check(NameOf(RegulariserFromString));
+  sub->add_option("--folds", o->folds, "cross-validation folds")->capture_default_str()->check(CLI::Range(2, 1000000));
+  sub->add_option("--fold-kind", o->fold_kind, "random or incidence (group folds by incidence direction)")
+      ->capture_default_str()
+      ->check(NameOf(FoldKindFromString));
+  sub->add_option("--target", o->target, "fitted quantity: brdf or brdf-coscos")->capture_default_str()->check(NameOf(TargetFromString));
+  sub->add_option("--loss", o->loss, "robust loss for Ceres solvers: none, huber, cauchy")
+      ->capture_default_str()
+      ->check(NameOf(LossFromString));
+  sub->add_option("--loss-scale", o->loss_scale, "robust loss scale (0: 1.4826 MAD of LS residuals)")
+      ->check(FiniteIn(0, 1e300));
+  sub->add_option("--rcond", o->rcond, "relative singular value threshold of rank-revealing solvers")
+      ->capture_default_str()
+      ->check(FiniteAbove(0, 1));
   sub->add_option("--channel", o->channel, "fit only this channel");
-  sub->add_option("--seed", o->seed, "seed for random folds")->capture_default_str();
+  sub->add_option("--seed", o->seed, "seed for random folds")->capture_default_str()->check(Unsigned());
   sub->add_flag("--no-sigma", o->no_sigma, "ignore /samples/sigma (unweighted fit)");
   sub->add_flag("--no-checks", o->no_checks, "skip the physical checks");
   sub->add_flag("--no-complement", o->no_complement,
@@ -260,9 +318,13 @@ void RegisterFit(CLI::App& app, Runner* run) {
                   "--auto: pruning may raise the CV error by this many standard errors")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10.0));
-  sub->add_option("--families", o->families, "--auto: families to consider (default: all)")->delimiter(',');
-  sub->add_option("--max-order", o->max_order, "--auto: largest order")->capture_default_str();
-  sub->add_option("--max-coefficients", o->max_coefficients, "--auto: largest model size")->capture_default_str();
+  sub->add_option("--families", o->families, "--auto: families to consider (default: all)")
+      ->delimiter(',')
+      ->check(NameOf(hsh::FamilyFromString));
+  sub->add_option("--max-order", o->max_order, "--auto: largest order")->capture_default_str()->check(CLI::Range(0, hsh::kMaxOrder));
+  sub->add_option("--max-coefficients", o->max_coefficients, "--auto: largest model size")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000000));
   sub->add_option("--score-max-theta-deg", o->score_max_theta_deg,
                   "--auto: score held-out samples with theta_i, theta_o <= this (degrees)")
       ->capture_default_str()

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "cli.h"
+#include "cli_data.h"
 #include "hsh/error.h"
 #include "hshfit/importers.h"
 #include "hshfit/measurement_file.h"
@@ -23,6 +24,7 @@ namespace {
 
 struct InfoOptions {
   std::string input;
+  ImportFlags import;
   bool json = false;
 };
 
@@ -133,7 +135,7 @@ int DescribeModel(const InfoOptions& o, const Model& m) {
 }
 
 int RunInfo(const InfoOptions& o) {
-  if (IsHdf5File(o.input)) {
+  if (IsHdf5File(o.input) && o.import.quantity.empty()) {
     const std::string format = ReadFormatAttribute(o.input);
     if (format == "hsh-model") return DescribeModel(o, ReadModel(o.input));
     if (format == "hsh-measurements") return DescribeMeasurements(o, ReadMeasurements(o.input), "hdf5");
@@ -141,8 +143,9 @@ int RunInfo(const InfoOptions& o) {
     throw hsh::Error(o.input + ": attribute format: '" + format +
                      "' is none of hsh-measurements, hsh-model, hsh-texel-models");
   }
-  const InputFormat format = DetectFormat(o.input);
-  return DescribeMeasurements(o, Import(o.input, format), ToString(format));
+  InputFormat format;
+  const Measurements m = LoadMeasurements(o.input, o.import, &format);
+  return DescribeMeasurements(o, m, ToString(format));
 }
 
 }  // namespace
@@ -151,6 +154,7 @@ void RegisterInfo(CLI::App& app, Runner* run) {
   auto o = std::make_shared<InfoOptions>();
   auto* sub = app.add_subcommand("info", "describe a measurement or model file");
   sub->add_option("input", o->input, "measurement file, model file, or importable input")->required();
+  AddImportFlags(sub, &o->import);
   AddJsonFlag(sub, &o->json);
   sub->callback([o, run] { *run = [o] { return RunInfo(*o); }; });
 }

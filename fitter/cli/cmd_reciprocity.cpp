@@ -1,6 +1,6 @@
 // hshfit reciprocity MEASUREMENTS [--basis F] [--order N] [--channel NAME]
 //   [--target brdf-coscos|brdf] [--tolerance-deg T] [--alpha A] [--no-sigma] [--no-diagnosis]
-//   [--format F] [--json]
+//   [--format F] [--quantity Q] [--json]
 // How far the data violate Helmholtz reciprocity, whether that is beyond the
 // noise, and where (fitter/include/hshfit/reciprocity.h defines every number).
 // CONVENTIONS 7: JSON keys violation_l2, f_statistic, p_value, n_pairs,
@@ -15,6 +15,7 @@
 
 #include "cli.h"
 #include "cli_data.h"
+#include "validators.h"
 #include "hsh/error.h"
 #include "hshfit/reciprocity.h"
 
@@ -24,7 +25,8 @@ namespace {
 constexpr double kDegree = hsh::kPi / 180;
 
 struct ReciprocityCliOptions {
-  std::string input, basis = "isotropic-hsh", channel, format = "auto", target = "brdf-coscos";
+  std::string input, basis = "isotropic-hsh", channel, target = "brdf-coscos";
+  ImportFlags import;
   int order = 6;
   double tolerance_deg = 1.0, alpha = 0.05, diagnosis_max_theta_deg = 85;
   bool no_sigma = false, no_diagnosis = false, json = false;
@@ -101,8 +103,8 @@ int RunReciprocity(const ReciprocityCliOptions& o) {
   ro.diagnosis_max_theta = o.diagnosis_max_theta_deg * kDegree;
   if (const std::string why = ro.Invalid(); !why.empty()) throw hsh::Error("reciprocity: " + why);
 
-  Measurements data = LoadMeasurements(o.input, o.format);
-  if (!o.channel.empty()) data = data.Channel(data.ChannelIndex(o.channel));
+  Measurements data = LoadMeasurements(o.input, o.import);
+  if (!o.channel.empty()) data = SelectChannel(data, o.channel, o.input);
   const ReciprocityReport r = MeasureReciprocity(data, ro);
   const ModelTest& m = r.model;
   const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -216,22 +218,26 @@ void RegisterReciprocity(CLI::App& app, Runner* run) {
   auto o = std::make_shared<ReciprocityCliOptions>();
   auto* sub = app.add_subcommand("reciprocity", "measure how far measurements violate Helmholtz reciprocity");
   sub->add_option("input", o->input, "measurement file (HDF5, or any importable format)")->required();
-  sub->add_option("--format", o->format, "input format (auto, hdf5, csv, ptfe, alta, merl)")->capture_default_str();
+  AddImportFlags(sub, &o->import);
   sub->add_option("--basis", o->basis, "basis family (isotropic or anisotropic; default assumes isotropic data)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(NameOf(hsh::FamilyFromString));
   sub->add_option("--order", o->order, "basis order N of both the reciprocal basis and its complement")
       ->capture_default_str()
       ->check(CLI::Range(0, hsh::kMaxOrder));
   sub->add_option("--channel", o->channel, "test only this channel");
   sub->add_option("--target", o->target,
                   "tested quantity: brdf-coscos (f cos theta_i cos theta_o, bounded) or brdf")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(NameOf(TargetFromString));
   sub->add_option("--tolerance-deg", o->tolerance_deg, "angular tolerance of the swapped-pair matching, degrees")
-      ->capture_default_str();
-  sub->add_option("--alpha", o->alpha, "significance level of the verdicts")->capture_default_str();
+      ->capture_default_str()
+      ->check(FiniteIn(0, 90));
+  sub->add_option("--alpha", o->alpha, "significance level of the verdicts")->capture_default_str()->check(FiniteAbove(0, 1));
   sub->add_option("--diagnosis-max-theta-deg", o->diagnosis_max_theta_deg,
                   "the diagnosis uses samples with theta_i, theta_o up to this")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(FiniteAbove(0, 90));
   sub->add_flag("--no-sigma", o->no_sigma, "ignore /samples/sigma (unweighted fits)");
   sub->add_flag("--no-diagnosis", o->no_diagnosis, "skip the cosine-factor and convention diagnosis");
   AddJsonFlag(sub, &o->json);

@@ -18,10 +18,12 @@
 #include <sstream>
 
 #include "cli.h"
+#include "validators.h"
 #include "hsh/error.h"
 #include "hshfit/analytic_brdf.h"
 #include "hshfit/corruption.h"
 #include "hshfit/measurement_file.h"
+#include "hshfit/memory_budget.h"
 #include "hshfit/sampling.h"
 #include "hshfit/texel_set.h"
 
@@ -191,6 +193,13 @@ int RunSynth(const SynthOptions& o) {
   BrdfParameters parameters;
   for (const auto& [flag, v] : o.flag_values) parameters[kParameterFlags.at(flag)] = v;
   const SamplingOptions so = MakeSamplingOptions(o, sampling);
+  if (UsesCount(sampling)) {
+    // Per sample: the pair and its trigonometry, the values, sigma, noise
+    // and the file's row-major copies, about 20 doubles.
+    constexpr double kBytesPerSample = 160;
+    const double n = static_cast<double>(so.count) * std::max(1, o.texels);
+    CheckMemory(o.output, "synth of " + std::to_string(static_cast<long long>(n)) + " samples", n * kBytesPerSample);
+  }
   if (o.texels > 0) return RunSynthTexels(o, sampling, so, parameters);
   if (!o.vary.empty() || o.width) throw CLI::ValidationError("--vary, --width", "need --texels");
   const auto brdf = MakeAnalyticBrdf(o.model, parameters);
@@ -250,8 +259,9 @@ void RegisterSynth(CLI::App& app, Runner* run) {
       ->check(CLI::IsMember(samplings));
   sub->add_option_function<int>(
          "--samples", [o](const int& n) { o->grid.count = n, o->samples_given = true; },
-         "number of pairs (uniform, cosine, few-incidence, scattered; default 10000)");
-  sub->add_option("--seed", o->grid.seed, "random seed")->capture_default_str();
+         "number of pairs (uniform, cosine, few-incidence, scattered; default 10000)")
+      ->check(CLI::Range(1, 2000000000));
+  sub->add_option("--seed", o->grid.seed, "random seed")->capture_default_str()->check(Unsigned());
   sub->add_option("--theta-i-deg", o->theta_i_deg,
                   "incidence angles in degrees (gonio, inplane, holed: default 0,15,...,75; "
                   "few-incidence: default 15,30,60)")
@@ -266,9 +276,9 @@ void RegisterSynth(CLI::App& app, Runner* run) {
   sub->add_option("--clusters", o->grid.n_clusters, "scattered: number of clusters")->capture_default_str();
   sub->add_option("--cluster-deg", o->cluster_deg, "scattered: cluster angular std, degrees")
       ->capture_default_str();
-  sub->add_option("--noise", o->noise, "relative Gaussian noise sigma_rel")->capture_default_str();
+  sub->add_option("--noise", o->noise, "relative Gaussian noise sigma_rel")->capture_default_str()->check(FiniteIn(0, 1e6));
   sub->add_flag("--with-sigma", o->with_sigma, "write /samples/sigma = noise * |f| (needs --noise > 0)");
-  sub->add_option("--outliers", o->outliers, "fraction of samples made outliers")->capture_default_str();
+  sub->add_option("--outliers", o->outliers, "fraction of samples made outliers")->capture_default_str()->check(FiniteIn(0, 1));
   sub->add_option("--outlier-size", o->outlier_size, "outliers are multiplied by this factor")
       ->capture_default_str();
   sub->add_option("--nonreciprocal", o->nonreciprocal,

@@ -44,6 +44,19 @@ int main(int argc, char** argv) {
   RegisterFit(app, &run);
   RegisterEval(app, &run);
   RegisterReciprocity(app, &run);
+  if (argc > 1 && argv[1][0] != '-') {
+    // CLI11 would say "A subcommand is required" for a misspelt one.
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || sub->get_name() == argv[1];
+    }
+    if (!known) {
+      std::cerr << "hshfit: usage error: unknown subcommand '" << argv[1] << "' (subcommands: " << names << ")\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -9,6 +9,8 @@
 #include <unistd.h>
 
 #include "hsh/error.h"
+#include "import_util.h"
+#include "output_target.h"
 
 namespace hshfit {
 namespace {
@@ -41,23 +43,27 @@ bool ParseNumber(const std::string& s, double* v) {
 }  // namespace
 
 int CsvTable::Column(const std::string& name) const {
-  for (size_t c = 0; c < header.size(); ++c)
-    if (header[c] == name) return static_cast<int>(c);
+  const auto it = index.find(name);
+  if (it != index.end()) return it->second;
+  // The header as read (a byte order mark or quotes the reader did not
+  // strip would show here), capped so that a huge header stays one line.
+  constexpr size_t kListed = 12;
   std::string all;
-  for (size_t c = 0; c < header.size(); ++c) all += (c ? ", " : "") + header[c];
+  for (size_t c = 0; c < header.size() && c < kListed; ++c)
+    all += (c ? ", " : "") + internal::Excerpt(header[c]);
+  if (header.size() > kListed) all += ", ... (" + std::to_string(header.size()) + " columns)";
   throw hsh::Error(path + ": missing column '" + name + "' (header: " + all + ")");
 }
 
-bool CsvTable::HasColumn(const std::string& name) const {
-  for (const auto& h : header)
-    if (h == name) return true;
-  return false;
-}
+bool CsvTable::HasColumn(const std::string& name) const { return index.count(name) > 0; }
 
 CsvTable ParseCsvTable(const std::string& text, const std::string& path) {
   CsvTable t;
   t.path = path;
-  std::istringstream is(text);
+  // A UTF-8 byte order mark (editors on Windows write one) is no part of
+  // the first column's name.
+  constexpr char kBom[] = "\xEF\xBB\xBF";
+  std::istringstream is(text.compare(0, 3, kBom) == 0 ? text.substr(3) : text);
   std::string raw;
   int lineno = 0;
   std::vector<std::vector<double>> rows;
@@ -68,8 +74,16 @@ CsvTable ParseCsvTable(const std::string& text, const std::string& path) {
     auto fields = Split(line);
     if (t.header.empty()) {
       t.header = fields;
-      for (const auto& h : t.header)
+      t.index.reserve(fields.size());
+      for (size_t c = 0; c < t.header.size(); ++c) {
+        const std::string& h = t.header[c];
         if (h.empty()) throw hsh::Error(path + ":" + std::to_string(lineno) + ": empty column name in header");
+        const auto [it, fresh] = t.index.emplace(h, static_cast<int>(c));
+        if (!fresh)
+          throw hsh::Error(path + ":" + std::to_string(lineno) + ": column '" + internal::Excerpt(h) +
+                           "' appears twice in the header (columns " + std::to_string(it->second + 1) + " and " +
+                           std::to_string(c + 1) + ")");
+      }
       continue;
     }
     if (fields.size() != t.header.size()) {
@@ -79,8 +93,8 @@ CsvTable ParseCsvTable(const std::string& text, const std::string& path) {
     std::vector<double> row(fields.size());
     for (size_t c = 0; c < fields.size(); ++c) {
       if (!ParseNumber(fields[c], &row[c])) {
-        throw hsh::Error(path + ":" + std::to_string(lineno) + ": column '" + t.header[c] +
-                         "': '" + fields[c] + "' is not a number");
+        throw hsh::Error(path + ":" + std::to_string(lineno) + ": column '" + internal::Excerpt(t.header[c]) +
+                         "': '" + internal::Excerpt(fields[c]) + "' is not a number");
       }
     }
     rows.push_back(std::move(row));
@@ -95,15 +109,15 @@ CsvTable ParseCsvTable(const std::string& text, const std::string& path) {
 }
 
 CsvTable ReadCsvTable(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw hsh::Error(path + ": cannot open for reading");
+  std::ifstream in = internal::OpenForReading(path);
   std::ostringstream ss;
   ss << in.rdbuf();
   return ParseCsvTable(ss.str(), path);
 }
 
 void WriteFileAtomically(const std::string& path, const std::string& contents) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const std::string target = internal::AtomicOutputTarget(path);
+  const std::string tmp = internal::TemporaryNameFor(target);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw hsh::Error(path + ": cannot create output file");
@@ -114,7 +128,7 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
       throw hsh::Error(path + ": write failed");
     }
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+  if (std::rename(tmp.c_str(), target.c_str()) != 0) {
     std::remove(tmp.c_str());
     throw hsh::Error(path + ": cannot rename the temporary output into place");
   }

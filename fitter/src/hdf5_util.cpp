@@ -11,6 +11,7 @@
 #include <mutex>
 
 #include "hsh/error.h"
+#include "output_target.h"
 
 namespace hshfit::h5 {
 namespace {
@@ -399,7 +400,8 @@ void File::WriteIntegers(const std::string& obj, const IntMatrix& m, int rank) {
 }
 
 void WriteAtomically(const std::string& path, const std::function<void(File&)>& fill) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const std::string target = internal::AtomicOutputTarget(path);
+  const std::string tmp = internal::TemporaryNameFor(target);
   try {
     File f = File::Create(tmp, path);
     fill(f);
@@ -408,7 +410,7 @@ void WriteAtomically(const std::string& path, const std::function<void(File&)>& 
     std::remove(tmp.c_str());
     throw;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+  if (std::rename(tmp.c_str(), target.c_str()) != 0) {
     std::remove(tmp.c_str());
     throw hsh::Error(path + ": cannot rename the temporary output into place");
   }

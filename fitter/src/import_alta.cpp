@@ -1,4 +1,5 @@
 // ALTA .dat text import (importers.h).
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -28,6 +29,9 @@ constexpr AltaInput kInputs[] = {
     {"SPHERICAL_TL_PL_TV_PV", 4},      // theta_l, phi_l, theta_v, phi_v
     {"RUSIN_TH_TD_PD", 3},             // theta_h, theta_d, phi_d (phi_h = 0)
 };
+
+constexpr const char* kBrdfOutput = "INV_STERADIAN";
+constexpr const char* kCosineOutput = "INV_STERADIAN_COSINE_FACTOR";
 
 struct AltaHeader {
   int nin = -1, nout = -1;
@@ -59,25 +63,69 @@ void ParseDirective(const std::string& where, const std::string& line, AltaHeade
   // Other lines (#SAMPLE, #ORIGIN, #ALTA HEADER ..., comments) carry no data.
 }
 
-void CheckHeader(const std::string& where, const AltaHeader& h) {
-  if (h.nin < 0) FailAt(where, "data before the #DIM header line");
-  if (h.input.empty()) FailAt(where, "data before the #PARAM_IN header line");
-  if (h.output.empty()) FailAt(where, "data before the #PARAM_OUT header line");
-  const AltaInput* in = nullptr;
+const AltaInput* FindInput(const std::string& name) {
   for (const auto& k : kInputs)
-    if (h.input == k.name) in = &k;
-  if (!in) FailAt(where, "#PARAM_IN " + h.input + " is not supported (supported: " + Supported() + ")");
-  if (in->dim != h.nin)
-    FailAt(where, "#DIM gives " + std::to_string(h.nin) + " inputs but " + h.input + " has " +
-                      std::to_string(in->dim));
-  if (h.output != "INV_STERADIAN" && h.output != "INV_STERADIAN_COSINE_FACTOR")
-    FailAt(where, "#PARAM_OUT " + h.output +
-                      " is not supported (supported: INV_STERADIAN, INV_STERADIAN_COSINE_FACTOR)");
+    if (name == k.name) return &k;
+  return nullptr;
 }
 
-// Direction pair of one row's inputs (radians).
+// Checks the header at the first data row (`where`, `fields` numbers) and
+// fills what the file left out: nin/nout without #DIM from #PARAM_IN and the
+// row, the output without #PARAM_OUT (or overridden) from options.quantity.
+// Returns what Measurements::source should add ("" if nothing).
+std::string CompleteHeader(const std::string& path, const std::string& where, size_t fields,
+                           const ImportOptions& options, AltaHeader* h, ImportNotes* notes) {
+  std::string source;
+  if (h->input.empty()) {
+    if (h->nin < 0) FailAt(where, "data before the #DIM and #PARAM_IN header lines (not an ALTA file?)");
+    FailAt(where, "data before the #PARAM_IN header line (supported: " + Supported() + ")");
+  }
+  const AltaInput* in = FindInput(h->input);
+  if (!in)
+    FailAt(where, "#PARAM_IN " + internal::Excerpt(h->input) + " is not supported (supported: " + Supported() + ")");
+  if (h->nin < 0) {
+    const long long nout = static_cast<long long>(fields) - in->dim;
+    if (nout < 1 || nout > 64)
+      FailAt(where, "no #DIM line, and " + std::to_string(fields) + " fields do not give " + h->input + "'s " +
+                        std::to_string(in->dim) + " inputs plus 1 to 64 outputs");
+    h->nin = in->dim;
+    h->nout = static_cast<int>(nout);
+    const std::string note = "no #DIM line: " + std::to_string(h->nin) + " inputs (" + h->input + ") and " +
+                             std::to_string(h->nout) + " outputs, from the first data row";
+    source += "; " + note;
+    if (notes) notes->push_back(path + ": " + note);
+  }
+  if (in->dim != h->nin)
+    FailAt(where, "#DIM gives " + std::to_string(h->nin) + " inputs but " + h->input + " has " +
+                      std::to_string(in->dim));
+  if (!h->output.empty() && h->output != kBrdfOutput && h->output != kCosineOutput)
+    FailAt(where, "#PARAM_OUT " + internal::Excerpt(h->output) + " is not supported (supported: " + kBrdfOutput +
+                      ", " + kCosineOutput + ")");
+  if (options.quantity) {
+    const std::string given = *options.quantity == Quantity::kBrdfCos ? kCosineOutput : kBrdfOutput;
+    if (h->output.empty()) {
+      source += "; no #PARAM_OUT line: values are " + ToString(*options.quantity) + " (" + given + ") as given";
+    } else if (h->output != given) {
+      const std::string note = "#PARAM_OUT " + h->output + " overridden: values read as " +
+                               ToString(*options.quantity) + " (" + given + ") as given";
+      source += "; " + note;
+      if (notes) notes->push_back(path + ": " + note);
+    }
+    h->output = given;
+  } else if (h->output.empty()) {
+    const std::string note = "no #PARAM_OUT line: the values are assumed to be the BRDF (INV_STERADIAN)";
+    source += "; " + note;
+    internal::Warn(notes, path,
+                   note + "; if they are BRDF x cos theta_v, import with quantity brdf_cos (--quantity brdf_cos)");
+    h->output = kBrdfOutput;
+  }
+  return source;
+}
+
+// Direction pair of one row's inputs (radians); raises *max_abs_phi to the
+// row's largest raw |azimuth|.
 void ToPair(const std::string& where, const std::string& input, const double* v,
-            hsh::Direction* in, hsh::Direction* out) {
+            hsh::Direction* in, hsh::Direction* out, double* max_abs_phi) {
   double ti, pi = 0, to, po;
   if (input == "ISOTROPIC_TL_TV_PROJ_DPHI") {
     ti = v[0];
@@ -102,9 +150,10 @@ void ToPair(const std::string& where, const std::string& input, const double* v,
     return;
   }
   in->theta = internal::CheckPolar(where, "theta_l", ti, false);
-  in->phi = internal::WrapPhi(pi);
+  *max_abs_phi = std::max({*max_abs_phi, std::fabs(pi), std::fabs(po)});
+  in->phi = internal::CheckAzimuth(where, "phi_l", pi, false);
   out->theta = internal::CheckPolar(where, "theta_v", to, false);
-  out->phi = internal::WrapPhi(po);
+  out->phi = internal::CheckAzimuth(where, "phi_v", po, false);
 }
 
 std::vector<std::string> ChannelNames(int nout) {
@@ -117,14 +166,16 @@ std::vector<std::string> ChannelNames(int nout) {
 
 }  // namespace
 
-Measurements ImportAlta(const std::string& path, ImportNotes* notes) {
+Measurements ImportAlta(const std::string& path, ImportNotes* notes, const ImportOptions& options) {
   std::ifstream file(path, std::ios::binary);
   if (!file) throw hsh::Error(path + ": cannot open for reading");
   AltaHeader h;
   bool header_checked = false;
+  std::string header_source;  // what CompleteHeader assumed or was told
   std::vector<hsh::Direction> in, out;
   std::vector<double> values;
   long long skipped = 0;
+  double max_abs_phi = 0;
   std::string line;
   int lineno = 0;
   std::vector<double> v;
@@ -138,10 +189,7 @@ Measurements ImportAlta(const std::string& path, ImportNotes* notes) {
       ParseDirective(where, line.substr(b), &h);
       continue;
     }
-    if (!header_checked) {
-      CheckHeader(where, h);
-      header_checked = true;
-    }
+    if (!header_checked && h.input.empty()) CompleteHeader(path, where, 0, options, &h, notes);  // throws
     v.clear();
     const char* p = line.c_str() + b;
     while (*p) {
@@ -149,20 +197,25 @@ Measurements ImportAlta(const std::string& path, ImportNotes* notes) {
       const double x = std::strtod(p, &end);
       if (end == p || (*end && !std::isspace(static_cast<unsigned char>(*end)))) {
         std::string field(p, std::strcspn(p, " \t\r"));
-        FailAt(where, "field " + std::to_string(v.size() + 1) + ": '" + field + "' is not a number");
+        FailAt(where, "field " + std::to_string(v.size() + 1) + ": '" + internal::Excerpt(field) +
+                          "' is not a number");
       }
       internal::CheckFinite(where, "field " + std::to_string(v.size() + 1), x);
       v.push_back(x);
       p = end;
       while (*p && std::isspace(static_cast<unsigned char>(*p))) ++p;
     }
+    if (!header_checked) {
+      header_source = CompleteHeader(path, where, v.size(), options, &h, notes);
+      header_checked = true;
+    }
     if (static_cast<int>(v.size()) != h.nin + h.nout)
       FailAt(where, std::to_string(v.size()) + " fields, #DIM " + std::to_string(h.nin) + " " +
                         std::to_string(h.nout) + " needs " + std::to_string(h.nin + h.nout));
     hsh::Direction a, o;
-    ToPair(where, h.input, v.data(), &a, &o);
+    ToPair(where, h.input, v.data(), &a, &o, &max_abs_phi);
     double scale = 1.0;
-    if (h.output == "INV_STERADIAN_COSINE_FACTOR") {
+    if (h.output == kCosineOutput) {
       if (o.theta > hsh::kPi / 2 - kAltaHorizon) {
         ++skipped;
         continue;
@@ -175,7 +228,8 @@ Measurements ImportAlta(const std::string& path, ImportNotes* notes) {
   }
   if (file.bad()) throw hsh::Error(path + ": read error");
   if (!header_checked) {
-    if (h.nin < 0) throw hsh::Error(path + ": not an ALTA file (no #DIM header) or empty");
+    if (h.nin < 0 && h.input.empty())
+      throw hsh::Error(path + ": not an ALTA file (no #DIM or #PARAM_IN header) or empty");
     throw hsh::Error(path + ": no data rows after the header");
   }
   if (in.empty()) throw hsh::Error(path + ": every row is at theta_v = 90 deg (all skipped)");
@@ -190,7 +244,7 @@ Measurements ImportAlta(const std::string& path, ImportNotes* notes) {
   }
   m.channels = ChannelNames(h.nout);
   m.quantity = Quantity::kBrdf;
-  m.source = "ALTA " + path + " (" + h.input + ", " + h.output + ")";
+  m.source = "ALTA " + path + " (" + h.input + ", " + h.output + ")" + header_source;
   if (skipped) {
     const std::string note = std::to_string(skipped) +
                              " rows at theta_v = 90 deg skipped (BRDF = value / cos theta_v is "
@@ -199,6 +253,7 @@ Measurements ImportAlta(const std::string& path, ImportNotes* notes) {
     if (notes) notes->push_back(path + ": " + note);
   }
   m.Validate(path);
+  internal::WarnImplausible(m, path, false, max_abs_phi, notes);
   return m;
 }
 

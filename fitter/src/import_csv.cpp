@@ -1,6 +1,7 @@
 // Plain CSV import and export (importers.h).
 #include <algorithm>
 #include <cmath>
+#include <unordered_set>
 
 #include "hsh/error.h"
 #include "hshfit/csv_table.h"
@@ -24,7 +25,7 @@ bool IsSigmaColumn(const std::string& name) {
 
 }  // namespace
 
-Measurements ImportCsv(const std::string& path, const ImportOptions& options) {
+Measurements ImportCsv(const std::string& path, const ImportOptions& options, ImportNotes* notes) {
   using internal::Where;
   const CsvTable t = ReadCsvTable(path);
   int angle[4];
@@ -53,10 +54,12 @@ Measurements ImportCsv(const std::string& path, const ImportOptions& options) {
                        std::to_string(sigma_cols.size()) + " of " +
                        std::to_string(m.channels.size()) + " channels (give all or none)");
   }
+  const std::unordered_set<std::string> channel_set(m.channels.begin(), m.channels.end());
   for (const auto& h : t.header) {
-    if (h.rfind("sigma_", 0) == 0 &&
-        std::find(m.channels.begin(), m.channels.end(), h.substr(6)) == m.channels.end())
-      throw hsh::Error(path + ": column '" + h + "' names no value channel");
+    // Channels are the columns that are neither angles nor sigma: hashed
+    // lookups keep this linear in the number of columns.
+    if (h.rfind("sigma_", 0) == 0 && !channel_set.count(h.substr(6)))
+      throw hsh::Error(path + ": column '" + internal::Excerpt(h) + "' names no value channel");
   }
 
   const Eigen::Index n = t.data.rows();
@@ -64,6 +67,7 @@ Measurements ImportCsv(const std::string& path, const ImportOptions& options) {
   m.x.resize(n);
   m.value.resize(n, static_cast<Eigen::Index>(value_cols.size()));
   if (!sigma_cols.empty()) m.sigma.resize(n, static_cast<Eigen::Index>(sigma_cols.size()));
+  double max_abs_phi = 0;  // raw, in the file's unit (radians unless degrees)
   for (Eigen::Index r = 0; r < n; ++r) {
     const std::string where = Where(path, t.line[r]);
     double a[4];
@@ -72,9 +76,10 @@ Measurements ImportCsv(const std::string& path, const ImportOptions& options) {
       internal::CheckFinite(where, kAngleColumns[k], a[k]);
     }
     m.x.theta_i[r] = internal::CheckPolar(where, "theta_i", a[0], options.degrees);
-    m.x.phi_i[r] = internal::WrapPhi(a[1]);
+    max_abs_phi = std::max({max_abs_phi, std::fabs(a[1]), std::fabs(a[3])});
+    m.x.phi_i[r] = internal::CheckAzimuth(where, "phi_i", a[1], options.degrees);
     m.x.theta_o[r] = internal::CheckPolar(where, "theta_o", a[2], options.degrees);
-    m.x.phi_o[r] = internal::WrapPhi(a[3]);
+    m.x.phi_o[r] = internal::CheckAzimuth(where, "phi_o", a[3], options.degrees);
     for (size_t c = 0; c < value_cols.size(); ++c) {
       m.value(r, c) = t.data(r, value_cols[c]);
       internal::CheckFinite(where, t.header[value_cols[c]], m.value(r, c));
@@ -89,6 +94,7 @@ Measurements ImportCsv(const std::string& path, const ImportOptions& options) {
   m.quantity = Quantity::kBrdf;
   m.source = "csv " + path;
   m.Validate(path);
+  internal::WarnImplausible(m, path, options.degrees, options.degrees ? -1 : max_abs_phi, notes);
   return m;
 }
 

@@ -24,7 +24,7 @@ hsh::Direction FromPtfeAngles(const std::string& where, const char* name, double
   }
   hsh::Direction d;
   d.theta = internal::CheckPolar(where, name, theta_deg * kDegree, true);
-  d.phi = internal::WrapPhi(phi * kDegree);
+  d.phi = internal::CheckAzimuth(where, name == std::string("thetai") ? "phi" : "phir", phi * kDegree, true);
   return d;
 }
 
@@ -37,7 +37,7 @@ int AnyColumn(const CsvTable& t, std::initializer_list<const char*> names) {
 
 }  // namespace
 
-Measurements ImportPtfe(const std::string& path) {
+Measurements ImportPtfe(const std::string& path, ImportNotes* notes) {
   const CsvTable t = ReadCsvTable(path);
   const int c_lambda = t.Column("lambda");
   const int c_ti = t.Column("thetai");
@@ -100,6 +100,7 @@ Measurements ImportPtfe(const std::string& path) {
   m.quantity = Quantity::kBrdf;
   m.source = "NIST PTFE " + path;
   m.Validate(path);
+  internal::WarnImplausible(m, path, true, -1, notes);
   return m;
 }
 

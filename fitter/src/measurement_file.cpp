@@ -3,6 +3,7 @@
 #include "hdf5_util.h"
 #include "measurement_datasets.h"
 #include "hsh/error.h"
+#include "hshfit/memory_budget.h"
 
 namespace hshfit {
 namespace {
@@ -41,6 +42,15 @@ Measurements ReadRows(const std::string& path, Eigen::Index begin, Eigen::Index 
     f.Fail(Samples(kAngles[0]), "rows [" + std::to_string(begin) + ", " + std::to_string(end) +
                                     ") are not a non-empty range of the " + std::to_string(n) + " samples");
   const hsize_t b = static_cast<hsize_t>(begin), e = static_cast<hsize_t>(end);
+  {
+    // Before any read: the rows' four angles, values and sigmas as doubles
+    // (a small file may declare a huge dataset that is mostly fill value).
+    const std::string value = Samples("value");
+    const std::vector<hsize_t> vs = f.HasObject(value) ? f.Shape(value) : std::vector<hsize_t>{};
+    const double channels = vs.size() == 2 ? static_cast<double>(vs[1]) : 1.0;
+    CheckMemory(path, "reading " + std::to_string(e - b) + " samples x " + std::to_string(static_cast<long long>(channels)) +
+                          " channels", 8.0 * static_cast<double>(e - b) * (4 + 2 * channels));
+  }
   Eigen::VectorXd* angles[4] = {&m.x.theta_i, &m.x.phi_i, &m.x.theta_o, &m.x.phi_o};
   for (int k = 0; k < 4; ++k) *angles[k] = f.ReadDoubleRows(Samples(kAngles[k]), b, e).col(0);
 

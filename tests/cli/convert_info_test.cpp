@@ -123,8 +123,8 @@ TEST_F(ConvertInfo, BadUsageAndBadFiles) {
   Write("in.csv", kCsv);
   EXPECT_EQ(Run("convert '" + Path("in.csv") + "'").status, 2);  // -o is required
   const Result fmt = Run("convert '" + Path("in.csv") + "' -o '" + Path("m.h5") + "' --format xls");
-  EXPECT_EQ(fmt.status, 1);
-  EXPECT_NE(fmt.err.find("unknown input format 'xls'"), std::string::npos) << fmt.err;
+  EXPECT_EQ(fmt.status, 2);  // a bad option value is a usage error (CONVENTIONS 7)
+  EXPECT_NE(fmt.err.find("xls"), std::string::npos) << fmt.err;
   const Result missing = Run("info '" + Path("none.h5") + "'");
   EXPECT_EQ(missing.status, 1);
   EXPECT_NE(missing.err.find("cannot open"), std::string::npos) << missing.err;

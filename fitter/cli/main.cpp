@@ -3,6 +3,7 @@
 // 0 success, 1 bad input or failed fit, 2 bad usage.
 #include <cstdio>
 #include <iostream>
+#include <new>
 
 #include "cli.h"
 #include "hsh/error.h"
@@ -80,6 +81,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::Error& e) {
     std::cerr << "hshfit: usage error: " << e.what() << "\n";
     return 2;
+  } catch (const std::bad_alloc&) {
+    // Where hshfit estimates a large allocation it refuses beforehand
+    // (memory_budget.h), naming the file and the sizes; this is the rest.
+    std::cerr << "hshfit: error: out of memory: " << g_command_line
+              << " (the input or the options ask for more than the memory and ulimit allow)\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "hshfit: internal error: " << e.what() << "\n";
     return 1;

@@ -397,6 +397,12 @@ TEST_F(BadInputSweep, BadInputLookalikesThatAreValidAreRead) {
   r = RunHshfit({"convert", c / "bom.csv", "-o", c / "bom.h5", "--json"}, c);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["channels"], nlohmann::json({"v"}));
+}
+
+// Outside the BadInputSweep suite, so that the ASan job skips it (a
+// sanitized parse of 16 MB is slow and adds nothing the small cases miss).
+TEST(CsvHeaderScale, MillionColumnsReadInLinearTime) {
+  TempDir c("hshfit_case");
   // A CSV header of a million columns and two rows: read in linear time (the
   // quadratic header parse never finished); ctest's timeout guards a hang.
   {
@@ -409,7 +415,7 @@ TEST_F(BadInputSweep, BadInputLookalikesThatAreValidAreRead) {
     }
     f << "\n";
   }
-  r = RunHshfit({"info", c / "wide.csv", "--json"}, c);
+  const RunResult r = RunHshfit({"info", c / "wide.csv", "--json"}, c);
   EXPECT_EQ(r.status, 0) << r.err.substr(0, 300);
   if (r.status == 0) {
     EXPECT_EQ(nlohmann::json::parse(r.out)["channels"].size(), 1000000u);

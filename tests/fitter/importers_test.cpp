@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <set>
 
 #include "hshfit/measurement_file.h"
@@ -195,7 +196,7 @@ TEST(Importers, EachBadInputGetsItsOwnMessage) {
       {"alta theta_v > 90 deg", alta + "0.1 1.6 0.3 1\n", InputFormat::kAlta, {":4", "theta_v = 1.62"}},
       {"alta theta_l < 0", alta + "-0.1 0.2 0.3 1\n", InputFormat::kAlta, {":4", "theta_l = -0.1"}},
       {"alta VS", "#DIM 3 1\n#VS 2\n", InputFormat::kAlta, {":2", "#VS"}},
-      {"alta empty", "", InputFormat::kAlta, {"no #DIM header"}},
+      {"alta empty", "", InputFormat::kAlta, {"no #DIM or #PARAM_IN header"}},
       {"merl empty", "", InputFormat::kMerl, {"truncated MERL file"}},
   };
   for (size_t k = 0; k < cases.size(); ++k) {
@@ -221,6 +222,132 @@ TEST(Importers, FormatNamesAndDetection) {
   EXPECT_EQ(DetectFormat(dir / "c"), InputFormat::kCsv);
   EXPECT_EQ(DetectFormat(dir / "h"), InputFormat::kHdf5);
   ExpectError([&] { DetectFormat(dir / "none"); }, {"cannot open"});
+}
+
+
+// Real ALTA files omit #PARAM_OUT (and sometimes #DIM): read them, with the
+// assumption stated in one warning and in the source, or the quantity given.
+TEST(ImportAlta, BadInputOptionalHeaderLinesMissing) {
+  ScratchDir dir;
+  const std::string rows = "0.1 0.5 0 1\n0.4 0 0.3 2\n";
+  testing::WriteBytes(dir / "a.dat", "#DIM 3 1\n#PARAM_IN ISOTROPIC_TL_TV_PROJ_DPHI\n" + rows);
+  ImportNotes notes;
+  const Measurements brdf = ImportAlta(dir / "a.dat", &notes);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_EQ(notes[0].rfind(std::string(kImportWarning) + dir / "a.dat" + ": no #PARAM_OUT line", 0), 0u) << notes[0];
+  EXPECT_NE(brdf.source.find("assumed to be the BRDF"), std::string::npos) << brdf.source;
+  EXPECT_EQ(brdf.value(0, 0), 1.0);
+  ImportOptions cos;
+  cos.quantity = Quantity::kBrdfCos;
+  notes.clear();
+  const Measurements c = ImportAlta(dir / "a.dat", &notes, cos);
+  EXPECT_TRUE(notes.empty()) << "told: no warning";
+  EXPECT_EQ(c.quantity, Quantity::kBrdf);  // stored as the BRDF, as for INV_STERADIAN_COSINE_FACTOR
+  EXPECT_NEAR(c.value(0, 0), 1 / std::cos(0.5), 1e-15);  // one division: ~1 ulp
+  EXPECT_NE(c.source.find("values are brdf_cos (INV_STERADIAN_COSINE_FACTOR) as given"), std::string::npos);
+  // The quantity overrides a #PARAM_OUT line, and says so.
+  testing::WriteBytes(dir / "o.dat",
+                      "#DIM 3 1\n#PARAM_IN ISOTROPIC_TL_TV_PROJ_DPHI\n#PARAM_OUT INV_STERADIAN\n" + rows);
+  notes.clear();
+  EXPECT_NEAR(ImportAlta(dir / "o.dat", &notes, cos).value(0, 0), 1 / std::cos(0.5), 1e-15);  // as above
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("#PARAM_OUT INV_STERADIAN overridden"), std::string::npos) << notes[0];
+  // No #DIM: inputs from #PARAM_IN, outputs from the first row; detected as ALTA.
+  testing::WriteBytes(dir / "n.dat", "#PARAM_IN ISOTROPIC_TL_TV_PROJ_DPHI\n#PARAM_OUT INV_STERADIAN\n0.1 0.5 0 1 2 3\n");
+  EXPECT_EQ(DetectFormat(dir / "n.dat"), InputFormat::kAlta);
+  notes.clear();
+  const Measurements n = Import(dir / "n.dat", InputFormat::kAuto, {}, &notes);
+  EXPECT_EQ(n.channels, (std::vector<std::string>{"R", "G", "B"}));
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("no #DIM line: 3 inputs"), std::string::npos) << notes[0];
+  testing::WriteBytes(dir / "short.dat", "#PARAM_IN ISOTROPIC_TL_TV_PROJ_DPHI\n0.1 0.5 0\n");
+  EXPECT_NO_FATAL_FAILURE(testing::ExpectErrorAt([&] { ImportAlta(dir / "short.dat"); }, dir / "short.dat",
+                                                 {":2", "no #DIM line, and 3 fields"}, "short"));
+}
+
+// Inputs that used to hang, be misread or get a misleading message.
+TEST(Importers, BadInputLookalikesAndMisleadingFiles) {
+  ScratchDir dir;
+  const std::string h = "theta_i,phi_i,theta_o,phi_o,v\n";
+  struct Case {
+    const char* name;
+    std::string text;
+    InputFormat format;
+    std::vector<std::string> message;
+  };
+  std::string merl(12 + 64, '\0');
+  const std::int32_t dims[3] = {90, 90, 180};
+  std::memcpy(merl.data(), dims, 12);
+  std::string binary;
+  for (int k = 0; k < 2000; ++k) binary += static_cast<char>((k * 7919 + 13) % 256);
+  const std::vector<Case> cases = {
+      {"duplicate column", "theta_i,phi_i,theta_o,phi_o,v,v\n0,0,0,0,1,1\n", InputFormat::kCsv,
+       {":1", "column 'v' appears twice in the header (columns 5 and 6)"}},
+      {"huge azimuth", h + "0.1,0,0.2,-2e7,1\n", InputFormat::kCsv, {":2", "phi_o = -2e+07 rad is too large"}},
+      {"huge PTFE azimuth", "lambda,thetai,phi,thetar,phir,f_r11\n0.5,10,1e300,20,0,1\n", InputFormat::kPtfe,
+       {":2", "phi = 1e+300 deg is too large"}},
+      {"huge ALTA azimuth", "#DIM 3 1\n#PARAM_IN ISOTROPIC_TV_TL_DPHI\n#PARAM_OUT INV_STERADIAN\n0.1 0.2 1e300 1\n",
+       InputFormat::kAlta, {":4", "phi_v = 1e+300 rad"}},
+      {"MERL header, wrong size", merl, InputFormat::kAuto, {"MERL header (90 x 90 x 180) but has 76 bytes"}},
+      {"binary", binary, InputFormat::kAuto, {"binary data, but no HDF5 signature and no MERL header"}},
+      {"long field capped", h + "0.1,0,0.2,0," + std::string(5000, 'x') + "\n", InputFormat::kCsv,
+       {":2", "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx... (5000 bytes)' is not a number"}},
+      {"binary field shown as ?", h + "0.1,0,0.2,0,\x01\x02\n", InputFormat::kCsv, {":2", "'??' is not a number"}},
+  };
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const Case& c = cases[k];
+    const std::string path = dir / ("case" + std::to_string(k));
+    testing::WriteBytes(path, c.text);
+    EXPECT_NO_FATAL_FAILURE(testing::ExpectErrorAt([&] { Import(path, c.format); }, path, c.message, c.name));
+  }
+  // A directory is a directory, not an empty file.
+  std::filesystem::create_directory(dir / "sub");
+  EXPECT_NO_FATAL_FAILURE(
+      testing::ExpectErrorAt([&] { Import(dir / "sub"); }, dir / "sub", {"is a directory"}, "directory"));
+  EXPECT_NO_FATAL_FAILURE(testing::ExpectErrorAt([&] { ImportCsv(dir / "sub"); }, dir / "sub", {"is a directory"},
+                                                 "directory as csv"));
+  // A UTF-8 byte order mark is no part of the first column's name.
+  testing::WriteBytes(dir / "bom.csv", "\xEF\xBB\xBF" + h + "0.1,0,0.2,0,1\n");
+  EXPECT_EQ(ImportCsv(dir / "bom.csv").size(), 1);
+  testing::WriteBytes(dir / "bom.ptfe", "\xEF\xBB\xBFlambda,thetai,phi,thetar,phir,f_r11\n0.5,10,0,20,0,1\n");
+  EXPECT_EQ(DetectFormat(dir / "bom.ptfe"), InputFormat::kPtfe);
+  // The quantity: given for a file that does not state it; an override of
+  // one that does is noted.
+  ImportOptions cos;
+  cos.quantity = Quantity::kBrdfCos;
+  EXPECT_EQ(Import(dir / "bom.csv", InputFormat::kCsv, cos).quantity, Quantity::kBrdfCos);
+  WriteMeasurements(dir / "m.h5", testing::SmallMeasurements(4, 1, 0, 1));
+  ImportNotes notes;
+  EXPECT_EQ(Import(dir / "m.h5", InputFormat::kAuto, cos, &notes).quantity, Quantity::kBrdfCos);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("values read as brdf_cos as given (the file says brdf)"), std::string::npos) << notes[0];
+}
+
+// Valid data that are probably misread import with one warning each.
+TEST(Importers, BadInputPlausibilityWarnings) {
+  ScratchDir dir;
+  const std::string h = "theta_i,phi_i,theta_o,phi_o,v\n";
+  auto warnings = [&](const std::string& text, InputFormat format, const ImportOptions& o = {}) {
+    testing::WriteBytes(dir / "w", text);
+    ImportNotes notes;
+    Import(dir / "w", format, o, &notes);
+    return notes;
+  };
+  ImportOptions deg;
+  deg.degrees = true;
+  auto one = [&](const ImportNotes& n, const std::string& what) {
+    ASSERT_EQ(n.size(), 1u) << what;
+    EXPECT_EQ(n[0].rfind(kImportWarning, 0), 0u) << n[0];
+    EXPECT_NE(n[0].find(what), std::string::npos) << n[0];
+  };
+  one(warnings(h + "0.1,0,0.2,3,1\n1.2,1,0.3,2,1\n", InputFormat::kCsv, deg), "look like radians");
+  one(warnings(h + "0.1,0,0.2,180,1\n1.2,90,0.3,270,1\n", InputFormat::kCsv), "look like degrees");
+  one(warnings(h + "0.1,0,0.2,3,-1\n1.2,1,0.3,2,-2\n", InputFormat::kCsv), "every value of channel 'v' is negative");
+  // Not warned: degrees that span more than 1.6 deg, azimuths within two
+  // turns, one negative value among positive ones (noise).
+  EXPECT_TRUE(warnings(h + "0.1,0,2,3,1\n", InputFormat::kCsv, deg).empty());
+  EXPECT_TRUE(warnings(h + "0.1,-3,0.2,12,1\n", InputFormat::kCsv).empty());
+  EXPECT_TRUE(warnings(h + "0.1,0,0.2,3,-1\n1.2,1,0.3,2,2\n", InputFormat::kCsv).empty());
 }
 
 }  // namespace

@@ -82,7 +82,7 @@ TEST_F(FitEval, FailuresLeaveNoOutputAndKeepExistingFiles) {
   EXPECT_NE(r.err.find("missing.h5"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   r = RunHshfit({"fit", data_, "-o", model, "--basis", "nope"}, dir_);
-  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.status, 2);  // a bad option value is a usage error (CLI11 validator)
   EXPECT_NE(r.err.find("nope"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(model));
   // A rank-deficient unregularised LLT fit fails, and the existing model survives.

@@ -123,11 +123,8 @@ TEST(SynthCli, BadParameterExitsOneWithAClearMessage) {
       {{"--m", "-0.2"}, "m must be > 0"},
       {{"--rho-s", "-0.1"}, "rho_s must be >= 0"},
       {{"--rho-s", "0.8", "--rho-d", "0.5"}, "rho_s + rho_d must be <= 1"},
-      {{"--samples", "0"}, "number of samples must be >= 1"},
       {{"--model", "oren-nayar", "--m", "0.3"}, "unknown parameter 'm'"},
       {{"--model", "oren-nayar", "--sigma", "-1"}, "sigma must be in [0, pi/2]"},
-      {{"--noise", "-0.1"}, "--noise must be >= 0"},
-      {{"--outliers", "1.5"}, "--outliers must be a fraction"},
       {{"--nonreciprocal", "1"}, "--nonreciprocal must be in [0, 1)"},
       {{"--sampling", "gonio", "--theta-i-deg", "0,95"}, "[0, 90] degrees"},
   };
@@ -139,6 +136,15 @@ TEST(SynthCli, BadParameterExitsOneWithAClearMessage) {
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
     EXPECT_EQ(r.out, "");
     EXPECT_FALSE(std::filesystem::exists(out)) << message;
+  }
+  // Values outside an option's range are usage errors (exit 2), caught by
+  // CLI11 before any work.
+  for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--samples", "0"}, {"--noise", "-0.1"}, {"--outliers", "1.5"}}) {
+    const auto r = RunHshfit({"synth", "-o", out, flag, value}, dir);
+    EXPECT_EQ(r.status, 2) << flag << ": " << r.err;
+    EXPECT_NE(r.err.find(flag + ": "), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << flag;
   }
 }
 

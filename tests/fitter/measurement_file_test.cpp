@@ -148,6 +148,34 @@ TEST(MeasurementFile, EachMalformedFileGetsItsOwnMessage) {
   }
 }
 
+// A small file may declare a huge dataset (chunked, never written: all fill
+// value). Reading it is refused with the memory it needs, before allocating.
+TEST(MeasurementFile, BadInputHugeDeclaredSizeIsRefusedBeforeReading) {
+  ScratchDir dir;
+  const std::string path = dir / "huge.h5";
+  WriteMeasurements(path, testing::SmallMeasurements(4, 1, 0, 1));
+  // 2^31 samples, the most a dataset may declare (hdf5_util.cpp): 8 bytes x
+  // 6 doubles each is 103 GB, more than the machines this suite runs on.
+  const hsize_t n = hsize_t(1) << 31, chunk = 1024;
+  {
+    h5::Handle f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    ASSERT_TRUE(f.valid());
+    h5::Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+    h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    ASSERT_GE(H5Pset_chunk(dcpl.get(), 1, &chunk), 0);
+    for (const char* a : {"theta_i", "phi_i", "theta_o", "phi_o"}) {
+      const std::string name = std::string("/samples/") + a;
+      ASSERT_GE(H5Ldelete(f.get(), name.c_str(), H5P_DEFAULT), 0);
+      h5::Handle d(H5Dcreate2(f.get(), name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                   H5Dclose);
+      ASSERT_TRUE(d.valid()) << name;
+    }
+  }
+  EXPECT_LT(std::filesystem::file_size(path), 100000u);  // small on disk
+  testing::ExpectErrorAt([&] { ReadMeasurements(path); }, path,
+                         {"reading 2147483648 samples x 1 channels needs about", "this process may use"}, "huge");
+}
+
 TEST(MeasurementFile, MissingFileIsReported) {
   ExpectError([] { ReadMeasurements("/nonexistent/x.h5"); }, {"/nonexistent/x.h5", "cannot open"});
   EXPECT_FALSE(IsHdf5File("/nonexistent/x.h5"));

@@ -3,6 +3,7 @@
 // 0 success, 1 bad input or failed fit, 2 bad usage.
 #include <cstdio>
 #include <iostream>
+#include <new>
 
 #include "cli.h"
 #include "hsh/error.h"
@@ -44,6 +45,19 @@ int main(int argc, char** argv) {
   RegisterFit(app, &run);
   RegisterEval(app, &run);
   RegisterReciprocity(app, &run);
+  if (argc > 1 && argv[1][0] != '-') {
+    // CLI11 would say "A subcommand is required" for a misspelt one.
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || sub->get_name() == argv[1];
+    }
+    if (!known) {
+      std::cerr << "hshfit: usage error: unknown subcommand '" << argv[1] << "' (subcommands: " << names << ")\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -67,6 +81,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::Error& e) {
     std::cerr << "hshfit: usage error: " << e.what() << "\n";
     return 2;
+  } catch (const std::bad_alloc&) {
+    // Where hshfit estimates a large allocation it refuses beforehand
+    // (memory_budget.h), naming the file and the sizes; this is the rest.
+    std::cerr << "hshfit: error: out of memory: " << g_command_line
+              << " (the input or the options ask for more than the memory and ulimit allow)\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "hshfit: internal error: " << e.what() << "\n";
     return 1;

@@ -10,7 +10,7 @@
 
 #include "hsh/error.h"
 #include "import_util.h"
-#include "output_target.h"
+#include "internal/output_target.h"
 
 namespace hshfit {
 namespace {

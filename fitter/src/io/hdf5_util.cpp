@@ -11,7 +11,7 @@
 #include <mutex>
 
 #include "hsh/error.h"
-#include "output_target.h"
+#include "internal/output_target.h"
 
 namespace hshfit::h5 {
 namespace {

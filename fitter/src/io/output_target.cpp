@@ -1,5 +1,5 @@
 // Where an atomic write lands (output_target.h).
-#include "output_target.h"
+#include "internal/output_target.h"
 
 #include <sys/stat.h>
 #include <unistd.h>

@@ -1,4 +1,4 @@
-// Where atomic writes land (fitter/src/output_target.h), through the public
+// Where atomic writes land (fitter/src/internal/output_target.h), through the public
 // writers: a symbolic link is written through, nodes that are not regular
 // files are refused and left as they are, and nothing temporary is left.
 #include <gtest/gtest.h>

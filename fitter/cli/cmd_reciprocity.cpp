@@ -6,7 +6,13 @@
 // CONVENTIONS 7: JSON keys violation_l2, f_statistic, p_value, n_pairs,
 // pair_rel_diff_median, pair_rel_diff_p95 (overall; null when undefined, e.g.
 // no swapped pairs), plus channels (name -> the same keys and more),
-// by_incidence, by_outgoing, diagnosis and warnings.
+// by_incidence, by_outgoing, diagnosis and warnings. Issue 21 added
+// model_test_valid and model_test_reason (reciprocity.h, section 5;
+// `significant` is null when the model test is not valid), the pair test's
+// significance (pair_mean_oriented_diff, pair_t_statistic, pair_p_value,
+// pair_significant), the overall verdict (verdict, verdict_from,
+// non_reciprocal) and the diagnosis's pair evidence (diagnosis.evidence,
+// model_best, pair_best, variants[].pair_rel_diff_median, ...).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -32,6 +38,9 @@ struct ReciprocityCliOptions {
 
 // NaN and infinities as JSON null.
 nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+// p < alpha, or null when p is undefined.
+nlohmann::json Below(double p, double alpha) { return std::isnan(p) ? nlohmann::json(nullptr) : nlohmann::json(p < alpha); }
 
 std::string Pct(double v) {
   if (!std::isfinite(v)) return "n/a";
@@ -124,12 +133,22 @@ int RunReciprocity(const ReciprocityCliOptions& o) {
   j["violation_l2"] = m.violation_l2;
   j["f_statistic"] = Num(m.f_statistic);
   j["p_value"] = Num(m.p_value);
-  j["significant"] = m.p_value < o.alpha;
+  j["model_test_valid"] = r.validity.valid;
+  j["model_test_reason"] = r.validity.reason;
+  j["significant"] = r.validity.valid ? Below(m.p_value, o.alpha) : nlohmann::json(nullptr);
   j["tolerance_deg"] = o.tolerance_deg;
   j["n_pairs"] = r.pairs.n_pairs;
   j["pair_rel_diff_median"] = Num(r.pairs.median);
   j["pair_rel_diff_p95"] = Num(r.pairs.p95);
+  j["pair_weighted"] = r.pairs.weighted;
+  j["pair_mean_oriented_diff"] = Num(r.pairs.mean_oriented);
+  j["pair_t_statistic"] = Num(r.pairs.t_statistic);
+  j["pair_p_value"] = Num(r.pairs.p_value);
+  j["pair_significant"] = Below(r.pairs.p_value, o.alpha);
   if (r.pairs.n_pairs == 0) j["pair_test"] = "no swapped pairs within the tolerance";
+  j["verdict"] = r.verdict;
+  j["verdict_from"] = r.verdict_from;
+  j["non_reciprocal"] = r.verdict_from == "none" ? nlohmann::json(nullptr) : nlohmann::json(r.non_reciprocal);
   j["channels"] = nlohmann::json::object();
   for (size_t c = 0; c < m.channels.size(); ++c) {
     const auto& ch = m.channels[c];
@@ -141,9 +160,13 @@ int RunReciprocity(const ReciprocityCliOptions& o) {
                                  {"nrmse_reciprocal", ch.nrmse_reciprocal},
                                  {"nrmse_full", ch.nrmse_full},
                                  {"reduced_chi2", Num(ch.reduced_chi2)},
+                                 {"model_test_valid", static_cast<bool>(r.validity.channel_valid[c])},
                                  {"n_pairs", pc.n_pairs},
                                  {"pair_rel_diff_median", Num(pc.median)},
-                                 {"pair_rel_diff_p95", Num(pc.p95)}};
+                                 {"pair_rel_diff_p95", Num(pc.p95)},
+                                 {"pair_mean_oriented_diff", Num(pc.mean_oriented)},
+                                 {"pair_t_statistic", Num(pc.t_statistic)},
+                                 {"pair_p_value", Num(pc.p_value)}};
   }
   j["by_incidence"] = BinsJson(r.by_incidence, data.channels, r.incidence_groups, "theta_i");
   j["by_incidence_kind"] = r.incidence_groups ? "measured incidences" : "theta_i bins";
@@ -152,10 +175,15 @@ int RunReciprocity(const ReciprocityCliOptions& o) {
     const Diagnosis& d = r.diagnosis;
     nlohmann::json dj = {{"run", d.run}, {"n_samples", d.n_samples}, {"best", d.best}, {"verdict", d.verdict},
                          {"mixup_found", d.mixup_found}, {"notes", d.notes},
-                         {"max_theta_deg", o.diagnosis_max_theta_deg}};
+                         {"max_theta_deg", o.diagnosis_max_theta_deg}, {"evidence", d.evidence},
+                         {"model_best", d.model_best}, {"pair_best", d.pair_best}};
     dj["variants"] = nlohmann::json::array();
     for (const auto& v : d.variants)
-      dj["variants"].push_back({{"name", v.name}, {"description", v.description}, {"violation_l2", v.violation_l2}});
+      dj["variants"].push_back({{"name", v.name}, {"description", v.description}, {"violation_l2", v.violation_l2},
+                                {"n_pairs", v.pairs.n_pairs}, {"pair_rel_diff_median", Num(v.pairs.median)},
+                                {"pair_rel_diff_p95", Num(v.pairs.p95)},
+                                {"pair_mean_oriented_diff", Num(v.pairs.mean_oriented)},
+                                {"pair_p_value", Num(v.pairs.p_value)}});
     j["diagnosis"] = dj;
   }
   j["warnings"] = r.warnings;
@@ -169,7 +197,9 @@ int RunReciprocity(const ReciprocityCliOptions& o) {
     << (m.weighted ? "weighted by 1/sigma^2" : "unweighted") << "\n";
   h << "  model test: violation_l2 " << Pct(m.violation_l2) << ", F " << Gen(m.f_statistic) << " (df " << m.df1
     << ", " << m.df2 << "), p-value " << Gen(m.p_value);
-  if (std::isfinite(m.p_value))
+  if (!r.validity.valid)
+    h << " -> cannot judge these data\n    (" << r.validity.reason << ")";
+  else if (std::isfinite(m.p_value))
     h << (m.p_value < o.alpha ? " -> significant" : " -> not significant") << " at alpha " << o.alpha;
   h << "\n";
   if (m.channels.size() > 1) h << "    (overall p-value: Bonferroni over channels)\n";
@@ -183,26 +213,36 @@ int RunReciprocity(const ReciprocityCliOptions& o) {
   }
   if (r.pairs.n_pairs == 0) {
     h << "  pair test: no pairs (no sample's swapped configuration was measured within " << o.tolerance_deg
-      << " deg); the model-based test above stands alone\n";
+      << " deg); " << (r.validity.valid ? "the model-based test above stands alone" : "neither test can judge")
+      << "\n";
   } else {
     h << "  pair test: " << r.pairs.n_pairs << " swapped pairs within " << o.tolerance_deg
-      << " deg: pair_rel_diff median " << Pct(r.pairs.median) << ", 95th percentile " << Pct(r.pairs.p95) << "\n";
+      << " deg: pair_rel_diff median " << Pct(r.pairs.median) << ", 95th percentile " << Pct(r.pairs.p95)
+      << "; mean oriented difference "
+      << (r.pairs.weighted ? Gen(r.pairs.mean_oriented) + " sigma" : Pct(r.pairs.mean_oriented)) << ", t "
+      << Gen(r.pairs.t_statistic) << ", p-value " << Gen(r.pairs.p_value);
+    if (std::isfinite(r.pairs.p_value))
+      h << (r.pairs.p_value < o.alpha ? " -> significant" : " -> not significant") << " at alpha " << o.alpha;
+    h << "\n";
     if (r.channels.size() > 1)
       for (const auto& ch : r.channels)
         h << "    " << ch.name << ": median " << Pct(ch.pairs.median) << ", 95th percentile " << Pct(ch.pairs.p95)
           << "\n";
   }
+  h << "  verdict: " << r.verdict << "\n";
   h << "  where: violation_l2 (non-reciprocal excess / data) by " << (r.incidence_groups ? "measured incidence" : "incidence bin") << "\n";
   BinsHuman(h, r.by_incidence, data.channels, r.incidence_groups, "theta_i");
   h << "  and by outgoing polar angle\n";
   BinsHuman(h, r.by_outgoing, data.channels, false, "theta_o");
   if (r.diagnosis.run) {
     h << "  diagnosis (" << r.diagnosis.n_samples << " samples with theta_i, theta_o <= " << o.diagnosis_max_theta_deg
-      << " deg), violation_l2 of transformed data:\n";
+      << " deg), violation_l2 and median pair_rel_diff of transformed data (decided by "
+      << (r.diagnosis.evidence == "pairs" ? "the pairs" : r.diagnosis.evidence == "model" ? "the model" : "neither")
+      << "):\n";
     for (const auto& v : r.diagnosis.variants)
       h << "    " << std::setw(22) << std::left << v.name << std::right << std::setw(10) << Pct(v.violation_l2)
-        << "  " << v.description << "\n";
-    h << "  verdict: " << r.diagnosis.verdict << "\n";
+        << std::setw(10) << Pct(v.pairs.median) << "  " << v.description << "\n";
+    h << "  diagnosis verdict: " << r.diagnosis.verdict << "\n";
   }
   for (const auto& n : r.diagnosis.notes) h << "  note: " << n << "\n";
   for (const auto& w : r.warnings) h << "  warning: " << w << "\n";
@@ -217,7 +257,9 @@ void RegisterReciprocity(CLI::App& app, Runner* run) {
   auto* sub = app.add_subcommand("reciprocity", "measure how far measurements violate Helmholtz reciprocity");
   sub->add_option("input", o->input, "measurement file (HDF5, or any importable format)")->required();
   sub->add_option("--format", o->format, "input format (auto, hdf5, csv, ptfe, alta, merl)")->capture_default_str();
-  sub->add_option("--basis", o->basis, "basis family (isotropic or anisotropic; default assumes isotropic data)")
+  sub->add_option("--basis", o->basis,
+                  "basis family (isotropic or anisotropic; default assumes isotropic data; halfdiff-hsh puts "
+                  "retro-reflection at theta_d = 0, its complement is the odd phi_d degrees)")
       ->capture_default_str();
   sub->add_option("--order", o->order, "basis order N of both the reciprocal basis and its complement")
       ->capture_default_str()

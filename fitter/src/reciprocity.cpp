@@ -17,14 +17,50 @@ constexpr double kDegree = hsh::kPi / 180;
 constexpr double kIncidenceGroupGap = 0.5 * kDegree;
 // Width of the theta bins of the where-tables.
 constexpr double kBinWidth = 10 * kDegree;
-// Weighted fits with a reduced chi-square above this do not fit to the noise.
-constexpr double kMisfitChi2 = 2.0;
 
 std::string Number(double v) {
   std::ostringstream os;
   os.precision(4);
   os << v;
   return os.str();
+}
+
+std::string Percent(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << 100 * v << " %";
+  return os.str();
+}
+
+// Section 6 of reciprocity.h: which test decides, and its sentence.
+void Conclude(const ReciprocityOptions& o, ReciprocityReport* r) {
+  const ModelTest& m = r->model;
+  const PairTest& p = r->pairs;
+  const std::string pairs = std::to_string(p.n_pairs) + " swapped pairs: median pair_rel_diff " + Percent(p.median) +
+                            ", mean oriented difference " +
+                            (p.weighted ? Number(p.mean_oriented) + " sigma" : Percent(p.mean_oriented)) +
+                            ", p-value " + Number(p.p_value);
+  const std::string a = " at alpha " + Number(o.alpha);
+  if (r->validity.valid) {
+    r->verdict_from = "model";
+    r->non_reciprocal = m.p_value < o.alpha;
+    r->verdict = std::string(r->non_reciprocal ? "significantly non-reciprocal" : "not significantly non-reciprocal") +
+                 a + " by the model test (violation_l2 " + Percent(m.violation_l2) + ", p-value " +
+                 Number(m.p_value) + ")";
+    return;
+  }
+  if (p.n_pairs >= kMinSignificancePairs && std::isfinite(p.p_value)) {
+    r->verdict_from = "pairs";
+    r->non_reciprocal = p.p_value < o.alpha;
+    r->verdict = std::string(r->non_reciprocal ? "significantly non-reciprocal" : "not significantly non-reciprocal") +
+                 a + " by the pair test (" + pairs + "); the model test cannot judge these data";
+    return;
+  }
+  r->verdict_from = "none";
+  r->non_reciprocal = false;
+  r->verdict = "cannot judge: the model test cannot judge these data and " +
+               std::string(p.n_pairs == 0 ? "no swapped pairs were measured" : "too few swapped pairs were measured") +
+               " within the tolerance";
 }
 
 // Rows of the where-table from a bin label per sample (-1: none).
@@ -145,22 +181,31 @@ ReciprocityReport MeasureReciprocity(const Measurements& data, const Reciprocity
                            "azimuths, so an anisotropic family tests reciprocity only through its smoothness; "
                            "prefer an isotropic family");
   }
-  for (const auto& ch : m.channels)
-    if (m.weighted && ch.reduced_chi2 > kMisfitChi2)
+  r.validity = JudgeModelTest(m);
+  // A valid test can still be a misfit one (the complement removing more):
+  // then the p-value also reflects misfit.
+  for (size_t c = 0; c < m.channels.size(); ++c) {
+    const auto& ch = m.channels[c];
+    if (r.validity.channel_valid[c] && m.weighted && ch.reduced_chi2 > kMisfitChi2)
       r.warnings.push_back(ch.channel + ": the model does not fit to the noise level (reduced chi-square " +
                            Number(ch.reduced_chi2) + "): the p-value also reflects model misfit");
+  }
 
   r.swapped_pairs = FindSwappedPairs(data.x, options.tolerance, iso);
-  for (int c = 0; c < data.n_channels(); ++c)
-    r.channels.push_back({data.channels[c], SummarisePairs(r.swapped_pairs, Eigen::VectorXd(y.col(c)))});
-  r.pairs = SummarisePairs(r.swapped_pairs, y);
+  for (int c = 0; c < data.n_channels(); ++c) {
+    const Eigen::VectorXd s =
+        sigma.size() ? Eigen::VectorXd(sigma.col(std::min<Eigen::Index>(c, sigma.cols() - 1))) : Eigen::VectorXd();
+    r.channels.push_back({data.channels[c], SummarisePairs(r.swapped_pairs, data.x, Eigen::VectorXd(y.col(c)), s)});
+  }
+  r.pairs = SummarisePairs(r.swapped_pairs, data.x, y, sigma);
 
   r.by_incidence = IncidenceGroups(data.x.theta_i, m.excess, q);
   r.incidence_groups = !r.by_incidence.empty();
   if (!r.incidence_groups) r.by_incidence = ThetaBins(data.x.theta_i, m.excess, q);
   r.by_outgoing = ThetaBins(data.x.theta_o, m.excess, q);
 
-  if (options.diagnose) r.diagnosis = DiagnoseMixups(data.x, y, sigma, options, m.p_value);
+  if (options.diagnose) r.diagnosis = DiagnoseMixups(data.x, y, sigma, options, m.p_value, r.validity.valid);
+  Conclude(options, &r);
   return r;
 }
 

@@ -48,10 +48,34 @@ std::vector<Variant> Variants(bool isotropic) {
   return v;
 }
 
+// The index of the smallest score (first on ties); `score` may be NaN (skipped).
+size_t Smallest(const std::vector<DiagnosisVariant>& v, double (*score)(const DiagnosisVariant&)) {
+  size_t best = 0;
+  for (size_t k = 1; k < v.size(); ++k)
+    if (score(v[k]) < score(v[best]) || (std::isnan(score(v[best])) && !std::isnan(score(v[k])))) best = k;
+  return best;
+}
+
+double ModelScore(const DiagnosisVariant& v) { return v.violation_l2; }
+double PairScore(const DiagnosisVariant& v) { return v.pairs.median; }
+
+// The verdict sentence for a found fix `best`; `change` says by how much.
+std::string FixVerdict(const std::string& best, const std::string& change) {
+  if (best == "divide-cos-theta-o" || best == "multiply-cos-theta-i")
+    return "values look cosine-weighted (f cos theta_o stored as a BRDF): divide by cos theta_o" + change +
+           "; multiplying by cos theta_i, which gives the reciprocal f cos theta_i cos theta_o, works as "
+           "well: reciprocity cannot tell the two apart";
+  if (best == "divide-cos-theta-i" || best == "multiply-cos-theta-o")
+    return "values look like f cos theta_i (or f / cos theta_o): divide by cos theta_i" + change +
+           "; multiplying by cos theta_o works as well: reciprocity cannot tell the two apart";
+  if (best == "phi-o-plus-pi") return "one azimuth looks measured from the opposite side: phi_o -> phi_o + pi" + change;
+  return "one azimuth looks measured with the opposite handedness: phi_o -> -phi_o" + change;
+}
+
 }  // namespace
 
 Diagnosis DiagnoseMixups(const hsh::DirectionPairs& x, const Eigen::MatrixXd& values, const Eigen::MatrixXd& sigma,
-                         const ReciprocityOptions& options, double p_value) {
+                         const ReciprocityOptions& options, double p_value, bool model_test_valid) {
   Diagnosis d;
   const bool iso = hsh::IsIsotropic(options.family);
   std::vector<Eigen::Index> rows;
@@ -69,6 +93,8 @@ Diagnosis DiagnoseMixups(const hsh::DirectionPairs& x, const Eigen::MatrixXd& va
   std::vector<std::string> names;
   for (Eigen::Index c = 0; c < values.cols(); ++c) names.push_back("c" + std::to_string(c));
   const double max_deg = options.diagnosis_max_theta * 180 / hsh::kPi;
+  // The cosine variants keep the directions, so they share the pairs.
+  const std::vector<SwappedPair> pairs = FindSwappedPairs(xr, options.tolerance, iso);
 
   for (const Variant& v : Variants(iso)) {
     hsh::DirectionPairs xv = xr;
@@ -83,7 +109,8 @@ Diagnosis DiagnoseMixups(const hsh::DirectionPairs& x, const Eigen::MatrixXd& va
     }
     try {
       const ModelTest t = TestReciprocalModel(xv, yv, sv, names, options.family, options.order, options.rank_tolerance);
-      d.variants.push_back({v.name, v.description, t.violation_l2});
+      const PairTest pt = SummarisePairs(v.factor ? pairs : FindSwappedPairs(xv, options.tolerance, iso), xv, yv, sv);
+      d.variants.push_back({v.name, v.description, t.violation_l2, pt});
     } catch (const hsh::Error& e) {
       d.notes.push_back("diagnosis not run on the " + std::to_string(n) + " samples within " +
                         std::to_string(int(std::lround(max_deg))) + " degrees: " + e.what());
@@ -94,34 +121,42 @@ Diagnosis DiagnoseMixups(const hsh::DirectionPairs& x, const Eigen::MatrixXd& va
   d.run = true;
   if (iso)
     d.notes.push_back("labelling conventions (phi_o + pi, -phi_o) not tested: an isotropic family cannot see them");
-  size_t best = 0;
-  for (size_t k = 1; k < d.variants.size(); ++k)
-    if (d.variants[k].violation_l2 < d.variants[best].violation_l2) best = k;
+  const size_t model_best = Smallest(d.variants, ModelScore), pair_best = Smallest(d.variants, PairScore);
+  const DiagnosisVariant& as_is = d.variants[0];
+  const bool have_pairs = as_is.pairs.n_pairs >= kMinDiagnosisPairs && std::isfinite(as_is.pairs.median);
+  d.model_best = d.variants[model_best].name;
+  d.pair_best = have_pairs ? d.variants[pair_best].name : "";
+  // Which evidence decides (reciprocity.h, section 4).
+  d.evidence = model_test_valid ? "model" : have_pairs ? "pairs" : "none";
+  const bool by_pairs = d.evidence == "pairs";
+  const size_t best = by_pairs ? pair_best : model_best;
   d.best = d.variants[best].name;
-  const double v0 = d.variants[0].violation_l2, vb = d.variants[best].violation_l2;
-  const std::string change = " (violation_l2 " + Percent(v0) + " -> " + Percent(vb) + ")";
-  if (!(p_value < options.alpha)) {
-    d.verdict = "the data are not significantly non-reciprocal: no mix-up to diagnose";
+  const double v0 = by_pairs ? as_is.pairs.median : as_is.violation_l2;
+  const double vb = by_pairs ? d.variants[best].pairs.median : d.variants[best].violation_l2;
+  const double limit = by_pairs ? kPairMarkedImprovement : kMarkedImprovement;
+  const double p0 = by_pairs ? as_is.pairs.p_value : p_value;
+  const std::string measure = by_pairs ? "median pair_rel_diff " : "violation_l2 ";
+  const std::string change = " (" + measure + Percent(v0) + " -> " + Percent(vb) + ")";
+  const std::string from = by_pairs ? "the swapped pairs" : "the model test";
+  if (d.evidence == "none") {
+    d.verdict = "no verdict on mix-ups: the model test cannot judge these data and there are fewer than " +
+                std::to_string(kMinDiagnosisPairs) + " swapped pairs";
     return d;
   }
-  if (best == 0 || !(vb < kMarkedImprovement * v0)) {
-    d.verdict = "no cosine factor" + std::string(iso ? "" : " or azimuth convention") +
-                " makes the data markedly more reciprocal (best: " + d.best + change + ")";
+  if (!(p0 < options.alpha)) {
+    d.verdict = "the data are not significantly non-reciprocal by " + from + ": no mix-up to diagnose";
+    return d;
+  }
+  if (best == 0 || !(vb < limit * v0)) {
+    d.verdict = "no cosine factor" + std::string(iso ? "" : " or azimuth convention") + " makes " +
+                (by_pairs ? "the swapped pairs agree markedly better" : "the data markedly more reciprocal") +
+                " (best: " + d.best + change + ")";
     return d;
   }
   d.mixup_found = true;
-  if (d.best == "divide-cos-theta-o" || d.best == "multiply-cos-theta-i") {
-    d.verdict = "values look cosine-weighted (f cos theta_o stored as a BRDF): divide by cos theta_o" + change +
-                "; multiplying by cos theta_i, which gives the reciprocal f cos theta_i cos theta_o, works as "
-                "well: reciprocity cannot tell the two apart";
-  } else if (d.best == "divide-cos-theta-i" || d.best == "multiply-cos-theta-o") {
-    d.verdict = "values look like f cos theta_i (or f / cos theta_o): divide by cos theta_i" + change +
-                "; multiplying by cos theta_o works as well: reciprocity cannot tell the two apart";
-  } else if (d.best == "phi-o-plus-pi") {
-    d.verdict = "one azimuth looks measured from the opposite side: phi_o -> phi_o + pi" + change;
-  } else {
-    d.verdict = "one azimuth looks measured with the opposite handedness: phi_o -> -phi_o" + change;
-  }
+  d.verdict = FixVerdict(d.best, change) + (by_pairs ? " (judged from the swapped pairs: the model test cannot "
+                                                       "judge these data)"
+                                                     : "");
   return d;
 }
 

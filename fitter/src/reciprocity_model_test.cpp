@@ -1,11 +1,13 @@
 // The model-based reciprocity test: reciprocal basis vs reciprocal basis plus
-// its complement, nested-model F test (reciprocity.h, section 1).
+// its complement, nested-model F test (reciprocity.h, section 1), and whether
+// it can judge the data (section 5).
 #include <Eigen/QR>
 #include <algorithm>
 #include <boost/math/distributions/fisher_f.hpp>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <sstream>
 
 #include "hsh/error.h"
 #include "hshfit/design_matrix.h"
@@ -38,7 +40,60 @@ double FisherUpperTail(double f, double d1, double d2) {
   return boost::math::cdf(boost::math::complement(dist, f));
 }
 
+std::string Percent(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << 100 * v << " %";
+  return os.str();
+}
+
+std::string Number(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << v;
+  return os.str();
+}
+
 }  // namespace
+
+ModelTestValidity JudgeModelTest(const ModelTest& t) {
+  ModelTestValidity v;
+  if (t.df1 <= 0) {
+    v.valid = false;
+    v.channel_valid.assign(t.channels.size(), false);
+    v.reason = "the samples determine none of the complement's functions";
+    return v;
+  }
+  const std::string limit = t.weighted ? "reduced chi-square at most " + Number(kMisfitChi2)
+                                       : "fit nrmse at most " + Percent(kMaxValidNrmse) + " without sigmas";
+  std::string bad, fits, dwarfs;
+  for (const auto& ch : t.channels) {
+    // (a) the fit with the complement does not fit; (b) the complement
+    // removes less than what remains (reciprocity.h, section 5).
+    const bool misfit = t.weighted ? ch.reduced_chi2 > kMisfitChi2 : ch.nrmse_full > kMaxValidNrmse;
+    const bool small = ch.rss_reciprocal - ch.rss_full < ch.rss_full;
+    v.channel_valid.push_back(!(misfit && small));
+    const std::string what = (t.channels.size() > 1 ? ch.channel + ": " : std::string()) +
+                             (t.weighted ? "reduced chi-square " + Number(ch.reduced_chi2)
+                                         : "fit nrmse " + Percent(ch.nrmse_full)) +
+                             " with the complement, violation_l2 " + Percent(ch.violation_l2);
+    std::string& list = !misfit ? fits : small ? bad : dwarfs;
+    list += (list.empty() ? "" : "; ") + what;
+  }
+  v.valid = bad.empty();
+  if (!v.valid) {
+    v.reason = "the reciprocal model does not fit these data (" + bad + "; needs " + limit +
+               ", or a complement that removes more than is left): the excess and the p-value measure misfit, "
+               "not violation" +
+               (t.weighted ? std::string() : "; without sigmas noise and misfit cannot be told apart");
+  } else {
+    v.reason = fits.empty() ? "" : "the model fits (" + fits + "; needs " + limit + ")";
+    if (!dwarfs.empty())
+      v.reason += (v.reason.empty() ? "" : "; ") + std::string("the complement removes more than the misfit leaves (") +
+                  dwarfs + ")";
+  }
+  return v;
+}
 
 ModelTest TestReciprocalModel(const hsh::DirectionPairs& x, const Eigen::MatrixXd& values,
                               const Eigen::MatrixXd& sigma, const std::vector<std::string>& channels,

@@ -2,6 +2,8 @@
 // also measured, found with a k-d tree (reciprocity.h, section 2).
 #include <nanoflann.hpp>
 
+#include <boost/math/distributions/students_t.hpp>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -109,12 +111,64 @@ double Quantile(std::vector<double> v, double p) {
 }
 
 namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// |v_k| (pair_rel_diff) of every pair with a defined relative difference.
 void AppendDifferences(const std::vector<SwappedPair>& pairs, const Eigen::VectorXd& y, std::vector<double>* d) {
   for (const auto& pr : pairs) {
     const double a = y[pr.a], b = y[pr.b];
     const double mean = 0.5 * (std::abs(a) + std::abs(b));
     if (mean > 0) d->push_back(std::abs(a - b) / mean);
   }
+}
+
+// Section 2's orientation: is sample s the "lo" member (theta_i < theta_o,
+// ties broken by phi_i < phi_o)?
+bool IsLo(const hsh::DirectionPairs& x, Eigen::Index s) {
+  if (x.theta_i[s] != x.theta_o[s]) return x.theta_i[s] < x.theta_o[s];
+  return x.phi_i[s] < x.phi_o[s];
+}
+
+// The oriented differences v_k of section 2.
+std::vector<double> OrientedDifferences(const std::vector<SwappedPair>& pairs, const hsh::DirectionPairs& x,
+                                        const Eigen::VectorXd& y, const Eigen::VectorXd& sigma) {
+  std::vector<double> v;
+  v.reserve(pairs.size());
+  for (const auto& pr : pairs) {
+    const Eigen::Index lo = IsLo(x, pr.a) ? pr.a : pr.b, hi = lo == pr.a ? pr.b : pr.a;
+    const double diff = y[lo] - y[hi];
+    if (sigma.size()) {
+      const double s = std::hypot(sigma[lo], sigma[hi]);
+      if (s > 0) v.push_back(diff / s);
+    } else {
+      const double mean = 0.5 * (std::abs(y[lo]) + std::abs(y[hi]));
+      if (mean > 0) v.push_back(diff / mean);
+    }
+  }
+  return v;
+}
+
+// One-sample two-sided t test of mean(v) = 0.
+void TTest(const std::vector<double>& v, PairTest* t) {
+  t->mean_oriented = t->t_statistic = t->p_value = kNaN;
+  const size_t n = v.size();
+  if (static_cast<Eigen::Index>(n) < kMinSignificancePairs) return;
+  double mean = 0;
+  for (double x : v) mean += x;
+  mean /= double(n);
+  double ss = 0;
+  for (double x : v) ss += (x - mean) * (x - mean);
+  const double se = std::sqrt(ss / double(n - 1) / double(n));
+  t->mean_oriented = mean;
+  if (!(se > 0)) {  // every difference equal: exact
+    t->t_statistic = mean == 0 ? 0.0 : std::copysign(std::numeric_limits<double>::infinity(), mean);
+    t->p_value = mean == 0 ? 1.0 : 0.0;
+    return;
+  }
+  t->t_statistic = mean / se;
+  const boost::math::students_t dist(double(n - 1));
+  t->p_value = std::min(1.0, 2 * boost::math::cdf(boost::math::complement(dist, std::abs(t->t_statistic))));
 }
 
 PairTest Summarise(const std::vector<double>& d) {
@@ -124,19 +178,42 @@ PairTest Summarise(const std::vector<double>& d) {
   t.p95 = Quantile(d, 0.95);
   return t;
 }
+
 }  // namespace
 
-PairTest SummarisePairs(const std::vector<SwappedPair>& pairs, const Eigen::VectorXd& values) {
+PairTest SummarisePairs(const std::vector<SwappedPair>& pairs, const hsh::DirectionPairs& x,
+                        const Eigen::VectorXd& values, const Eigen::VectorXd& sigma) {
+  HSH_CHECK(values.size() == x.size() && (sigma.size() == 0 || sigma.size() == x.size()),
+            "one value (and sigma) per sample");
   std::vector<double> d;
   AppendDifferences(pairs, values, &d);
-  return Summarise(d);
+  PairTest t = Summarise(d);
+  t.weighted = sigma.size() > 0;
+  TTest(OrientedDifferences(pairs, x, values, sigma), &t);
+  return t;
 }
 
-PairTest SummarisePairs(const std::vector<SwappedPair>& pairs, const Eigen::MatrixXd& values) {
+PairTest SummarisePairs(const std::vector<SwappedPair>& pairs, const hsh::DirectionPairs& x,
+                        const Eigen::MatrixXd& values, const Eigen::MatrixXd& sigma) {
+  HSH_CHECK(sigma.size() == 0 || sigma.cols() == 1 || sigma.cols() == values.cols(),
+            "sigma must be empty, S x 1 or S x C");
   std::vector<double> d;
   for (Eigen::Index c = 0; c < values.cols(); ++c) AppendDifferences(pairs, values.col(c), &d);
   PairTest t = Summarise(d);
   if (t.n_pairs > 0) t.n_pairs = static_cast<Eigen::Index>(pairs.size());  // geometric pairs
+  t.weighted = sigma.size() > 0;
+  t.mean_oriented = t.t_statistic = t.p_value = kNaN;
+  double p_min = 2.0;
+  for (Eigen::Index c = 0; c < values.cols(); ++c) {
+    const Eigen::VectorXd s = sigma.size() ? Eigen::VectorXd(sigma.col(std::min(c, sigma.cols() - 1)))
+                                           : Eigen::VectorXd();
+    const PairTest one = SummarisePairs(pairs, x, Eigen::VectorXd(values.col(c)), s);
+    if (std::isnan(one.p_value) || !(one.p_value < p_min)) continue;
+    p_min = one.p_value;
+    t.mean_oriented = one.mean_oriented;
+    t.t_statistic = one.t_statistic;
+  }
+  if (p_min <= 1.0) t.p_value = std::min(1.0, double(values.cols()) * p_min);
   return t;
 }
 

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli/run_hshfit.h"
@@ -44,6 +46,16 @@ TEST(ReciprocityCli, JsonContract) {
   EXPECT_EQ(j.at("by_incidence").size(), 9u);  // 10-degree bins of uniform incidences
   EXPECT_TRUE(j.at("diagnosis").at("run").get<bool>());
   EXPECT_FALSE(j.at("diagnosis").at("mixup_found").get<bool>());
+  // Issue 21's keys: the model fits, so it judges and decides.
+  EXPECT_TRUE(j.at("model_test_valid").get<bool>()) << j.at("model_test_reason");
+  EXPECT_FALSE(j.at("model_test_reason").get<std::string>().empty());
+  EXPECT_TRUE(j.at("significant").get<bool>());
+  EXPECT_EQ(j.at("verdict_from"), "model");
+  EXPECT_TRUE(j.at("non_reciprocal").get<bool>());
+  EXPECT_EQ(j.at("diagnosis").at("evidence"), "model");
+  for (const char* key : {"pair_p_value", "pair_t_statistic", "pair_mean_oriented_diff", "pair_significant", "verdict"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(j.at("diagnosis").at("variants").at(0).contains("pair_rel_diff_median"));
 }
 
 TEST(ReciprocityCli, GonioWithoutPairsSaysSo) {
@@ -96,6 +108,67 @@ TEST(ReciprocityCli, ChannelAndErrors) {
   EXPECT_EQ(r.status, 1);
   r = RunHshfit({"reciprocity"}, dir);  // no input: usage error
   EXPECT_EQ(r.status, 2);
+}
+
+TEST(ReciprocityCli, RetroTapeModelTestCannotJudgeThePairsDo) {
+  // Issue 21 on the 3M tape: the reciprocal model leaves 70 % (order 6), so
+  // significant is null and the pairs carry the verdict; relabelled as if
+  // the stored f cos theta_o were f (the ALTA header says INV_STERADIAN),
+  // the pairs find the cosine mix-up.
+  const std::string tape = std::string(HSH_SHARED_DATA) + "/alta-retro/retro-3M-jaune.dat";
+  if (!std::filesystem::exists(tape)) GTEST_SKIP() << "shared data absent: " << tape;
+  TempDir dir("recip");
+  auto r = RunHshfit({"reciprocity", tape, "--json"}, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j.at("model_test_valid").get<bool>());
+  EXPECT_NE(j.at("model_test_reason").get<std::string>().find("does not fit"), std::string::npos)
+      << j.at("model_test_reason");
+  EXPECT_TRUE(j.at("significant").is_null());
+  EXPECT_TRUE(j.at("p_value").is_number());  // still reported
+  EXPECT_EQ(j.at("verdict_from"), "pairs");
+  EXPECT_EQ(j.at("diagnosis").at("evidence"), "pairs");
+  EXPECT_FALSE(j.at("diagnosis").at("mixup_found").get<bool>());
+  EXPECT_EQ(j.at("diagnosis").at("best"), "as-is");
+  // The human summary says it in words.
+  r = RunHshfit({"reciprocity", tape}, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("cannot judge these data"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("-> significant at alpha 0.05\n  pair"), std::string::npos) << r.out;
+  // Relabelled copy (in the temporary directory, not the repository).
+  std::string text = test::Slurp(tape);
+  const std::string from = "INV_STERADIAN_COSINE_FACTOR";
+  const size_t at = text.find(from);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, from.size(), "INV_STERADIAN");
+  const std::string relabelled = dir / "relabelled.dat";
+  std::ofstream(relabelled) << text;
+  r = RunHshfit({"reciprocity", relabelled, "--json"}, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j.at("model_test_valid").get<bool>());
+  EXPECT_GT(j.at("pair_rel_diff_median").get<double>(), 0.1);  // tens of per cent (2 % as given)
+  EXPECT_EQ(j.at("diagnosis").at("evidence"), "pairs");
+  EXPECT_TRUE(j.at("diagnosis").at("mixup_found").get<bool>()) << j.at("diagnosis").at("verdict");
+  const std::string best = j.at("diagnosis").at("best");
+  EXPECT_TRUE(best == "divide-cos-theta-o" || best == "multiply-cos-theta-i") << best;
+}
+
+TEST(ReciprocityCli, HalfDiffBasisIsAModelTestChoice) {
+  // --basis halfdiff-hsh with its odd-q complement: the 10 % injection is
+  // found, the JSON names the family and its sizes at order 4
+  // ((N+1) sum_{p<=N} (floor(p/2)+1) = 45 reciprocal, 30 odd-q complement).
+  TempDir dir("recip");
+  const std::string in = dir / "ct.h5";
+  Synth(dir, in, {"--samples", "3000", "--nonreciprocal", "0.1"});
+  const auto r = RunHshfit({"reciprocity", in, "--basis", "halfdiff-hsh", "--order", "4", "--json"}, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("basis"), "halfdiff-hsh");
+  EXPECT_EQ(j.at("n_reciprocal"), 45);
+  EXPECT_EQ(j.at("n_complement"), 30);
+  EXPECT_LT(j.at("p_value").get<double>(), 1e-6);
+  EXPECT_GT(j.at("violation_l2").get<double>(), 0.02);
 }
 
 }  // namespace

@@ -16,8 +16,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 
 #include "fitter/fit_test_util.h"
@@ -25,6 +27,7 @@
 #include "hsh/error.h"
 #include "hshfit/analytic_brdf.h"
 #include "hshfit/corruption.h"
+#include "hshfit/importers.h"
 #include "hshfit/model_evaluation.h"
 #include "hshfit/sampling.h"
 
@@ -356,7 +359,7 @@ TEST(Reciprocity, PairTestFindsTheConstructedPairs) {
       EXPECT_EQ(pairs[k].a, k);
       EXPECT_EQ(pairs[k].b, K + k);
     }
-    const PairTest t = SummarisePairs(pairs, v);
+    const PairTest t = SummarisePairs(pairs, x, v);
     EXPECT_EQ(t.n_pairs, K);
     // |1 - 1.1| / 1.05 for every pair.
     EXPECT_NEAR(t.median, 0.1 / 1.05, 1e-12);
@@ -484,6 +487,226 @@ TEST(Reciprocity, WhereTableLocatesTheViolation) {
     // ViolationL2TracksTheInjectedSize); a factor 3 separates the regions.
     EXPECT_GT(in_bumps, 3 * between) << "in the bumps: " << in_bumps << ", between: " << between;
   }
+}
+
+// --- Issue 21: where the model cannot fit, the pairs speak. ---
+
+const std::string kRetroTape = std::string(HSH_SHARED_DATA) + "/alta-retro/retro-3M-jaune.dat";
+
+// A sharp retro-reflective lobe (peak where u_o = u_i) over a diffuse base,
+// f = kd / pi + ks exp(-(alpha / width)^2), alpha the angle between u_i and
+// u_o: reciprocal exactly (alpha is symmetric). Measured like the 3M tape:
+// three incidences (15, 30, 60 degrees, phi_i = 0), theta_o on a 5-degree
+// grid to 80 degrees, phi_o on a 10-degree grid over [0, 180] (an isotropic
+// BRDF needs no more), so the swaps between incidences are measured exactly.
+Measurements RetroLobe(double width, double noise, std::uint64_t seed) {
+  std::vector<std::pair<hsh::Direction, hsh::Direction>> dirs;
+  for (double ti : {15.0, 30.0, 60.0})
+    for (int to = 0; to <= 80; to += 5)
+      for (int po = 0; po <= 180; po += 10) dirs.push_back({{ti * kDeg, 0.0}, {to * kDeg, po * kDeg}});
+  Measurements m;
+  m.x.resize(static_cast<Eigen::Index>(dirs.size()));
+  m.value.resize(m.x.size(), 1);
+  for (Eigen::Index s = 0; s < m.x.size(); ++s) {
+    m.x.set(s, dirs[s].first, dirs[s].second);
+    const double c = std::clamp(hsh::ToCartesian(dirs[s].first).dot(hsh::ToCartesian(dirs[s].second)), -1.0, 1.0);
+    m.value(s, 0) = 0.3 / hsh::kPi + 20 * std::exp(-std::pow(std::acos(c) / width, 2));
+  }
+  m.channels = {"value"};
+  if (noise > 0) AddRelativeNoise(&m, noise, seed);
+  return m;
+}
+
+bool InCosThetaOClass(const std::string& v) { return v == "divide-cos-theta-o" || v == "multiply-cos-theta-i"; }
+
+TEST(Reciprocity, ModelTestValidityRule) {
+  // The rule of reciprocity.h section 5 on hand-made test results: (a) misfit
+  // and (b) less removed than left over make a channel unjudgeable.
+  ModelTest t;
+  t.df1 = 10;
+  t.channels.resize(1);
+  ModelTestChannel& ch = t.channels[0];
+  // Unweighted: nrmse_full 20 % (> 10 %), violation_l2 7 %: RSS in units of ||y||^2.
+  ch.nrmse_full = 0.2, ch.rss_full = 0.04, ch.rss_reciprocal = 0.04 + 0.0049, ch.violation_l2 = 0.07;
+  ModelTestValidity v = JudgeModelTest(t);
+  EXPECT_FALSE(v.valid) << v.reason;
+  EXPECT_NE(v.reason.find("does not fit"), std::string::npos) << v.reason;
+  EXPECT_NE(v.reason.find("20 %"), std::string::npos) << v.reason;  // names the number
+  // The same misfit under a violation that dwarfs it (30 %): judged.
+  ch.rss_reciprocal = 0.04 + 0.09, ch.violation_l2 = 0.3;
+  EXPECT_TRUE(JudgeModelTest(t).valid);
+  // A fit within 10 %: judged whatever the violation.
+  ch.nrmse_full = 0.05, ch.rss_full = 0.0025, ch.rss_reciprocal = 0.0025 + 1e-6, ch.violation_l2 = 0.001;
+  v = JudgeModelTest(t);
+  EXPECT_TRUE(v.valid) << v.reason;
+  EXPECT_NE(v.reason.find("fits"), std::string::npos) << v.reason;
+  // Weighted: the reduced chi-square decides, not the nrmse.
+  t.weighted = true;
+  ch.nrmse_full = 0.5, ch.reduced_chi2 = 1.2;
+  EXPECT_TRUE(JudgeModelTest(t).valid);
+  ch.nrmse_full = 0.01, ch.reduced_chi2 = 3.0;
+  EXPECT_FALSE(JudgeModelTest(t).valid);
+  // No complement function determined: no test.
+  t.df1 = 0;
+  EXPECT_FALSE(JudgeModelTest(t).valid);
+}
+
+TEST(Reciprocity, PairSignificanceSeesAOneSidedDifference) {
+  // K pairs (a_k, b_k), a_k with theta_i < theta_o. Values 1 +- noise with a
+  // one-sided offset: y_lo = 1.05 y_hi gives mean oriented difference +4.9 %
+  // and a tiny p-value; offsets of alternating sign average out (the test's
+  // stated blind spot) while the median |difference| still shows them.
+  const int K = 40;
+  hsh::DirectionPairs x(2 * K);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> z(0.0, 0.005);
+  Eigen::VectorXd one_sided(2 * K), alternating(2 * K), sigma = Eigen::VectorXd::Constant(2 * K, 0.005);
+  std::vector<SwappedPair> pairs;
+  for (int k = 0; k < K; ++k) {
+    const hsh::Direction a{(10 + k) * kDeg, 0.0}, b{(60 + 0.5 * k) * kDeg, 0.1 * k};
+    // Put the "hi" member (theta_i > theta_o) first for odd k: the orientation comes from the angles.
+    const Eigen::Index lo = k % 2 ? 2 * k + 1 : 2 * k, hi = k % 2 ? 2 * k : 2 * k + 1;
+    x.set(lo, a, b);
+    x.set(hi, b, a);
+    pairs.push_back({2 * k, 2 * k + 1});
+    const double base = 1 + z(rng);
+    one_sided[lo] = 1.05 * base + z(rng), one_sided[hi] = base;
+    alternating[lo] = (k % 4 < 2 ? 1.05 : 1 / 1.05) * base + z(rng), alternating[hi] = base;
+  }
+  const PairTest s = SummarisePairs(pairs, x, one_sided);
+  EXPECT_EQ(s.n_pairs, K);
+  EXPECT_FALSE(s.weighted);
+  EXPECT_NEAR(s.mean_oriented, 0.05 / 1.025, 0.005);  // noise 0.5 % per value, 40 pairs
+  EXPECT_GT(s.t_statistic, 10);
+  EXPECT_LT(s.p_value, 1e-10);
+  const PairTest w = SummarisePairs(pairs, x, one_sided, sigma);  // in sigmas: 0.05 / (0.005 sqrt 2) = 7
+  EXPECT_TRUE(w.weighted);
+  EXPECT_NEAR(w.mean_oriented, 0.05 / (0.005 * std::sqrt(2.0)), 1.5);
+  EXPECT_LT(w.p_value, 1e-10);
+  // Alternating: the mean is noise (p well above 0.05 for this fixed seed,
+  // where a one-sided 5 % gives 1e-10), the median still about 4.9 %.
+  const PairTest alt = SummarisePairs(pairs, x, alternating);
+  EXPECT_GT(alt.p_value, 0.05);
+  EXPECT_NEAR(alt.median, 0.05 / 1.025, 0.01);
+  // Fewer than kMinSignificancePairs pairs: no test.
+  const PairTest few = SummarisePairs({pairs[0], pairs[1]}, x, one_sided);
+  EXPECT_TRUE(std::isnan(few.p_value));
+}
+
+TEST(Reciprocity, SharpRetroLobeCosineMixupIsFoundFromPairs) {
+  // The issue's synthetic case: a sharp retro lobe (4 degrees) that no
+  // order-6 basis follows, measured at three incidences, 1 % noise.
+  const Measurements clean = RetroLobe(4 * kDeg, 0.01, 71);
+  const ReciprocityReport r = MeasureReciprocity(clean, {});
+  std::printf("retro lobe as given: nrmse_full %.3f, violation %.4f, pairs %ld median %.4f p %.3g; %s\n",
+              r.model.channels[0].nrmse_full, r.model.violation_l2, long(r.pairs.n_pairs), r.pairs.median,
+              r.pairs.p_value, r.validity.reason.c_str());
+  EXPECT_FALSE(r.validity.valid) << r.validity.reason;
+  EXPECT_EQ(r.verdict_from, "pairs") << r.verdict;
+  EXPECT_FALSE(r.non_reciprocal) << r.verdict;  // exact swaps, noise only (p-value seed-dependent; typical here)
+  EXPECT_EQ(r.pairs.n_pairs, 3 * 19);           // 15-30, 15-60, 30-60 degrees at 19 azimuths
+  ASSERT_TRUE(r.diagnosis.run);
+  EXPECT_EQ(r.diagnosis.evidence, "pairs");
+  EXPECT_FALSE(r.diagnosis.mixup_found) << r.diagnosis.verdict;
+  // The injected mix-up: f cos theta_o stored as the BRDF.
+  Measurements mixed = clean;
+  ApplyCosineMixup(&mixed);
+  const ReciprocityReport q = MeasureReciprocity(mixed, {});
+  std::printf("retro lobe mixed: nrmse_full %.3f, violation %.4f, pairs median %.4f p %.3g; %s\n",
+              q.model.channels[0].nrmse_full, q.model.violation_l2, q.pairs.median, q.pairs.p_value,
+              q.diagnosis.verdict.c_str());
+  for (const auto& v : q.diagnosis.variants)
+    std::printf("  %-22s violation %.4f pairs median %.4f\n", v.name.c_str(), v.violation_l2, v.pairs.median);
+  EXPECT_FALSE(q.validity.valid) << q.validity.reason;
+  EXPECT_EQ(q.verdict_from, "pairs");
+  EXPECT_TRUE(q.non_reciprocal) << q.verdict;
+  EXPECT_EQ(q.diagnosis.evidence, "pairs");
+  EXPECT_TRUE(q.diagnosis.mixup_found) << q.diagnosis.verdict;
+  EXPECT_TRUE(InCosThetaOClass(q.diagnosis.best)) << q.diagnosis.best;
+  EXPECT_NE(q.diagnosis.verdict.find("cosine-weighted"), std::string::npos) << q.diagnosis.verdict;
+  // Undoing it brings the pairs back to the noise of the clean data.
+  EXPECT_NEAR(q.diagnosis.variants[1].pairs.median, r.diagnosis.variants[0].pairs.median, 1e-9);
+}
+
+TEST(Reciprocity, HalfDiffModelTestMeasuresItsComplement) {
+  // halfdiff-hsh as the model test's family: reciprocal data of its own
+  // order 3 show no violation (rounding), and an added odd-q (complement)
+  // function of known size is measured as that size exactly (uniform pairs
+  // determine every function; no noise).
+  const hsh::DirectionPairs x = testing::UniformPairs(3000, 81);
+  const auto B = hsh::MakeBasis(hsh::Family::kHalfDiffHsh, 3);
+  const auto A = hsh::MakeBasis(hsh::Family::kHalfDiffHsh, 3, hsh::Part::kComplement);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(B->size()), a = Eigen::VectorXd::Zero(A->size());
+  b[0] = 1, b[1] = 0.2, b[B->size() - 1] = 0.1;
+  a[0] = 0.05;
+  const Eigen::VectorXd fb = B->Evaluate(x) * b, fa = A->Evaluate(x) * a;
+  ReciprocityOptions o;
+  o.family = hsh::Family::kHalfDiffHsh;
+  o.order = 3;
+  o.target = Target::kBrdf;  // the data are of order 3 in f itself
+  o.diagnose = false;
+  Measurements m;
+  m.x = x;
+  m.value = fb;
+  m.channels = {"value"};
+  const ReciprocityReport r0 = MeasureReciprocity(m, o);
+  EXPECT_LT(r0.model.violation_l2, 1e-10);  // exact data: rounding only
+  EXPECT_EQ(r0.model.rank_full, r0.model.n_reciprocal + r0.model.n_complement);
+  m.value = fb + fa;
+  const ReciprocityReport r1 = MeasureReciprocity(m, o);
+  const double truth = fa.norm() / (fb + fa).norm();
+  // Exact data: the full fit recovers the complement part A a to rounding.
+  EXPECT_NEAR(r1.model.channels[0].violation_l2_complement, truth, 1e-9);
+  // The random design is not swap-symmetric, so the reciprocal fit absorbs
+  // the part of A a it can mimic on the samples and ||d|| <= ||A a||
+  // (header comment); on 3000 uniform pairs that part is small (measured
+  // 0.4 % of it), within 2 % here.
+  EXPECT_LE(r1.model.violation_l2, truth + 1e-12);
+  EXPECT_GT(r1.model.violation_l2, 0.98 * truth);
+  EXPECT_GT(r1.model.violation_l2, 0.03);  // far beyond rounding: the odd-q complement is seen
+  EXPECT_TRUE(r1.validity.valid) << r1.validity.reason;
+  EXPECT_EQ(r1.verdict_from, "model");
+}
+
+TEST(Reciprocity, RetroTapeAsGivenHasNoMixup) {
+  if (!std::filesystem::exists(kRetroTape)) GTEST_SKIP() << "shared data absent: " << kRetroTape;
+  const Measurements m = Import(kRetroTape);
+  const ReciprocityReport r = MeasureReciprocity(m, {});
+  std::printf("3M tape: nrmse_full %.3f, violation %.4f, p %.3g; pairs %ld median %.4f mean %.4f p %.3g; %s\n",
+              r.model.channels[0].nrmse_full, r.model.violation_l2, r.model.p_value, long(r.pairs.n_pairs),
+              r.pairs.median, r.pairs.mean_oriented, r.pairs.p_value, r.diagnosis.verdict.c_str());
+  for (const auto& v : r.diagnosis.variants)
+    std::printf("  %-22s violation %.4f pairs median %.4f\n", v.name.c_str(), v.violation_l2, v.pairs.median);
+  // The model leaves 70 % of the norm (docs/RECIPROCITY.md): it cannot judge.
+  EXPECT_FALSE(r.validity.valid) << r.validity.reason;
+  EXPECT_EQ(r.verdict_from, "pairs");
+  EXPECT_EQ(r.diagnosis.evidence, "pairs");
+  EXPECT_FALSE(r.diagnosis.mixup_found) << r.diagnosis.verdict;
+  EXPECT_EQ(r.diagnosis.best, "as-is") << r.diagnosis.verdict;
+  // The pairs agree to the measurement accuracy: median about 2 %.
+  EXPECT_LT(r.pairs.median, 0.04);
+}
+
+TEST(Reciprocity, RetroTapeRelabelledMixupIsFound) {
+  // The tape's stored values are f cos theta_o (ALTA INV_STERADIAN_COSINE_FACTOR);
+  // relabelled as if that were f (the cosine not removed): the pairs jump to
+  // tens of per cent and name the fix, while the model-based diagnosis,
+  // swamped by misfit, cannot.
+  if (!std::filesystem::exists(kRetroTape)) GTEST_SKIP() << "shared data absent: " << kRetroTape;
+  Measurements m = Import(kRetroTape);
+  ApplyCosineMixup(&m);
+  const ReciprocityReport r = MeasureReciprocity(m, {});
+  std::printf("3M tape relabelled: nrmse_full %.3f, violation %.4f; pairs median %.4f p %.3g; %s\n",
+              r.model.channels[0].nrmse_full, r.model.violation_l2, r.pairs.median, r.pairs.p_value,
+              r.diagnosis.verdict.c_str());
+  for (const auto& v : r.diagnosis.variants)
+    std::printf("  %-22s violation %.4f pairs median %.4f\n", v.name.c_str(), v.violation_l2, v.pairs.median);
+  EXPECT_FALSE(r.validity.valid) << r.validity.reason;
+  EXPECT_GT(r.pairs.median, 0.1);  // tens of per cent
+  EXPECT_TRUE(r.non_reciprocal) << r.verdict;
+  EXPECT_EQ(r.diagnosis.evidence, "pairs");
+  EXPECT_TRUE(r.diagnosis.mixup_found) << r.diagnosis.verdict;
+  EXPECT_TRUE(InCosThetaOClass(r.diagnosis.best)) << r.diagnosis.best;
 }
 
 }  // namespace

@@ -86,6 +86,22 @@
 //    |y_a - y_b| / ((|y_a| + |y_b|) / 2) (pairs with y_a = y_b = 0 skipped);
 //    the report gives n_pairs, its median and 95th percentile (linear
 //    interpolation between order statistics), NaN when there are no pairs.
+//    Significance (model free): each pair is oriented, lo = the member with
+//    theta_i < theta_o (ties: phi_i < phi_o), hi = the other, and
+//      v_k = (y_lo - y_hi) / ((|y_lo| + |y_hi|) / 2)         without sigmas,
+//      v_k = (y_lo - y_hi) / sqrt(sigma_lo^2 + sigma_hi^2)   with sigmas;
+//    t = mean(v) / (sd(v) / sqrt(n)), p_value = 2 P(T_{n-1} > |t|) (Student t,
+//    Boost.Math; NaN below kMinSignificancePairs pairs). The spread is always
+//    estimated from the pairs themselves (sigmas only weigh them), so the
+//    mismatch of pairs matched within the tolerance and misestimated sigmas
+//    widen the spread instead of faking significance. Reciprocal data give
+//    mean(v) = 0 up to noise; the classic mistakes do not: f cos t_o stored
+//    as f gives y_lo - y_hi = f (cos t_o - cos t_i) < 0 in every pair, and a
+//    violation that keeps its sign on one side of theta_i = theta_o is seen
+//    likewise. What it cannot see is a violation whose sign changes across
+//    the pairs (it averages out of the mean): the median and 95th percentile
+//    of |v| still show its size. Several channels: per channel, overall
+//    p_value = min(1, C min_c p_c) (Bonferroni, as for the model test).
 //
 // 3. Where. violation_l2 per bin, ||d||_bin / ||y||_bin: per incidence group (the measured incidence
 //    polar angles when there are at most kMaxIncidenceGroups distinct ones,
@@ -117,9 +133,47 @@
 //      dphi) and for BRDFs invariant under the joint rotation by pi (e.g.
 //      anisotropic Beckmann), so a negative answer does not prove the
 //      convention right.
-//    A variant "fixes" the data when the untransformed data are
-//    significantly non-reciprocal (p_value < alpha) and its violation_l2 is
-//    below kMarkedImprovement times the untransformed one.
+//    Each variant is judged twice: by violation_l2 of the model fit (above)
+//    and by the swapped pairs among the restricted samples (section 2 on the
+//    transformed values; labelling variants re-match the pairs with the
+//    transformed directions). Both members of a pair get their own factor, so
+//    / cos t_o and * cos t_i change a pair's ratio alike (to the tolerance):
+//    the pairs, like the model, see the two classes, not the four factors.
+//    Which evidence decides (Diagnosis::evidence):
+//    - the model test is valid (section 5): the model. A variant "fixes" the
+//      data when the untransformed data are significantly non-reciprocal
+//      (p_value < alpha) and its violation_l2 is below kMarkedImprovement
+//      times the untransformed one.
+//    - the model test is not valid and there are pairs: the pairs. A variant
+//      "fixes" the data when the untransformed pairs are significantly
+//      non-reciprocal (pair p_value < alpha, at least kMinDiagnosisPairs
+//      pairs) and it brings the median pair_rel_diff below
+//      kPairMarkedImprovement times the untransformed one ("clearly
+//      better"). best is then the variant whose pairs agree best.
+//    - neither: no verdict on mix-ups (mixup_found false, evidence "none").
+//
+// 5. Validity of the model-based test (ModelTestValidity). The F test and
+//    violation_l2 measure what the complement explains beyond the reciprocal
+//    fit; that means "violation" only when the fit with the complement leaves
+//    no more than noise. Model misfit is not noise: on a design that is not
+//    swap-symmetric part of it leaks into the complement (on the 3M retro
+//    tape, 10-14 % of the residual: violation_l2 7-11 % at fit nrmse 70-85 %)
+//    and the p-value then measures misfit. The test is judged per channel;
+//    a channel cannot be judged when both
+//    (a) the fit with the complement does not fit: with sigmas, reduced_chi2
+//        > kMisfitChi2; without sigmas, nrmse_full > kMaxValidNrmse, and
+//    (b) the complement removes less than what remains: RSS_B - RSS_BA <
+//        RSS_BA (unweighted: violation_l2 < nrmse_full),
+//    or when df1 = 0 (no complement function is determined). (b) keeps the
+//    test for violations that dwarf the misfit (their leak-free share stands
+//    out: a cosine mix-up of a poorly fitted BRDF is still found). The test
+//    is valid when every channel is; `significant` is then p_value < alpha,
+//    otherwise undefined (JSON null), and the report's verdict comes from the
+//    pairs (section 6).
+//
+// 6. Verdict (ReciprocityReport::verdict, verdict_from): the model test when
+//    it is valid; else the pair test when there are at least
+//    kMinSignificancePairs pairs; else none ("cannot judge").
 #pragma once
 
 #include <Eigen/Core>
@@ -143,6 +197,37 @@ constexpr int kMaxIncidenceGroups = 16;
 // f (cos t_i - cos t_o), which is the antisymmetric part of f cos t_i and so
 // looks like a partial mix-up, drops by a factor 3 at most (14 % -> 5 %).
 constexpr double kMarkedImprovement = 0.2;
+// The pair-based form of that rule (section 4): a variant makes the pairs
+// agree "clearly better" when their median pair_rel_diff falls below this
+// fraction of the untransformed one's. A factor 2, not 5: the pairs have a
+// floor that no transform removes (noise and the mismatch of pairs matched
+// within the tolerance: a median of 2 % on the 3M tape), so a mix-up of
+// tens of per cent can fall by a factor 5 only on clean data. A transform
+// cannot halve it by chance: on reciprocal pairs every cosine factor adds
+// |cos t_i - cos t_o| / mean to each pair's difference (0.1-0.6 between the
+// tape's 15, 30 and 60 degree incidences), so the untransformed pairs are
+// the best of the variants up to noise.
+constexpr double kPairMarkedImprovement = 0.5;
+// The pair diagnosis needs at least this many pairs: fewer make the median's
+// factor 2 a matter of a handful of samples.
+constexpr Eigen::Index kMinDiagnosisPairs = 10;
+// The pair significance test (section 2) needs at least this many pairs
+// (the t statistic needs a spread; with 3 pairs it has 2 degrees of freedom).
+constexpr Eigen::Index kMinSignificancePairs = 3;
+// Validity of the model test (section 5), with sigmas: a reduced chi-square
+// above 2 is not noise. Under the model RSS_BA / df2 has mean 1 and standard
+// deviation sqrt(2 / df2) (0.2 at df2 = 50, less with more samples), so 2
+// is at least 5 standard deviations out; it also
+// means the sigmas understate the scatter by a factor sqrt(2) at least.
+constexpr double kMisfitChi2 = 2.0;
+// Validity without sigmas: the fit with the complement leaves more than 10 %
+// of the data's norm. The leak of misfit into the complement measured on the
+// 3M tape is 10-14 % of the residual, so a 10 % residual can fake a
+// violation_l2 of 1-1.4 % on its own: the size the test is meant to resolve
+// (docs/RECIPROCITY.md: 0.2 % is reciprocal, 5 % a material problem).
+// Without sigmas noise and misfit cannot be told apart, so noisy data (more
+// than 10 % noise) are refused too; the reason says to give sigmas.
+constexpr double kMaxValidNrmse = 0.10;
 
 struct ReciprocityOptions {
   hsh::Family family = hsh::Family::kIsotropicHsh;
@@ -171,6 +256,7 @@ struct ModelTestChannel {
   double reduced_chi2 = 0;         // RSS_BA / df2 (weighted fits only, else NaN)
 };
 
+
 struct ModelTest {
   hsh::Family family = hsh::Family::kIsotropicHsh;
   int order = 0;
@@ -192,6 +278,15 @@ ModelTest TestReciprocalModel(const hsh::DirectionPairs& x, const Eigen::MatrixX
                               const Eigen::MatrixXd& sigma, const std::vector<std::string>& channels,
                               hsh::Family family, int order, double rank_tolerance = 1e-9);
 
+// Whether the model-based test can judge the data (section 5).
+struct ModelTestValidity {
+  bool valid = true;
+  std::string reason;  // one sentence with the numbers, valid or not
+  std::vector<bool> channel_valid;
+};
+// The rule of section 5 applied to `t`.
+ModelTestValidity JudgeModelTest(const ModelTest& t);
+
 // One unordered pair of mutually swapped samples, a < b.
 struct SwappedPair {
   Eigen::Index a = 0, b = 0;
@@ -204,12 +299,23 @@ std::vector<SwappedPair> FindSwappedPairs(const hsh::DirectionPairs& x, double t
 struct PairTest {
   Eigen::Index n_pairs = 0;       // pairs with a defined pair_rel_diff
   double median = 0, p95 = 0;     // of pair_rel_diff; NaN when n_pairs = 0
+  // Significance (section 2): mean oriented difference mean(v) (relative
+  // without sigmas, in sigmas with them), its t statistic and two-sided
+  // p-value; NaN below kMinSignificancePairs pairs (all v equal: t infinite,
+  // p-value 0, or 0 and 1 when they are all 0).
+  bool weighted = false;
+  double mean_oriented = 0, t_statistic = 0, p_value = 1;
 };
-// pair_rel_diff statistics of `values` (one channel) over `pairs`.
-PairTest SummarisePairs(const std::vector<SwappedPair>& pairs, const Eigen::VectorXd& values);
-// The same pooled over all columns of `values` (statistics over every pair
-// and channel; n_pairs counts the geometric pairs).
-PairTest SummarisePairs(const std::vector<SwappedPair>& pairs, const Eigen::MatrixXd& values);
+// pair_rel_diff statistics and significance of `values` (one channel) at
+// `x` over `pairs`; `sigma` empty or one per sample.
+PairTest SummarisePairs(const std::vector<SwappedPair>& pairs, const hsh::DirectionPairs& x,
+                        const Eigen::VectorXd& values, const Eigen::VectorXd& sigma = {});
+// The same over all columns of `values` (`sigma` empty, S x 1 or S x C): the
+// median and p95 pooled over every pair and channel, the significance per
+// channel combined by Bonferroni (mean_oriented and t_statistic those of the
+// channel with the smallest p-value); n_pairs counts the geometric pairs.
+PairTest SummarisePairs(const std::vector<SwappedPair>& pairs, const hsh::DirectionPairs& x,
+                        const Eigen::MatrixXd& values, const Eigen::MatrixXd& sigma = {});
 
 // The p-th quantile (p in [0, 1]) with linear interpolation between order
 // statistics (type 7); NaN for an empty vector.
@@ -229,14 +335,18 @@ struct DiagnosisVariant {
   std::string name;         // "as-is", "divide-cos-theta-o", "phi-o-plus-pi", ...
   std::string description;  // what the transform means
   double violation_l2 = 0;  // pooled over channels, on the restricted samples
+  PairTest pairs;           // of the transformed values, on the restricted samples
 };
 
 struct Diagnosis {
   bool run = false;
   Eigen::Index n_samples = 0;             // samples within diagnosis_max_theta
   std::vector<DiagnosisVariant> variants;  // variants[0] is "as-is"
-  std::string best;     // name of the variant with the smallest violation_l2
-  std::string verdict;  // one sentence, e.g. "values look cosine-weighted ..."
+  std::string evidence;    // "model", "pairs" or "none": what decided (section 4)
+  std::string model_best;  // the variant with the smallest violation_l2
+  std::string pair_best;   // the variant with the smallest median pair_rel_diff ("" without pairs)
+  std::string best;        // that of the deciding evidence (model_best for "none")
+  std::string verdict;     // one sentence, e.g. "values look cosine-weighted ..."
   bool mixup_found = false;
   std::vector<std::string> notes;  // why a check did not run, caveats
 };
@@ -244,9 +354,10 @@ struct Diagnosis {
 // The diagnosis of section 4 for BRDF values `values` (S x C) with `sigma`
 // (of the BRDF values: empty, S x 1 or S x C) at `x`, tested as
 // options.target; `p_value` is the model test's overall
-// p-value of the untransformed data (the verdict needs it below alpha).
+// p-value of the untransformed data (the model verdict needs it below alpha),
+// `model_test_valid` its validity (section 5: else the pairs decide).
 Diagnosis DiagnoseMixups(const hsh::DirectionPairs& x, const Eigen::MatrixXd& values, const Eigen::MatrixXd& sigma,
-                         const ReciprocityOptions& options, double p_value);
+                         const ReciprocityOptions& options, double p_value, bool model_test_valid = true);
 
 struct ChannelReciprocity {
   std::string name;
@@ -256,12 +367,19 @@ struct ChannelReciprocity {
 struct ReciprocityReport {
   Eigen::Index n_samples = 0;
   ModelTest model;
+  ModelTestValidity validity;
   std::vector<SwappedPair> swapped_pairs;
   std::vector<ChannelReciprocity> channels;  // pair statistics per channel
   PairTest pairs;                            // pooled over channels
   std::vector<ViolationBin> by_incidence, by_outgoing;
   bool incidence_groups = false;  // by_incidence rows are measured incidences
   Diagnosis diagnosis;
+  // Section 6: which test decides ("model", "pairs", "none"), its answer
+  // (significantly non-reciprocal at alpha; false when verdict_from is
+  // "none") and one sentence.
+  std::string verdict_from;
+  bool non_reciprocal = false;
+  std::string verdict;
   std::vector<std::string> warnings;
 };
 

@@ -37,27 +37,29 @@ CAL_SEEDS="${CAL_SEEDS:-100}"
 echo "## Synthetic: Cook-Torrance (skin means), 4000 pairs, 1 % relative noise"
 echo
 echo "Injected with \`hshfit synth --nonreciprocal EPS\` (EPS measured in the BRDF norm, corruption.h),"
-echo "$SEEDS seeds per row; measured violation_l2 as mean [min, max]; rejections = fraction with p_value < 0.05."
+echo "$SEEDS seeds per row; measured violation_l2 as mean [min, max]; rejections = fraction with p_value < 0.05;"
+echo "model test valid = fraction judged valid (reciprocity.h section 5: fit nrmse with the complement <= 10 % without sigmas)."
 echo
-echo "| sampling | target | injected | violation_l2 mean [min, max] | rejections at 0.05 |"
-echo "| --- | --- | --- | --- | --- |"
+echo "| sampling | target | injected | violation_l2 mean [min, max] | rejections at 0.05 | model test valid |"
+echo "| --- | --- | --- | --- | --- | --- |"
 for sampling in uniform cosine; do
   for target in brdf-coscos brdf; do
     [ "$sampling" = uniform ] && [ "$target" = brdf ] && continue
     for eps in 0 0.01 0.05 0.2; do
-      vals=""; rej=0
+      vals=""; rej=0; valid=0
       for seed in $(seq 1 "$SEEDS"); do
         "$HSHFIT" synth -o "$TMP/s.h5" --sampling "$sampling" --samples 4000 --noise 0.01 \
           --nonreciprocal "$eps" --seed "$seed" > /dev/null
         "$HSHFIT" reciprocity "$TMP/s.h5" --target "$target" --no-diagnosis --json > "$TMP/r.json"
         vals="$vals $(json "$TMP/r.json" "j['violation_l2']")"
         rej=$((rej + $(json "$TMP/r.json" "int(j['p_value'] < 0.05)")))
+        valid=$((valid + $(json "$TMP/r.json" "int(j['model_test_valid'])")))
       done
-      python3 - "$sampling" "$target" "$eps" "$rej" "$SEEDS" $vals <<'PY'
+      python3 - "$sampling" "$target" "$eps" "$rej" "$SEEDS" "$valid" $vals <<'PY'
 import sys
-s, t, e, rej, n = sys.argv[1:6]
-v = [float(x) for x in sys.argv[6:]]
-print(f"| {s} | {t} | {float(e):.2f} | {sum(v)/len(v):.4f} [{min(v):.4f}, {max(v):.4f}] | {int(rej)/int(n):.2f} |")
+s, t, e, rej, n, valid = sys.argv[1:7]
+v = [float(x) for x in sys.argv[7:]]
+print(f"| {s} | {t} | {float(e):.2f} | {sum(v)/len(v):.4f} [{min(v):.4f}, {max(v):.4f}] | {int(rej)/int(n):.2f} | {int(valid)/int(n):.2f} |")
 PY
     done
   done
@@ -88,11 +90,13 @@ echo
 "$HSHFIT" synth -o "$TMP/m.h5" --samples 4000 --noise 0.01 --cosine-mixup --seed 1 > /dev/null
 "$HSHFIT" reciprocity "$TMP/m.h5" --json > "$TMP/r.json"
 echo "- cosine mix-up (f cos theta_o labelled brdf): violation_l2 $(json "$TMP/r.json" "f\"{j['violation_l2']:.4f}\""),"
+echo "  model test valid: $(json "$TMP/r.json" "j['model_test_valid']"), diagnosis decided by: $(json "$TMP/r.json" "j['diagnosis']['evidence']"),"
 echo "  verdict: \"$(json "$TMP/r.json" "j['diagnosis']['verdict']")\""
 "$HSHFIT" synth -o "$TMP/g.h5" --sampling gonio --noise 0.01 --nonreciprocal 0.1 --seed 1 > /dev/null
 "$HSHFIT" reciprocity "$TMP/g.h5" --order 5 --json > "$TMP/r.json"
 echo "- gonio grid (theta_i 0..75 by 15, theta_o midpoints), 10 % injected, order 5: n_pairs $(json "$TMP/r.json" "j['n_pairs']"),"
-echo "  violation_l2 $(json "$TMP/r.json" "f\"{j['violation_l2']:.4f}\""), p_value $(json "$TMP/r.json" "j['p_value']")"
+echo "  violation_l2 $(json "$TMP/r.json" "f\"{j['violation_l2']:.4f}\""), p_value $(json "$TMP/r.json" "j['p_value']"), model test valid: $(json "$TMP/r.json" "j['model_test_valid']"),"
+echo "  verdict: \"$(json "$TMP/r.json" "j['verdict']")\""
 echo
 
 echo "## Real data"
@@ -104,17 +108,51 @@ if [ ! -d "$DATA/ptfe-nist" ] || [ ! -d "$DATA/alta-retro" ]; then
 fi
 "$HSHFIT" convert "$DATA/ptfe-nist/PTFE.data.csv" -o "$TMP/ptfe.h5" > /dev/null
 "$HSHFIT" convert "$DATA/alta-retro/retro-3M-jaune.dat" -o "$TMP/retro.h5" > /dev/null 2>&1
+# The tape relabelled as if its stored f cos theta_o were f (the cosine not
+# removed on import): the ALTA header's output unit edited in a copy.
+sed 's/INV_STERADIAN_COSINE_FACTOR/INV_STERADIAN/' "$DATA/alta-retro/retro-3M-jaune.dat" > "$TMP/relabelled.dat"
+"$HSHFIT" convert "$TMP/relabelled.dat" -o "$TMP/relabelled.h5" > /dev/null 2>&1
 row() {  # file label args...
   local f="$1" label="$2"; shift 2
   "$HSHFIT" reciprocity "$f" "$@" --json > "$TMP/r.json"
-  json "$TMP/r.json" "f\"| $label | {j['n_samples']} | {j['rank_full']}/{j['n_reciprocal']+j['n_complement']} | {j['violation_l2']:.4f} | {list(j['channels'].values())[0]['violation_l2_complement']:.3g} | {j['f_statistic']:.3g} | {j['p_value']:.3g} | {list(j['channels'].values())[0]['nrmse_reciprocal']:.4f} | {j['n_pairs']} | {j['pair_rel_diff_median'] if j['pair_rel_diff_median'] is None else round(j['pair_rel_diff_median'],4)} | {j['pair_rel_diff_p95'] if j['pair_rel_diff_p95'] is None else round(j['pair_rel_diff_p95'],4)} |\""
+  json "$TMP/r.json" "f\"| $label | {j['n_samples']} | {j['rank_full']}/{j['n_reciprocal']+j['n_complement']} | {j['violation_l2']:.4f} | {list(j['channels'].values())[0]['violation_l2_complement']:.3g} | {j['f_statistic']:.3g} | {j['p_value']:.3g} | {list(j['channels'].values())[0]['nrmse_reciprocal']:.4f} | {'yes' if j['model_test_valid'] else 'no'} | {j['n_pairs']} | {j['pair_rel_diff_median'] if j['pair_rel_diff_median'] is None else round(j['pair_rel_diff_median'],4)} | {j['pair_rel_diff_p95'] if j['pair_rel_diff_p95'] is None else round(j['pair_rel_diff_p95'],4)} | {'n/a' if j['pair_mean_oriented_diff'] is None else round(j['pair_mean_oriented_diff'],4)} | {'n/a' if j['pair_p_value'] is None else format(j['pair_p_value'],'.2g')} | {j['verdict_from']}: {'n/a' if j['non_reciprocal'] is None else ('non-reciprocal' if j['non_reciprocal'] else 'not significant')} |\""
 }
-echo "| data | S | rank | violation_l2 | complement split | F | p_value | fit nrmse (reciprocal) | n_pairs | pair median | pair p95 |"
-echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+echo "Model test valid: reciprocity.h section 5. Pair mean / pair p: the mean oriented pair difference (theta_i < theta_o minus"
+echo "theta_i > theta_o, relative) and its t-test p-value. Verdict: which test decides, and what it says at alpha 0.05."
+echo
+echo "| data | S | rank | violation_l2 | complement split | F | p_value | fit nrmse (reciprocal) | model test valid | n_pairs | pair median | pair p95 | pair mean | pair p | verdict |"
+echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
 for ch in 351nm 532nm 633nm 1064nm; do
   for order in 4 6; do row "$TMP/ptfe.h5" "PTFE $ch, order $order" --channel "$ch" --order "$order"; done
 done
-for order in 2 4 6; do row "$TMP/retro.h5" "3M retro tape, order $order" --order "$order"; done
+for basis in isotropic-hsh halfdiff-hsh; do
+  for order in 2 4 6; do row "$TMP/retro.h5" "3M retro tape, $basis $order" --basis "$basis" --order "$order"; done
+done
+for basis in isotropic-hsh halfdiff-hsh; do
+  row "$TMP/relabelled.h5" "3M tape relabelled (f cos theta_o as f), $basis 6" --basis "$basis"
+done
+echo
+echo "### 3M retro tape: the cosine diagnosis as given and relabelled"
+echo
+echo "violation_l2 (model) and median pair_rel_diff (pairs) of each transform, order 6; the verdict is decided by the"
+echo "evidence named (the pairs when the model test is not valid)."
+echo
+echo "| data | basis | variant | violation_l2 | pair median | evidence | best | mix-up found |"
+echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
+for spec in "retro|as given" "relabelled|relabelled"; do
+  f="${spec%%|*}"; label="${spec##*|}"
+  for basis in isotropic-hsh halfdiff-hsh; do
+    "$HSHFIT" reciprocity "$TMP/$f.h5" --basis "$basis" --json > "$TMP/r.json"
+    python3 - "$TMP/r.json" "$label" "$basis" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1])); d = j["diagnosis"]
+for v in d["variants"]:
+    med = v["pair_rel_diff_median"]
+    print(f"| {sys.argv[2]} | {sys.argv[3]} | {v['name']} | {v['violation_l2']:.4f} | {'n/a' if med is None else round(med, 4)} "
+          f"| {d['evidence']} | {d['best']} | {'yes' if d['mixup_found'] else 'no'} |")
+PY
+  done
+done
 echo
 echo "### PTFE 532 nm, order 6: where"
 echo
@@ -122,8 +160,14 @@ echo '```'
 "$HSHFIT" reciprocity "$TMP/ptfe.h5" --channel 532nm | sed -n '/where:/,$p'
 echo '```'
 echo
-echo "### 3M retro-reflective tape, order 4: where"
+echo "### 3M retro-reflective tape, order 6: the whole report"
 echo
 echo '```'
-"$HSHFIT" reciprocity "$TMP/retro.h5" --order 4 | sed -n '/where:/,$p'
+"$HSHFIT" reciprocity "$TMP/retro.h5" | sed "s|$TMP/||"
+echo '```'
+echo
+echo "### 3M tape relabelled, order 6: the whole report"
+echo
+echo '```'
+"$HSHFIT" reciprocity "$TMP/relabelled.h5" | sed "s|$TMP/||"
 echo '```'

@@ -198,7 +198,7 @@ int RunReciprocity(const ReciprocityCliOptions& o) {
   h << "  model test: violation_l2 " << Pct(m.violation_l2) << ", F " << Gen(m.f_statistic) << " (df " << m.df1
     << ", " << m.df2 << "), p-value " << Gen(m.p_value);
   if (!r.validity.valid)
-    h << " -> cannot judge these data\n    (" << r.validity.reason << ")";
+    h << " -> cannot judge these data\n    why: " << r.validity.reason;
   else if (std::isfinite(m.p_value))
     h << (m.p_value < o.alpha ? " -> significant" : " -> not significant") << " at alpha " << o.alpha;
   h << "\n";

@@ -8,29 +8,19 @@
 
 #include "hsh/error.h"
 #include "hshfit/model_evaluation.h"
+#include "reciprocity_text.h"
 
 namespace hshfit {
 namespace {
+
+using reciprocity_text::Number;
+using reciprocity_text::Percent;
 
 constexpr double kDegree = hsh::kPi / 180;
 // Measured incidence angles within this of a group's smallest form the group.
 constexpr double kIncidenceGroupGap = 0.5 * kDegree;
 // Width of the theta bins of the where-tables.
 constexpr double kBinWidth = 10 * kDegree;
-
-std::string Number(double v) {
-  std::ostringstream os;
-  os.precision(4);
-  os << v;
-  return os.str();
-}
-
-std::string Percent(double v) {
-  std::ostringstream os;
-  os.precision(3);
-  os << 100 * v << " %";
-  return os.str();
-}
 
 // Section 6 of reciprocity.h: which test decides, and its sentence.
 void Conclude(const ReciprocityOptions& o, ReciprocityReport* r) {

@@ -2,21 +2,16 @@
 // factors and one-sided azimuth conventions (reciprocity.h, section 4).
 #include <cmath>
 #include <functional>
-#include <sstream>
 
 #include "hsh/error.h"
 #include "hshfit/model_evaluation.h"
 #include "hshfit/reciprocity.h"
+#include "reciprocity_text.h"
 
 namespace hshfit {
 namespace {
 
-std::string Percent(double v) {
-  std::ostringstream os;
-  os.precision(3);
-  os << 100 * v << " %";
-  return os.str();
-}
+using reciprocity_text::Percent;
 
 struct Variant {
   const char* name;

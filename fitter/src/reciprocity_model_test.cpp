@@ -7,14 +7,17 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <sstream>
 
 #include "hsh/error.h"
 #include "hshfit/design_matrix.h"
 #include "hshfit/reciprocity.h"
+#include "reciprocity_text.h"
 
 namespace hshfit {
 namespace {
+
+using reciprocity_text::Number;
+using reciprocity_text::Percent;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -38,20 +41,6 @@ double FisherUpperTail(double f, double d1, double d2) {
   if (!std::isfinite(f)) return 0.0;
   const boost::math::fisher_f dist(d1, d2);
   return boost::math::cdf(boost::math::complement(dist, f));
-}
-
-std::string Percent(double v) {
-  std::ostringstream os;
-  os.precision(3);
-  os << 100 * v << " %";
-  return os.str();
-}
-
-std::string Number(double v) {
-  std::ostringstream os;
-  os.precision(3);
-  os << v;
-  return os.str();
 }
 
 }  // namespace

@@ -165,8 +165,8 @@
 //    (b) the complement removes less than what remains: RSS_B - RSS_BA <
 //        RSS_BA (unweighted: violation_l2 < nrmse_full),
 //    or when df1 = 0 (no complement function is determined). (b) keeps the
-//    test for violations that dwarf the misfit (their leak-free share stands
-//    out: a cosine mix-up of a poorly fitted BRDF is still found). The test
+//    test for violations at least as large as the residual, which a leak of
+//    a fraction of the residual cannot fake. The test
 //    is valid when every channel is; `significant` is then p_value < alpha,
 //    otherwise undefined (JSON null), and the report's verdict comes from the
 //    pairs (section 6).

@@ -519,6 +519,15 @@ Measurements RetroLobe(double width, double noise, std::uint64_t seed) {
 
 bool InCosThetaOClass(const std::string& v) { return v == "divide-cos-theta-o" || v == "multiply-cos-theta-i"; }
 
+// Prints what the issue-21 tests judge (the numbers docs/RECIPROCITY.md quotes).
+void PrintReport(const char* label, const ReciprocityReport& r) {
+  std::printf("%s: nrmse_full %.3f, violation %.4f, p %.3g; %ld pairs, median %.4f, mean oriented %.4f, p %.3g; %s\n",
+              label, r.model.channels[0].nrmse_full, r.model.violation_l2, r.model.p_value, long(r.pairs.n_pairs),
+              r.pairs.median, r.pairs.mean_oriented, r.pairs.p_value, r.diagnosis.verdict.c_str());
+  for (const auto& v : r.diagnosis.variants)
+    std::printf("  %-22s violation %.4f pairs median %.4f\n", v.name.c_str(), v.violation_l2, v.pairs.median);
+}
+
 TEST(Reciprocity, ModelTestValidityRule) {
   // The rule of reciprocity.h section 5 on hand-made test results: (a) misfit
   // and (b) less removed than left over make a channel unjudgeable.
@@ -577,10 +586,12 @@ TEST(Reciprocity, PairSignificanceSeesAOneSidedDifference) {
   EXPECT_EQ(s.n_pairs, K);
   EXPECT_FALSE(s.weighted);
   EXPECT_NEAR(s.mean_oriented, 0.05 / 1.025, 0.005);  // noise 0.5 % per value, 40 pairs
-  EXPECT_GT(s.t_statistic, 10);
+  EXPECT_GT(s.t_statistic, 10);  // expected about 0.049 / (0.0087 / sqrt 40) = 36
   EXPECT_LT(s.p_value, 1e-10);
   const PairTest w = SummarisePairs(pairs, x, one_sided, sigma);  // in sigmas: 0.05 / (0.005 sqrt 2) = 7
   EXPECT_TRUE(w.weighted);
+  // Per-pair noise of about 1.2 sigma, so the mean of 40 is within 0.2
+  // (1 sd); 1.5 is far outside chance.
   EXPECT_NEAR(w.mean_oriented, 0.05 / (0.005 * std::sqrt(2.0)), 1.5);
   EXPECT_LT(w.p_value, 1e-10);
   // Alternating: the mean is noise (p well above 0.05 for this fixed seed,
@@ -598,9 +609,7 @@ TEST(Reciprocity, SharpRetroLobeCosineMixupIsFoundFromPairs) {
   // order-6 basis follows, measured at three incidences, 1 % noise.
   const Measurements clean = RetroLobe(4 * kDeg, 0.01, 71);
   const ReciprocityReport r = MeasureReciprocity(clean, {});
-  std::printf("retro lobe as given: nrmse_full %.3f, violation %.4f, pairs %ld median %.4f p %.3g; %s\n",
-              r.model.channels[0].nrmse_full, r.model.violation_l2, long(r.pairs.n_pairs), r.pairs.median,
-              r.pairs.p_value, r.validity.reason.c_str());
+  PrintReport("retro lobe as given", r);
   EXPECT_FALSE(r.validity.valid) << r.validity.reason;
   EXPECT_EQ(r.verdict_from, "pairs") << r.verdict;
   EXPECT_FALSE(r.non_reciprocal) << r.verdict;  // exact swaps, noise only (p-value seed-dependent; typical here)
@@ -612,11 +621,7 @@ TEST(Reciprocity, SharpRetroLobeCosineMixupIsFoundFromPairs) {
   Measurements mixed = clean;
   ApplyCosineMixup(&mixed);
   const ReciprocityReport q = MeasureReciprocity(mixed, {});
-  std::printf("retro lobe mixed: nrmse_full %.3f, violation %.4f, pairs median %.4f p %.3g; %s\n",
-              q.model.channels[0].nrmse_full, q.model.violation_l2, q.pairs.median, q.pairs.p_value,
-              q.diagnosis.verdict.c_str());
-  for (const auto& v : q.diagnosis.variants)
-    std::printf("  %-22s violation %.4f pairs median %.4f\n", v.name.c_str(), v.violation_l2, v.pairs.median);
+  PrintReport("retro lobe mixed", q);
   EXPECT_FALSE(q.validity.valid) << q.validity.reason;
   EXPECT_EQ(q.verdict_from, "pairs");
   EXPECT_TRUE(q.non_reciprocal) << q.verdict;
@@ -624,7 +629,8 @@ TEST(Reciprocity, SharpRetroLobeCosineMixupIsFoundFromPairs) {
   EXPECT_TRUE(q.diagnosis.mixup_found) << q.diagnosis.verdict;
   EXPECT_TRUE(InCosThetaOClass(q.diagnosis.best)) << q.diagnosis.best;
   EXPECT_NE(q.diagnosis.verdict.find("cosine-weighted"), std::string::npos) << q.diagnosis.verdict;
-  // Undoing it brings the pairs back to the noise of the clean data.
+  // Undoing it brings the pairs back to the noise of the clean data
+  // (f cos theta_o / cos theta_o: equal to rounding).
   EXPECT_NEAR(q.diagnosis.variants[1].pairs.median, r.diagnosis.variants[0].pairs.median, 1e-9);
 }
 
@@ -672,18 +678,15 @@ TEST(Reciprocity, RetroTapeAsGivenHasNoMixup) {
   if (!std::filesystem::exists(kRetroTape)) GTEST_SKIP() << "shared data absent: " << kRetroTape;
   const Measurements m = Import(kRetroTape);
   const ReciprocityReport r = MeasureReciprocity(m, {});
-  std::printf("3M tape: nrmse_full %.3f, violation %.4f, p %.3g; pairs %ld median %.4f mean %.4f p %.3g; %s\n",
-              r.model.channels[0].nrmse_full, r.model.violation_l2, r.model.p_value, long(r.pairs.n_pairs),
-              r.pairs.median, r.pairs.mean_oriented, r.pairs.p_value, r.diagnosis.verdict.c_str());
-  for (const auto& v : r.diagnosis.variants)
-    std::printf("  %-22s violation %.4f pairs median %.4f\n", v.name.c_str(), v.violation_l2, v.pairs.median);
+  PrintReport("3M tape", r);
   // The model leaves 70 % of the norm (docs/RECIPROCITY.md): it cannot judge.
   EXPECT_FALSE(r.validity.valid) << r.validity.reason;
   EXPECT_EQ(r.verdict_from, "pairs");
   EXPECT_EQ(r.diagnosis.evidence, "pairs");
   EXPECT_FALSE(r.diagnosis.mixup_found) << r.diagnosis.verdict;
   EXPECT_EQ(r.diagnosis.best, "as-is") << r.diagnosis.verdict;
-  // The pairs agree to the measurement accuracy: median about 2 %.
+  // The pairs agree to the measurement accuracy: median 2.2 % measured; 4 %
+  // is twice that and far below the 46-51 % of every cosine variant.
   EXPECT_LT(r.pairs.median, 0.04);
 }
 
@@ -696,13 +699,9 @@ TEST(Reciprocity, RetroTapeRelabelledMixupIsFound) {
   Measurements m = Import(kRetroTape);
   ApplyCosineMixup(&m);
   const ReciprocityReport r = MeasureReciprocity(m, {});
-  std::printf("3M tape relabelled: nrmse_full %.3f, violation %.4f; pairs median %.4f p %.3g; %s\n",
-              r.model.channels[0].nrmse_full, r.model.violation_l2, r.pairs.median, r.pairs.p_value,
-              r.diagnosis.verdict.c_str());
-  for (const auto& v : r.diagnosis.variants)
-    std::printf("  %-22s violation %.4f pairs median %.4f\n", v.name.c_str(), v.violation_l2, v.pairs.median);
+  PrintReport("3M tape relabelled", r);
   EXPECT_FALSE(r.validity.valid) << r.validity.reason;
-  EXPECT_GT(r.pairs.median, 0.1);  // tens of per cent
+  EXPECT_GT(r.pairs.median, 0.1);  // tens of per cent (46 % measured; 2.2 % as given)
   EXPECT_TRUE(r.non_reciprocal) << r.verdict;
   EXPECT_EQ(r.diagnosis.evidence, "pairs");
   EXPECT_TRUE(r.diagnosis.mixup_found) << r.diagnosis.verdict;

@@ -7,13 +7,16 @@
 
 namespace hshfit::internal {
 
-// v with 3 significant digits ("0.00123", "1.5e+08").
-inline std::string Format(double v) {
+// v with `digits` significant digits ("0.00123", "1.5e+08").
+inline std::string Format(double v, int digits = 3) {
   std::ostringstream os;
-  os.precision(3);
+  os.precision(digits);
   os << v;
   return os.str();
 }
+
+// 4 significant digits: the numbers in the reciprocity report's sentences.
+inline std::string Number(double v) { return Format(v, 4); }
 
 // A fraction as a percentage with 3 significant digits ("1.23 %"); "n/a"
 // when not finite.

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "hsh/error.h"
+#include "hsh/halfdiff.h"
 #include "halfdiff_basis.h"
 #include "single_family.h"
 
@@ -25,6 +26,7 @@ std::string Basis::name() const {
   std::ostringstream os;
   os << ToString(family_) << (part_ == Part::kComplement ? " complement" : "") << " order "
      << order_ << " (" << size() << " functions)";
+  if (theta_h_warp_ != 1.0) os << " warp " << theta_h_warp_;
   return os.str();
 }
 
@@ -177,11 +179,16 @@ class IsotropicBasis final : public Basis {
 
 }  // namespace
 
-std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part) {
+std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part, double theta_h_warp) {
   if (order < 0 || order > kMaxOrder) {
     throw PreconditionError("basis order " + std::to_string(order) + " out of range [0, " +
                             std::to_string(kMaxOrder) + "]");
   }
+  if (!ValidThetaHWarp(theta_h_warp))
+    throw PreconditionError("theta_h warp " + std::to_string(theta_h_warp) + " out of range (0, 1]");
+  if (theta_h_warp != 1.0 && !IsHalfDiff(family))
+    throw PreconditionError("basis " + ToString(family) + " has no half angle to warp (theta_h warp " +
+                            std::to_string(theta_h_warp) + ")");
   switch (family) {
     case Family::kHelmholtzHsh:
     case Family::kZernikeAniso:
@@ -190,9 +197,9 @@ std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part) {
     case Family::kZernikeIso:
       return std::make_unique<IsotropicBasis>(family, order, part);
     case Family::kHalfDiffHsh:
-      return internal::MakeHalfDiffBasis(order, part);
+      return internal::MakeHalfDiffBasis(order, part, theta_h_warp);
     case Family::kHalfDiffHshAniso:
-      return internal::MakeHalfDiffAnisoBasis(order, part);
+      return internal::MakeHalfDiffAnisoBasis(order, part, theta_h_warp);
   }
   throw PreconditionError("unknown basis family");
 }

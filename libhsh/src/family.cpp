@@ -44,6 +44,8 @@ bool IsIsotropic(Family family) {
          family == Family::kHalfDiffHsh;
 }
 
+bool IsHalfDiff(Family family) { return family == Family::kHalfDiffHsh || family == Family::kHalfDiffHshAniso; }
+
 std::string ToString(Part part) { return part == Part::kReciprocal ? "reciprocal" : "complement"; }
 
 Part PartFromString(const std::string& name) {

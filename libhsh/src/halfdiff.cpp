@@ -103,6 +103,18 @@ HalfDiffBatch ToHalfDiff(const DirectionPairs& x) {
   return hd;
 }
 
+double WarpThetaH(double theta_h, double gamma) {
+  if (gamma == 1.0) return theta_h;
+  return (kPi / 2) * std::pow(theta_h / (kPi / 2), gamma);
+}
+
+double UnwarpThetaH(double u, double gamma) {
+  if (gamma == 1.0) return u;
+  return (kPi / 2) * std::pow(u / (kPi / 2), 1.0 / gamma);
+}
+
+bool ValidThetaHWarp(double gamma) { return std::isfinite(gamma) && gamma > 0 && gamma <= 1; }
+
 DirectionPairs FromHalfDiff(const HalfDiffBatch& hd, std::vector<bool>* above_horizon) {
   DirectionPairs x(hd.size());
   if (above_horizon) above_horizon->assign(static_cast<size_t>(hd.size()), false);

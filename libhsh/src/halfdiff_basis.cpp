@@ -42,6 +42,19 @@ void CanonicalHalfDiff(const DirectionPairs& x, Eigen::Index s0, int c, bool odd
   }
 }
 
+// theta_h -> u = WarpThetaH(theta_h, gamma) in place (nothing for gamma = 1,
+// so the unwarped family is bit for bit what it was).
+void WarpInPlace(double gamma, int c, double* th) {
+  if (gamma == 1.0) return;
+  for (int s = 0; s < c; ++s) th[s] = WarpThetaH(th[s], gamma);
+}
+
+// The warp of the reference evaluators, written out from its definition
+// (CONVENTIONS 3) rather than through WarpThetaH.
+double ReferenceWarp(double theta_h, double gamma) {
+  return gamma == 1.0 ? theta_h : std::exp(gamma * std::log(2 * theta_h / kPi)) * kPi / 2;
+}
+
 // Fills prefix[n] (functions of order <= n) from an index sorted by order.
 std::vector<int> Prefix(const std::vector<BasisIndex>& index, int order) {
   std::vector<int> prefix(order + 1, 0);
@@ -54,7 +67,8 @@ std::vector<int> Prefix(const std::vector<BasisIndex>& index, int order) {
 // q even (reciprocal part) or odd (complement).
 class HalfDiffBasis final : public Basis {
  public:
-  HalfDiffBasis(int order, Part part) : Basis(Family::kHalfDiffHsh, part, order) {
+  HalfDiffBasis(int order, Part part, double theta_h_warp)
+      : Basis(Family::kHalfDiffHsh, part, order, theta_h_warp) {
     const int parity = part == Part::kReciprocal ? 0 : 1;
     // Functions of order k = max(n, p), k = 0, 1, ...: the order-N list is a
     // prefix of the order-(N+1) one.
@@ -90,6 +104,7 @@ class HalfDiffBasis final : public Basis {
       pd.resize(c);
       sign.resize(c);
       CanonicalHalfDiff(x, s0, c, odd, th.data(), nullptr, td.data(), pd.data(), sign.data());
+      WarpInPlace(theta_h_warp(), c, th.data());
       lh.resize(rows * c);
       ld.resize(rows * c);
       cosq.resize(static_cast<size_t>(order + 1) * c);
@@ -108,11 +123,12 @@ class HalfDiffBasis final : public Basis {
   }
 
   // Independent of the fast path: ToHalfDiff of the pair as given (no
-  // canonical order), factorial Legendre formulas, std::cos.
+  // canonical order), the warp written out, factorial Legendre formulas,
+  // std::cos.
   double EvaluateReference(int j, const Direction& in, const Direction& out) const override {
     const auto& b = index_[j];
     const HalfDiff hd = ToHalfDiff(in, out);
-    return scale_[j] * HemisphericalLegendreReference(b.n, 0, hd.theta_h) *
+    return scale_[j] * HemisphericalLegendreReference(b.n, 0, ReferenceWarp(hd.theta_h, theta_h_warp())) *
            HemisphericalLegendreReference(b.p, b.q, hd.theta_d) * std::cos(b.q * hd.phi_d);
   }
 
@@ -127,8 +143,8 @@ class HalfDiffBasis final : public Basis {
 // azimuths (eq. 5 signs).
 class HalfDiffAnisoBasis final : public Basis {
  public:
-  HalfDiffAnisoBasis(int order, Part part)
-      : Basis(Family::kHalfDiffHshAniso, part, order), single_(SingleFamily::Make(SingleKind::kHsh, order)) {
+  HalfDiffAnisoBasis(int order, Part part, double theta_h_warp)
+      : Basis(Family::kHalfDiffHshAniso, part, order, theta_h_warp), single_(SingleFamily::Make(SingleKind::kHsh, order)) {
     const int parity = part == Part::kReciprocal ? 0 : 1;
     // Order k = max(n, p), k = 0, 1, ...; within an order the list does not
     // depend on N, so the order-N list is a prefix of the order-(N+1) one.
@@ -166,6 +182,7 @@ class HalfDiffAnisoBasis final : public Basis {
       pd.resize(c);
       sign.resize(c);
       CanonicalHalfDiff(x, s0, c, odd, th.data(), ph.data(), td.data(), pd.data(), sign.data());
+      WarpInPlace(theta_h_warp(), c, th.data());
       // All single H_k at h and at d (polar tables once, azimuths by the
       // Chebyshev recurrence), rows k = n^2 + n + m.
       vh.resize(rows * c);
@@ -186,11 +203,12 @@ class HalfDiffAnisoBasis final : public Basis {
   }
 
   // Independent of the fast path: ToHalfDiff of the pair as given (no
-  // canonical order), factorial Legendre formulas, std::cos/sin.
+  // canonical order), the warp written out, factorial Legendre formulas,
+  // std::cos/sin.
   double EvaluateReference(int j, const Direction& in, const Direction& out) const override {
     const auto& b = index_[j];
     const HalfDiff hd = ToHalfDiff(in, out);
-    return HshReference(b.n, b.m, Direction{hd.theta_h, hd.phi_h}) *
+    return HshReference(b.n, b.m, Direction{ReferenceWarp(hd.theta_h, theta_h_warp()), hd.phi_h}) *
            HshReference(b.p, b.q, Direction{hd.theta_d, hd.phi_d});
   }
 
@@ -200,8 +218,8 @@ class HalfDiffAnisoBasis final : public Basis {
 };
 }  // namespace
 
-std::unique_ptr<Basis> MakeHalfDiffBasis(int order, Part part) {
-  return std::make_unique<HalfDiffBasis>(order, part);
+std::unique_ptr<Basis> MakeHalfDiffBasis(int order, Part part, double theta_h_warp) {
+  return std::make_unique<HalfDiffBasis>(order, part, theta_h_warp);
 }
 
 int HalfDiffBasisSize(int order, Part part) {
@@ -210,8 +228,8 @@ int HalfDiffBasisSize(int order, Part part) {
   return static_cast<int>((order + 1) * per_n);
 }
 
-std::unique_ptr<Basis> MakeHalfDiffAnisoBasis(int order, Part part) {
-  return std::make_unique<HalfDiffAnisoBasis>(order, part);
+std::unique_ptr<Basis> MakeHalfDiffAnisoBasis(int order, Part part, double theta_h_warp) {
+  return std::make_unique<HalfDiffAnisoBasis>(order, part, theta_h_warp);
 }
 
 int HalfDiffAnisoBasisSize(int order, Part part) {

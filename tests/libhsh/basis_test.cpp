@@ -26,19 +26,29 @@ using test::Str;
 struct Case {
   Family family;
   int order;
+  double warp = 1.0;  // theta_h warp gamma (half/difference families)
 };
 
 std::string CaseName(const testing::TestParamInfo<Case>& info) {
   std::string name = ToString(info.param.family) + "_order" + std::to_string(info.param.order);
+  if (info.param.warp != 1.0) name += "_warp" + std::to_string(int(100 * info.param.warp + 0.5));
   for (char& c : name)
     if (c == '-') c = '_';
   return name;
 }
 
-std::vector<Case> Cases(const std::vector<int>& orders) {
+std::vector<Case> Cases(const std::vector<int>& orders, bool warped = true) {
   std::vector<Case> cases;
   for (Family f : AllFamilies())
     for (int n : orders) cases.push_back({f, n});
+  // The warped half/difference families (gamma = 1/2, MERL's spacing, and
+  // 0.35): the anisotropic one to order 6 (its order-7 and 8 Grams cost
+  // ~2 s each and test nothing the warp changes).
+  for (double gamma : {0.5, 0.35})
+    for (int n : warped ? orders : std::vector<int>{}) {
+      cases.push_back({Family::kHalfDiffHsh, n, gamma});
+      if (n <= 6) cases.push_back({Family::kHalfDiffHshAniso, n, gamma});
+    }
   return cases;
 }
 
@@ -48,8 +58,8 @@ constexpr Part kParts[] = {Part::kReciprocal, Part::kComplement};
 struct Pair {
   std::unique_ptr<Basis> sym, anti;
   explicit Pair(const Case& c)
-      : sym(MakeBasis(c.family, c.order, Part::kReciprocal)),
-        anti(MakeBasis(c.family, c.order, Part::kComplement)) {}
+      : sym(MakeBasis(c.family, c.order, Part::kReciprocal, c.warp)),
+        anti(MakeBasis(c.family, c.order, Part::kComplement, c.warp)) {}
   const Basis& operator[](Part p) const { return p == Part::kReciprocal ? *sym : *anti; }
 };
 
@@ -82,7 +92,7 @@ constexpr double kFullGramBudget = 3e10;
 // Gram runs at order 6 for every family.
 void CheckOrthonormality(const Case& c) {
   const Pair p(c);
-  const auto q = test::IsHalfDiff(c.family) ? test::ExactHalfDiffQuadrature(c.family, c.order)
+  const auto q = test::IsHalfDiff(c.family) ? test::ExactHalfDiffQuadrature(c.family, c.order, c.warp)
                                             : test::ExactPairQuadrature(c.order);
   const double total = p.sym->size() + p.anti->size();
   std::vector<int> cols;
@@ -106,7 +116,7 @@ void CheckReciprocity(const Case& c) {
   const auto x = test::RandomPairs(64, 100 + c.order);
   const DirectionPairs swapped = x.Swapped();
   for (Part part : kParts) {
-    const auto b = MakeBasis(c.family, c.order, part);
+    const auto b = MakeBasis(c.family, c.order, part, c.warp);
     const Eigen::MatrixXd v = b->Evaluate(x), vs = b->Evaluate(swapped);
     const MaxDiff d = test::MaxAbsDiff(part == Part::kReciprocal ? vs : Eigen::MatrixXd(-vs), v);
     const double scale = std::max(1.0, v.size() ? v.cwiseAbs().maxCoeff() : 0.0);
@@ -121,8 +131,8 @@ void CheckReciprocity(const Case& c) {
 void CheckPrefix(const Case& c) {
   const auto x = test::RandomPairs(32, 200 + c.order);
   for (Part part : kParts) {
-    const auto lo = MakeBasis(c.family, c.order, part);
-    const auto hi = MakeBasis(c.family, c.order + 1, part);
+    const auto lo = MakeBasis(c.family, c.order, part, c.warp);
+    const auto hi = MakeBasis(c.family, c.order + 1, part, c.warp);
     ASSERT_EQ(hi->size_at_order(c.order), lo->size()) << Str(*lo) << " vs " << Str(*hi);
     ASSERT_EQ(lo->size_at_order(c.order), lo->size()) << Str(*lo);
     for (int n = 0; n <= c.order; ++n) {
@@ -153,7 +163,7 @@ void CheckIsotropy(const Case& c) {
   double worst = 0;  // isotropic families: largest relative change
   const double tol = c.family == Family::kHalfDiffHsh ? test::kHalfDiffIsotropyTol : test::kIsotropyTol;
   for (Part part : kParts) {
-    const auto b = MakeBasis(c.family, c.order, part);
+    const auto b = MakeBasis(c.family, c.order, part, c.warp);
     if (b->size() == 0) continue;
     const Eigen::MatrixXd v = b->Evaluate(x);
     const double scale = std::max(1.0, v.cwiseAbs().maxCoeff());
@@ -186,7 +196,7 @@ void CheckIsotropy(const Case& c) {
 void CheckReference(const Case& c) {
   const auto x = test::RandomPairs(6, 400 + c.order);
   for (Part part : kParts) {
-    const auto b = MakeBasis(c.family, c.order, part);
+    const auto b = MakeBasis(c.family, c.order, part, c.warp);
     const Eigen::MatrixXd v = b->Evaluate(x);
     Eigen::MatrixXd ref(v.rows(), v.cols());
     for (int j = 0; j < b->size(); ++j)
@@ -207,7 +217,7 @@ int SingleIndex(Family f, int n, int m) {
 // sorted by order, and size_at_order counts them.
 void CheckIndexForm(const Case& c) {
   for (Part part : kParts) {
-    const auto b = MakeBasis(c.family, c.order, part);
+    const auto b = MakeBasis(c.family, c.order, part, c.warp);
     const bool zernike = test::IsZernike(c.family), sym = part == Part::kReciprocal;
     std::set<std::vector<int>> seen;
     std::vector<int> per_order(c.order + 1, 0);
@@ -251,7 +261,7 @@ void CheckIndexForm(const Case& c) {
 // rows, and the padding around the block is untouched.
 void CheckBlockEvaluation(const Case& c) {
   const auto x = test::RandomPairs(300, 500 + c.order);
-  const auto b = MakeBasis(c.family, c.order, Part::kReciprocal);
+  const auto b = MakeBasis(c.family, c.order, Part::kReciprocal, c.warp);
   const Eigen::MatrixXd all = b->Evaluate(x);
   const Eigen::Index begin = 37, count = 200;
   Eigen::MatrixXd big = Eigen::MatrixXd::Constant(count + 9, b->size() + 2, -3.0);
@@ -389,7 +399,7 @@ TEST_P(BasisSpanTest, IsotropicIsSubspaceOfAnisotropic) {
   const Family aniso = test::IsZernike(c.family) ? Family::kZernikeAniso : Family::kHelmholtzHsh;
   const auto q = test::ExactPairQuadrature(c.order);
   for (Part part : kParts) {
-    const auto iso = MakeBasis(c.family, c.order, part), big = MakeBasis(aniso, c.order, part);
+    const auto iso = MakeBasis(c.family, c.order, part, c.warp), big = MakeBasis(aniso, c.order, part);
     const Eigen::MatrixXd coef = big->Evaluate(q.pairs).transpose() * q.weights.asDiagonal() *
                                  iso->Evaluate(q.pairs);
     const Eigen::VectorXd norm2 = coef.colwise().squaredNorm();
@@ -400,7 +410,7 @@ TEST_P(BasisSpanTest, IsotropicIsSubspaceOfAnisotropic) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(LowOrders, BasisSpanTest, testing::ValuesIn(Cases({0, 1, 2, 3})), CaseName);
+INSTANTIATE_TEST_SUITE_P(LowOrders, BasisSpanTest, testing::ValuesIn(Cases({0, 1, 2, 3}, false)), CaseName);
 
 // ---------------------------------------------------------------------------
 // Dimensions, high orders, errors.
@@ -457,6 +467,17 @@ TEST(Basis, Errors) {
     EXPECT_THROW(MakeBasis(f, -1, Part::kComplement), PreconditionError) << ToString(f);
   }
   EXPECT_THROW(FamilyFromString("nope"), Error);
+  // theta_h warp: (0, 1] only, and only for the half/difference families.
+  for (Family f : AllFamilies()) {
+    for (double bad : {0.0, -0.5, 1.5, std::nan("")})
+      EXPECT_THROW(MakeBasis(f, 2, Part::kReciprocal, bad), PreconditionError) << ToString(f) << " warp " << bad;
+    if (IsHalfDiff(f)) {
+      EXPECT_EQ(MakeBasis(f, 2, Part::kComplement, 0.5)->theta_h_warp(), 0.5) << ToString(f);
+    } else {
+      EXPECT_THROW(MakeBasis(f, 2, Part::kReciprocal, 0.5), PreconditionError) << ToString(f);
+      EXPECT_EQ(MakeBasis(f, 2, Part::kReciprocal, 1.0)->theta_h_warp(), 1.0) << ToString(f);
+    }
+  }
   const auto b = MakeBasis(Family::kIsotropicHsh, 2);
   const auto x = test::RandomPairs(10, 700);
   Eigen::MatrixXd wrong_cols(10, b->size() + 1), wrong_rows(9, b->size()), ok(5, b->size());
@@ -471,6 +492,8 @@ TEST(Basis, Names) {
   EXPECT_EQ(MakeBasis(Family::kIsotropicHsh, 4)->name(), "isotropic-hsh order 4 (35 functions)");
   EXPECT_EQ(MakeBasis(Family::kHelmholtzHsh, 1, Part::kComplement)->name(),
             "helmholtz-hsh complement order 1 (6 functions)");
+  EXPECT_EQ(MakeBasis(Family::kHalfDiffHsh, 1, Part::kReciprocal, 0.5)->name(),
+            "halfdiff-hsh order 1 (4 functions) warp 0.5");
 }
 
 }  // namespace

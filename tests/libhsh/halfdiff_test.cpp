@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -227,6 +228,36 @@ TEST(HalfDiff, BatchEqualsScalar) {
     ASSERT_LE((ToCartesian(back.in(s)) - ToCartesian(x.in(s))).norm(), kRoundTripTol) << test::StrPair(x, s);
     ASSERT_LE((ToCartesian(back.out(s)) - ToCartesian(x.out(s))).norm(), kRoundTripTol) << test::StrPair(x, s);
   }
+}
+
+// The theta_h warp u = (pi/2) (theta_h / (pi/2))^gamma: known values, the
+// ends of [0, pi/2] fixed, monotone on [0, pi], gamma = 1 the identity bit
+// for bit, and UnwarpThetaH its inverse.
+TEST(HalfDiff, ThetaHWarp) {
+  EXPECT_NEAR(WarpThetaH(kPi / 8, 0.5), kPi / 4, kKnownTol);  // (pi/2) sqrt(1/4)
+  EXPECT_NEAR(WarpThetaH(kPi / 4, 0.25), (kPi / 2) * std::pow(0.5, 0.25), kKnownTol);
+  EXPECT_EQ(WarpThetaH(0.0, 0.35), 0.0);
+  EXPECT_NEAR(WarpThetaH(kPi / 2, 0.35), kPi / 2, kKnownTol);
+  double prev = -1;
+  for (int k = 0; k <= 400; ++k) {
+    const double t = kPi * k / 400;
+    EXPECT_EQ(WarpThetaH(t, 1.0), t);
+    EXPECT_EQ(UnwarpThetaH(t, 1.0), t);
+    const double u = WarpThetaH(t, 0.5);
+    EXPECT_GT(u, prev) << "theta_h " << t;
+    if (t <= kPi / 2) {
+      EXPECT_GE(u, t) << "theta_h " << t;  // small theta_h stretched
+    }
+    prev = u;
+    // A pow and its inverse: a few ulps of pi.
+    EXPECT_NEAR(UnwarpThetaH(u, 0.5), t, kKnownTol) << "theta_h " << t;
+    EXPECT_NEAR(UnwarpThetaH(WarpThetaH(t, 0.35), 0.35), t, kKnownTol) << "theta_h " << t;
+  }
+  EXPECT_TRUE(ValidThetaHWarp(1.0));
+  EXPECT_TRUE(ValidThetaHWarp(0.05));
+  EXPECT_FALSE(ValidThetaHWarp(0.0));
+  EXPECT_FALSE(ValidThetaHWarp(1.0 + 1e-12));
+  EXPECT_FALSE(ValidThetaHWarp(std::numeric_limits<double>::infinity()));
 }
 
 }  // namespace

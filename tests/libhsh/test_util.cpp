@@ -81,7 +81,7 @@ PairQuadrature ExactPairQuadrature(int order) {
   return MakePairQuadrature(h, h);
 }
 
-PairQuadrature ExactHalfDiffQuadrature(int order) {
+PairQuadrature ExactHalfDiffQuadrature(int order, double theta_h_warp) {
   std::vector<double> x, w;
   GaussLegendre(order + 1, 0.0, 1.0, &x, &w);  // cos theta_h
   const auto d = ExactHemisphereQuadrature(order);
@@ -92,7 +92,7 @@ PairQuadrature ExactHalfDiffQuadrature(int order) {
   Eigen::Index r = 0;
   for (size_t k = 0; k < x.size(); ++k) {
     for (Eigen::Index j = 0; j < nd; ++j, ++r) {
-      const HalfDiff hd{std::acos(x[k]), std::fmod(0.37 + 1.3 * double(r), 2 * kPi),
+      const HalfDiff hd{UnwarpThetaH(std::acos(x[k]), theta_h_warp), std::fmod(0.37 + 1.3 * double(r), 2 * kPi),
                         d.directions[j].theta, d.directions[j].phi};
       Direction in, out;
       FromHalfDiff(hd, &in, &out);  // below the horizon for some nodes: kept
@@ -103,7 +103,7 @@ PairQuadrature ExactHalfDiffQuadrature(int order) {
   return q;
 }
 
-PairQuadrature ExactHalfDiffAnisoQuadrature(int order) {
+PairQuadrature ExactHalfDiffAnisoQuadrature(int order, double theta_h_warp) {
   const auto h = ExactHemisphereQuadrature(order), d = ExactHemisphereQuadrature(order);
   const Eigen::Index nh = static_cast<Eigen::Index>(h.directions.size());
   const Eigen::Index nd = static_cast<Eigen::Index>(d.directions.size());
@@ -113,7 +113,7 @@ PairQuadrature ExactHalfDiffAnisoQuadrature(int order) {
   Eigen::Index r = 0;
   for (Eigen::Index k = 0; k < nh; ++k) {
     for (Eigen::Index j = 0; j < nd; ++j, ++r) {
-      const HalfDiff hd{h.directions[k].theta, h.directions[k].phi, d.directions[j].theta, d.directions[j].phi};
+      const HalfDiff hd{UnwarpThetaH(h.directions[k].theta, theta_h_warp), h.directions[k].phi, d.directions[j].theta, d.directions[j].phi};
       Direction in, out;
       FromHalfDiff(hd, &in, &out);  // below the horizon for some nodes: kept
       q.pairs.set(r, in, out);
@@ -123,12 +123,9 @@ PairQuadrature ExactHalfDiffAnisoQuadrature(int order) {
   return q;
 }
 
-PairQuadrature ExactHalfDiffQuadrature(Family family, int order) {
-  return family == Family::kHalfDiffHshAniso ? ExactHalfDiffAnisoQuadrature(order) : ExactHalfDiffQuadrature(order);
-}
-
-bool IsHalfDiff(Family family) {
-  return family == Family::kHalfDiffHsh || family == Family::kHalfDiffHshAniso;
+PairQuadrature ExactHalfDiffQuadrature(Family family, int order, double theta_h_warp) {
+  return family == Family::kHalfDiffHshAniso ? ExactHalfDiffAnisoQuadrature(order, theta_h_warp)
+                                             : ExactHalfDiffQuadrature(order, theta_h_warp);
 }
 
 Eigen::MatrixXd GramColumns(const std::vector<const Basis*>& bases, const PairQuadrature& q,

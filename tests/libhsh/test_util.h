@@ -90,14 +90,17 @@ PairQuadrature ExactPairQuadrature(int order);
 // mapped to (u_i, u_o) pairs by FromHalfDiff, about a third of them below the
 // horizon (theta up to pi); phi_h varies from node to node (any value is
 // right for an isotropic family).
-PairQuadrature ExactHalfDiffQuadrature(int order);
+// With a theta_h warp gamma (basis.h) the nodes are placed at
+// theta_h = UnwarpThetaH(u) for the rule's nodes u: exact for the warped
+// family under its measure sin(u) du d omega_d.
+PairQuadrature ExactHalfDiffQuadrature(int order, double theta_h_warp = 1.0);
 // The same for halfdiff-hsh-aniso: h and d each by
 // ExactHemisphereQuadrature(order), exact for products of two of its
 // functions of order <= order under d omega_h d omega_d (weights sum to 4 pi^2).
-PairQuadrature ExactHalfDiffAnisoQuadrature(int order);
+PairQuadrature ExactHalfDiffAnisoQuadrature(int order, double theta_h_warp = 1.0);
 // The rule on the (h, d) domain a half/difference family is orthonormal on.
-PairQuadrature ExactHalfDiffQuadrature(Family family, int order);
-bool IsHalfDiff(Family family);
+PairQuadrature ExactHalfDiffQuadrature(Family family, int order, double theta_h_warp = 1.0);
+using hsh::IsHalfDiff;  // family.h
 
 // Inner products G(j, k) = <B_j, B_cols[k]> on Omega x Omega by the rule `q`,
 // where B is the concatenation of the columns of `bases`; all columns when

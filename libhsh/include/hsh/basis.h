@@ -43,6 +43,18 @@
 //   undefined (set to 0) and phi_d = phi_i - phi_h jumps with it; the family
 //   does not enforce continuity there. Reciprocity is bit-exact as for
 //   halfdiff-hsh.
+// - warped half angle (both half/difference families, CONVENTIONS 3): with
+//   a warp exponent 0 < gamma <= 1 (MakeBasis' theta_h_warp), theta_h enters
+//   every function above as u = (pi/2) (theta_h / (pi/2))^gamma
+//   (WarpThetaH, halfdiff.h): D(theta_h, ...) is replaced by D(u, ...). The
+//   functions are then orthonormal w.r.t. sin(u) du d omega_d =
+//   sin(u(theta_h)) u'(theta_h) d theta_h d omega_d,
+//   u'(theta_h) = gamma (theta_h / (pi/2))^(gamma - 1) (times d phi_h for
+//   halfdiff-hsh-aniso), which puts more of their resolution at small
+//   theta_h, where specular lobes are. u depends on theta_h only, so
+//   reciprocity (even q) and anti-reciprocity (odd q) stay bit-exact.
+//   gamma = 1 is the unwarped family, bit for bit; other families accept
+//   only gamma = 1.
 //
 // The first four are orthonormal on Omega x Omega (d omega_i d omega_o).
 // halfdiff-hsh is orthonormal w.r.t. sin(theta_h) d theta_h d omega_d, and
@@ -81,6 +93,8 @@ class Basis {
   Family family() const { return family_; }
   Part part() const { return part_; }
   int order() const { return order_; }
+  // Warp exponent gamma of theta_h (half/difference families; 1 = none).
+  double theta_h_warp() const { return theta_h_warp_; }
   int size() const { return static_cast<int>(index_.size()); }
   const std::vector<BasisIndex>& index() const { return index_; }
   // Number of functions of order <= n (a prefix of index()); n <= order().
@@ -97,10 +111,11 @@ class Basis {
   // (factorial formulas); for tests and the stability study.
   virtual double EvaluateReference(int j, const Direction& in, const Direction& out) const = 0;
 
-  std::string name() const;  // e.g. "isotropic-hsh order 4 (35 functions)"
+  std::string name() const;  // e.g. "isotropic-hsh order 4 (35 functions)", "... warp 0.5"
 
  protected:
-  Basis(Family family, Part part, int order) : family_(family), part_(part), order_(order) {}
+  Basis(Family family, Part part, int order, double theta_h_warp = 1.0)
+      : family_(family), part_(part), order_(order), theta_h_warp_(theta_h_warp) {}
   std::vector<BasisIndex> index_;
   std::vector<int> prefix_;  // prefix_[n] = size_at_order(n)
 
@@ -108,13 +123,18 @@ class Basis {
   Family family_;
   Part part_;
   int order_;
+  double theta_h_warp_;
 };
 
 // Largest order accepted by MakeBasis (recurrences are tested to this order).
 constexpr int kMaxOrder = 100;
 
-// The basis of `family` and `part` with all functions of order <= `order`.
-std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part = Part::kReciprocal);
+// The basis of `family` and `part` with all functions of order <= `order`;
+// `theta_h_warp` is the warp exponent gamma of the half/difference families
+// (above). Throws PreconditionError for an order out of range, a gamma
+// outside (0, 1], or gamma != 1 for a family without a half angle.
+std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part = Part::kReciprocal,
+                                 double theta_h_warp = 1.0);
 
 // Number of functions without building the basis (dimension formulas:
 // helmholtz-hsh K(K+1)/2 with K = (N+1)^2; isotropic-hsh (N+1)(N+2)(N+3)/6;

@@ -27,6 +27,9 @@ std::string ToString(Family family);
 Family FamilyFromString(const std::string& name);
 std::vector<Family> AllFamilies();
 bool IsIsotropic(Family family);
+// Whether the family is built on half/difference angles (halfdiff-hsh,
+// halfdiff-hsh-aniso), and so takes a theta_h warp (basis.h).
+bool IsHalfDiff(Family family);
 
 std::string ToString(Part part);
 Part PartFromString(const std::string& name);

@@ -67,6 +67,18 @@ struct HalfDiffBatch {
 };
 
 HalfDiffBatch ToHalfDiff(const DirectionPairs& x);
+
+// Warped half angle (CONVENTIONS 3, both half/difference families):
+//   u = W_gamma(theta_h) = (pi/2) (theta_h / (pi/2))^gamma,   0 < gamma <= 1,
+// which stretches small theta_h, where specular lobes live (gamma = 1/2 is
+// MERL's theta_h spacing). W_gamma maps [0, pi/2] onto itself and [0, pi]
+// (below-horizon pairs) monotonically; gamma = 1 returns theta_h unchanged,
+// bit for bit. A function of theta_h alone: swapping u_i and u_o keeps it.
+// UnwarpThetaH is its inverse, theta_h = (pi/2) (u / (pi/2))^(1/gamma).
+double WarpThetaH(double theta_h, double gamma);
+double UnwarpThetaH(double u, double gamma);
+// Whether gamma is a valid warp exponent: finite, 0 < gamma <= 1.
+bool ValidThetaHWarp(double gamma);
 // Pairs of every element; `above_horizon` (optional) receives, per element,
 // the return value of the scalar FromHalfDiff (unclamped angles where false).
 DirectionPairs FromHalfDiff(const HalfDiffBatch& hd, std::vector<bool>* above_horizon = nullptr);

@@ -1,4 +1,4 @@
-// hshfit basis DIRECTIONS.csv --basis F --order N [--part complement] [-o OUT.csv] [--json]
+// hshfit basis DIRECTIONS.csv --basis F --order N [--part complement] [--theta-h-warp G] [-o OUT.csv] [--json]
 // Values of every function of a basis at the direction pairs of a CSV
 // (theta_i, phi_i, theta_o, phi_o in radians), one column per function headed
 // n:m:p:q (CONVENTIONS 7). Without -o the CSV goes to stdout (unless --json).
@@ -10,6 +10,7 @@
 #include "hsh/error.h"
 #include "hshfit/csv_table.h"
 #include "hshfit/measurements.h"
+#include "hshfit/model.h"
 
 namespace hshfit::cli {
 namespace {
@@ -17,6 +18,7 @@ namespace {
 struct BasisOptions {
   std::string input, output, basis = "isotropic-hsh", part = "reciprocal";
   int order = 2;
+  double theta_h_warp = 1.0;
   bool json = false;
 };
 
@@ -34,7 +36,9 @@ int RunBasis(const BasisOptions& o) {
   m.value = Eigen::MatrixXd::Zero(n, 1);
   m.channels = {"none"};
   m.Validate(o.input);
-  const auto basis = hsh::MakeBasis(family, o.order, part);
+  if (const std::string why = ThetaHWarpProblem(family, o.theta_h_warp); !why.empty())
+    throw CLI::ValidationError("--theta-h-warp", why);
+  const auto basis = hsh::MakeBasis(family, o.order, part, o.theta_h_warp);
   const Eigen::MatrixXd values = basis->Evaluate(m.x);
   std::vector<std::string> header;
   for (const auto& b : basis->index())
@@ -47,7 +51,7 @@ int RunBasis(const BasisOptions& o) {
     return 0;
   }
   nlohmann::json j = {{"n_functions", basis->size()}, {"n_samples", n}, {"basis", o.basis},
-                      {"order", o.order}, {"part", o.part}};
+                      {"order", o.order}, {"part", o.part}, {"theta_h_warp", o.theta_h_warp}};
   Emit(o.json, j,
        basis->name() + " at " + std::to_string(n) + " direction pairs -> " + o.output + "\n");
   return 0;
@@ -63,6 +67,9 @@ void RegisterBasis(CLI::App& app, Runner* run) {
   sub->add_option("--basis", o->basis, "basis family")->capture_default_str();
   sub->add_option("--order", o->order, "order N")->capture_default_str()->check(CLI::Range(0, hsh::kMaxOrder));
   sub->add_option("--part", o->part, "reciprocal or complement")->capture_default_str();
+  sub->add_option("--theta-h-warp", o->theta_h_warp,
+                  "half/difference families: theta_h enters as (pi/2) (theta_h / (pi/2))^G, 0 < G <= 1")
+      ->capture_default_str();
   AddJsonFlag(sub, &o->json);
   sub->callback([o, run] { *run = [o] { return RunBasis(*o); }; });
 }

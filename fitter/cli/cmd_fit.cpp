@@ -2,6 +2,7 @@
 //   [--lambda L | --lambda-rule gcv|cv] [--regulariser ridge|smoothness]
 //   [--folds K] [--fold-kind random|incidence] [--target brdf|brdf-coscos]
 //   [--loss none|huber|cauchy] [--loss-scale X] [--rcond R] [--no-sigma]
+//   [--theta-h-warp G] [--link identity|log]
 //   [--channel NAME] [--seed S] [--no-checks] [--no-complement] [--no-covariance]
 //   [--quiet] [--json]
 //   [--auto [--families F,...] [--max-order N] [--max-coefficients K] [--score-max-theta-deg T] [--no-prune]]
@@ -26,10 +27,10 @@ namespace {
 
 struct FitCliOptions {
   std::string input, output, basis = "isotropic-hsh", solver = "qr", lambda_rule = "fixed",
-                             regulariser = "ridge", fold_kind = "random", target = "brdf", loss = "none",
+                             regulariser = "ridge", fold_kind = "random", target = "brdf", loss = "none", link = "identity",
                              channel, format = "auto";
   int order = 4, folds = 5;
-  double lambda = 0, loss_scale = 0, rcond = 1e-12;
+  double lambda = 0, loss_scale = 0, rcond = 1e-12, theta_h_warp = 1.0;
   std::uint64_t seed = 1;
   bool no_sigma = false, no_checks = false, no_prune = false, no_complement = false, no_covariance = false, quiet = false, json = false, validate = false, autoselect = false;
   std::vector<std::string> families;
@@ -122,10 +123,18 @@ void AutoJson(const AutoReport& ar, nlohmann::json* jout, std::ostringstream* ho
 int RunFit(const FitCliOptions& o) {
   if (o.output.empty()) throw CLI::RequiredError("-o MODEL.h5");
   if (o.output == o.input) throw hsh::Error(o.output + ": refusing to overwrite the input file");
+  // Usage errors (exit 2): --auto does not choose the warp or the link yet
+  // (issue 17, item 3), and only the half/difference families have a theta_h.
+  if (o.autoselect && (o.theta_h_warp != 1.0 || o.link != "identity"))
+    throw CLI::ValidationError("--auto", "does not choose --theta-h-warp or --link yet: give them with --basis and --order");
+  if (const std::string why = ThetaHWarpProblem(hsh::FamilyFromString(o.basis), o.theta_h_warp); !why.empty())
+    throw CLI::ValidationError("--theta-h-warp", why);
   FitOptions f;
   f.family = hsh::FamilyFromString(o.basis);
   f.order = o.order;
   f.target = TargetFromString(o.target);
+  f.theta_h_warp = o.theta_h_warp;
+  f.link = LinkFromString(o.link);
   f.solver.solver = SolverFromString(o.solver);
   f.solver.loss = LossFromString(o.loss);
   f.solver.loss_scale = o.loss_scale;
@@ -197,7 +206,9 @@ int RunFit(const FitCliOptions& o) {
   std::ostringstream h;
   h.precision(4);
   h << hauto.str();
-  h << hsh::ToString(f.family) << " order " << f.order << ": " << m.n_coefficients() << " coefficients x "
+  h << hsh::ToString(f.family) << " order " << f.order
+    << (f.theta_h_warp != 1.0 ? " (theta_h warp " + std::to_string(f.theta_h_warp) + ")" : "")
+    << (f.link != Link::kIdentity ? " " + ToString(f.link) + " link" : "") << ": " << m.n_coefficients() << " coefficients x "
     << r.channels.size() << " channel(s) from " << r.n_samples << " samples, solver " << ToString(f.solver.solver)
     << ", lambda " << r.lambda << " (" << r.lambda_rule << ", " << ToString(f.regulariser) << ")\n";
   h << "  condition " << r.condition << ", rank " << r.rank << " of " << m.n_coefficients() << ", dof " << r.dof
@@ -240,6 +251,14 @@ void RegisterFit(CLI::App& app, Runner* run) {
   sub->add_option("--folds", o->folds, "cross-validation folds")->capture_default_str();
   sub->add_option("--fold-kind", o->fold_kind, "random or incidence (group folds by incidence direction)")->capture_default_str();
   sub->add_option("--target", o->target, "fitted quantity: brdf or brdf-coscos")->capture_default_str();
+  sub->add_option("--theta-h-warp", o->theta_h_warp,
+                  "halfdiff-hsh(-aniso): theta_h enters the basis as (pi/2) (theta_h / (pi/2))^G, 0 < G <= 1 "
+                  "(1: unwarped; 0.5: MERL's theta_h spacing, for sharp specular lobes)")
+      ->capture_default_str();
+  sub->add_option("--link", o->link,
+                  "identity (target = B c) or log (target = exp(B c): positive, fitted by Levenberg-Marquardt "
+                  "from the linear fit of log target)")
+      ->capture_default_str();
   sub->add_option("--loss", o->loss, "robust loss for Ceres solvers: none, huber, cauchy")->capture_default_str();
   sub->add_option("--loss-scale", o->loss_scale, "robust loss scale (0: 1.4826 MAD of LS residuals)");
   sub->add_option("--rcond", o->rcond, "relative singular value threshold of rank-revealing solvers")->capture_default_str();

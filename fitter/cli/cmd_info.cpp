@@ -114,6 +114,8 @@ int DescribeModel(const InfoOptions& o, const Model& m) {
                       {"n_coefficients", m.n_coefficients()},
                       {"channels", m.channels},
                       {"target", ToString(m.target)},
+                      {"theta_h_warp", m.theta_h_warp},
+                      {"link", ToString(m.link)},
                       {"lambda", m.lambda},
                       {"solver", m.solver},
                       {"has_covariance", m.covariance.size() > 0}};
@@ -124,8 +126,9 @@ int DescribeModel(const InfoOptions& o, const Model& m) {
   std::ostringstream os;
   os << o.input << ": model, " << hsh::ToString(m.family) << " order " << m.order << ", "
      << m.n_coefficients() << " coefficients x " << m.n_channels() << " channels, target "
-     << ToString(m.target) << ", solver " << (m.solver.empty() ? "?" : m.solver) << ", lambda "
-     << m.lambda << "\n";
+     << ToString(m.target) << (m.theta_h_warp != 1.0 ? ", theta_h warp " + std::to_string(m.theta_h_warp) : "")
+     << (m.link != Link::kIdentity ? ", " + ToString(m.link) + " link" : "") << ", solver "
+     << (m.solver.empty() ? "?" : m.solver) << ", lambda " << m.lambda << "\n";
   for (const auto& [k, v] : m.numbers) os << "  " << k << " = " << v << "\n";
   for (const auto& [k, v] : m.strings) os << "  " << k << ": " << v << "\n";
   Emit(o.json, j, os.str());

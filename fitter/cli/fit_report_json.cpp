@@ -36,6 +36,8 @@ nlohmann::json FitReportJson(const FitReport& r, const FitOptions& f, const Mode
   j["regulariser"] = ToString(f.regulariser);
   j["solver"] = written.solver;
   j["target"] = ToString(f.target);
+  j["theta_h_warp"] = f.theta_h_warp;
+  j["link"] = ToString(f.link);
   j["condition"] = r.condition;
   j["rank"] = r.rank;
   if (r.solver_rank >= 0) j["solver_rank"] = r.solver_rank;

@@ -12,6 +12,7 @@
 #include "hshfit/model_evaluation.h"
 #include "hshfit/subset_basis.h"
 #include "hshfit/tsqr.h"
+#include "log_link_fit.h"
 #include "symmetric_eigen.h"
 
 namespace hshfit {
@@ -51,12 +52,15 @@ LambdaRule LambdaRuleFromString(const std::string& name) {
 
 std::string FitOptions::Invalid() const {
   if (order < 0 || order > hsh::kMaxOrder) return "order must be in [0, " + std::to_string(hsh::kMaxOrder) + "]";
+  if (const std::string why = ThetaHWarpProblem(family, theta_h_warp); !why.empty()) return why;
+  if (link == Link::kLog && lambda_rule != LambdaRule::kFixed)
+    return "the log link takes a fixed --lambda (no gcv or cv lambda rule)";
   if (!(lambda >= 0) || !std::isfinite(lambda)) return "lambda must be finite and >= 0";
   if (lambda_rule == LambdaRule::kCv && folds < 2) return "cross-validation needs at least 2 folds";
   if (!(solver.rcond > 0 && solver.rcond < 1)) return "rcond must be in (0, 1)";
-  if (solver.loss != Loss::kNone && solver.solver != Solver::kCeresDenseQr &&
+  if (solver.loss != Loss::kNone && link == Link::kIdentity && solver.solver != Solver::kCeresDenseQr &&
       solver.solver != Solver::kCeresSparseNormalCholesky && solver.solver != Solver::kCeresCgnr)
-    return "a robust loss needs a Ceres solver (ceres-dense-qr, ceres-sparse-normal-cholesky, ceres-cgnr)";
+    return "a robust loss needs a Ceres solver (ceres-dense-qr, ceres-sparse-normal-cholesky, ceres-cgnr) or the log link";
   return "";
 }
 
@@ -70,8 +74,14 @@ namespace {
 
 // The functions a fit uses: the whole order, or options.columns of it.
 std::unique_ptr<hsh::Basis> FitBasis(const FitOptions& options) {
-  if (options.columns.empty()) return hsh::MakeBasis(options.family, options.order);
-  return MakeSubsetBasis(options.family, options.order, options.columns);
+  if (options.columns.empty())
+    return hsh::MakeBasis(options.family, options.order, hsh::Part::kReciprocal, options.theta_h_warp);
+  return MakeSubsetBasis(options.family, options.order, options.columns, options.theta_h_warp);
+}
+
+// The non-reciprocal complement of the fit's family (same warp).
+std::unique_ptr<hsh::Basis> ComplementBasis(const FitOptions& options) {
+  return hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement, options.theta_h_warp);
 }
 
 // Size of the complement the non-reciprocal check fits beside the basis
@@ -241,6 +251,7 @@ FitReport Solve(const FitSums& sums_in, const FitOptions& options, const std::ve
   Model& m = rep.model;
   m.family = options.family;
   m.order = options.order;
+  m.theta_h_warp = options.theta_h_warp;
   m.target = options.target;
   m.index = basis->index();
   if (!options.columns.empty()) m.numbers["pruned_from"] = hsh::BasisSize(options.family, options.order);
@@ -283,7 +294,7 @@ FitReport Solve(const FitSums& sums_in, const FitOptions& options, const std::ve
     // yy - b^T N^+ b, with N^+ a truncated eigen pseudo-inverse (eigenvalues
     // below 1e-12 of the largest dropped). An estimate accurate to ~1e-12
     // cond^2 of ||y||^2, far below the energies it reports.
-    const auto comp = hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement);
+    const auto comp = ComplementBasis(options);
     const NormalEquations& joint = solver == Solver::kTsqr ? tsqr_joint : sums_in.joint;
     Eigen::MatrixXd Nf = joint.G;
     Nf.diagonal().head(P) += penalty;
@@ -332,7 +343,7 @@ FitSums AccumulateFitSums(const Measurements& data, const FitOptions& options, S
   const auto basis = FitBasis(options);
   const int P = basis->size();
   const int Pc = ComplementSize(options, P);
-  const auto comp = Pc > 0 ? hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement) : nullptr;
+  const auto comp = Pc > 0 ? ComplementBasis(options) : nullptr;
   std::vector<const hsh::Basis*> bases{basis.get()};
   if (comp) bases.push_back(comp.get());
   const Eigen::MatrixXd Y = TargetValues(data, options.target);
@@ -475,6 +486,9 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
     return merged;
   }
 
+  // y = exp(B c): Levenberg-Marquardt, its own stages (log_link_fit.h).
+  if (options.link == Link::kLog) return internal::FitLogLink(data, options);
+
   const auto basis = FitBasis(options);
   const int P = basis->size();
   const Eigen::MatrixXd Y = TargetValues(data, options.target);
@@ -500,7 +514,7 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
     sums.ne.n_samples = data.size();
     const int Pc = ComplementSize(options, P);
     if (Pc > 0) {
-      const auto comp = hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement);
+      const auto comp = ComplementBasis(options);
       sums.complement = true;
       sums.joint = AccumulateNormalEquations({basis.get(), comp.get()}, data.x, Y, w);
     }

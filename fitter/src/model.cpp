@@ -4,6 +4,7 @@
 #include <tuple>
 
 #include "hsh/error.h"
+#include "hsh/halfdiff.h"
 
 namespace hshfit {
 
@@ -15,11 +16,28 @@ Target TargetFromString(const std::string& name) {
   throw hsh::Error("unknown target '" + name + "' (valid: brdf, brdf-coscos)");
 }
 
+std::string ToString(Link l) { return l == Link::kIdentity ? "identity" : "log"; }
+
+Link LinkFromString(const std::string& name) {
+  if (name == "identity") return Link::kIdentity;
+  if (name == "log") return Link::kLog;
+  throw hsh::Error("unknown link '" + name + "' (valid: identity, log)");
+}
+
+std::string ThetaHWarpProblem(hsh::Family family, double gamma) {
+  if (!hsh::ValidThetaHWarp(gamma)) return "theta_h warp " + std::to_string(gamma) + " out of range (0, 1]";
+  if (gamma != 1.0 && !hsh::IsHalfDiff(family))
+    return "theta_h warp " + std::to_string(gamma) + " needs a half/difference basis (halfdiff-hsh, "
+           "halfdiff-hsh-aniso), not " + hsh::ToString(family);
+  return "";
+}
+
 std::unique_ptr<hsh::Basis> Model::MakeBasis() const {
   if (order < 0 || order > hsh::kMaxOrder)
     throw hsh::Error("model order " + std::to_string(order) + " out of range [0, " +
                      std::to_string(hsh::kMaxOrder) + "]");
-  auto basis = hsh::MakeBasis(family, order);
+  if (const std::string why = ThetaHWarpProblem(family, theta_h_warp); !why.empty()) throw hsh::Error("model " + why);
+  auto basis = hsh::MakeBasis(family, order, hsh::Part::kReciprocal, theta_h_warp);
   using Key = std::tuple<int, int, int, int>;
   std::set<Key> known;
   for (const auto& b : basis->index()) known.insert({b.n, b.m, b.p, b.q});

@@ -58,6 +58,7 @@ Eigen::MatrixXd PredictBrdf(const Model& model, const hsh::DirectionPairs& x) {
     }
   }
   Eigen::MatrixXd f = PredictRows(*basis, x, coefficients);
+  if (model.link == Link::kLog) f = f.array().exp().matrix();
   if (model.target == Target::kBrdfCosCos) f = CosCos(x).cwiseInverse().asDiagonal() * f;
   return f;
 }
@@ -70,6 +71,9 @@ Eigen::MatrixXd PredictionStandardError(const Model& model, const hsh::Direction
   const Eigen::VectorXd q = ((A * model.covariance).cwiseProduct(A)).rowwise().sum().cwiseMax(0.0);
   Eigen::MatrixXd se(x.size(), model.n_channels());
   for (int c = 0; c < model.n_channels(); ++c) se.col(c) = (q * model.sigma2[c]).cwiseSqrt();
+  // Log link: the covariance is that of eta = A c; y = exp(eta), to first
+  // order se(y) = y se(eta).
+  if (model.link == Link::kLog) se = se.cwiseProduct(Eigen::MatrixXd((A * model.coefficients).array().exp().matrix()));
   if (model.target == Target::kBrdfCosCos) se = CosCos(x).cwiseInverse().asDiagonal() * se;
   return se;
 }

@@ -19,8 +19,8 @@ constexpr const char* kFormat = "hsh-model";
 constexpr int kFormatVersion = 1;
 // Root attributes with a field of their own in Model; every other root
 // attribute is a Model::numbers or Model::strings entry.
-const std::set<std::string> kReserved = {"format", "format_version", "basis", "order",
-                                         "target", "channels",       "lambda", "solver"};
+const std::set<std::string> kReserved = {"format", "format_version", "basis",        "order", "target",
+                                         "channels", "lambda",         "solver",       "link",  "theta_h_warp"};
 // Models whose full basis is larger than this are rejected on reading: the
 // index check builds the basis (helmholtz-hsh order 40 has 1.4e6 functions).
 constexpr long long kMaxBasisSize = 5'000'000;
@@ -80,6 +80,14 @@ void ReadModelAttributes(const h5::File& f, Model* out) {
                                   std::to_string(order) + " is too large");
   if (f.HasAttribute("/", "target"))
     m.target = Parse(f, "attribute target", TargetFromString, f.ReadString("/", "target"));
+  // Optional, added to format_version 1 (absent: unwarped, identity link).
+  if (f.HasAttribute("/", "theta_h_warp")) {
+    m.theta_h_warp = f.ReadDouble("/", "theta_h_warp");
+    if (const std::string why = ThetaHWarpProblem(m.family, m.theta_h_warp); !why.empty())
+      f.Fail("attribute theta_h_warp", why);
+  }
+  if (f.HasAttribute("/", "link"))
+    m.link = Parse(f, "attribute link", LinkFromString, f.ReadString("/", "link"));
   if (!f.HasAttribute("/", "channels")) f.Fail("attribute channels", "missing");
   m.channels = f.ReadStrings("/", "channels");
   if (f.HasAttribute("/", "lambda")) m.lambda = f.ReadDouble("/", "lambda");
@@ -154,6 +162,10 @@ void WriteModelAttributes(h5::File& f, const Model& m, const std::string& format
   f.WriteString("/", "basis", hsh::ToString(m.family));
   f.WriteInteger("/", "order", m.order);
   f.WriteString("/", "target", ToString(m.target));
+  // Written only when not the default, so that unwarped identity-link
+  // models are the files they always were.
+  if (m.theta_h_warp != 1.0) f.WriteDouble("/", "theta_h_warp", m.theta_h_warp);
+  if (m.link != Link::kIdentity) f.WriteString("/", "link", ToString(m.link));
   f.WriteStrings("/", "channels", m.channels);
   f.WriteDouble("/", "lambda", m.lambda);
   f.WriteString("/", "solver", m.solver);

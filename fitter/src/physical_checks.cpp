@@ -66,13 +66,15 @@ constexpr double kMaxCachedGrid = 4e6;  // 32 MB
 struct CheckOperators {
   hsh::Family family;
   int order = 0;
+  double theta_h_warp = 1.0;
   Target target = Target::kBrdf;
   std::vector<hsh::BasisIndex> index;
   Eigen::MatrixXd albedo;       // incidences x K
   Eigen::MatrixXd grid_design;  // grid points x K, or empty (too large)
 
   bool Matches(const Model& m) const {
-    return m.family == family && m.order == order && m.target == target && m.index == index;
+    return m.family == family && m.order == order && m.theta_h_warp == theta_h_warp && m.target == target &&
+           m.index == index;
   }
 };
 
@@ -151,20 +153,23 @@ PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& covera
     grid.resize(static_cast<Eigen::Index>(g.size()));
     for (size_t k = 0; k < g.size(); ++k) grid.set(k, g[k].first, g[k].second);
   }
-  std::shared_ptr<const CheckOperators> ops = CachedOperators(model);
+  // The log link is not linear in the coefficients: evaluated directly.
+  const bool linear = model.link == Link::kIdentity;
+  std::shared_ptr<const CheckOperators> ops = linear ? CachedOperators(model) : nullptr;
   const bool cached = ops != nullptr;
   std::shared_ptr<CheckOperators> made;
   if (!cached) {
     made = std::make_shared<CheckOperators>();
     made->family = model.family;
     made->order = model.order;
+    made->theta_h_warp = model.theta_h_warp;
     made->target = model.target;
     made->index = model.index;
   }
   Eigen::MatrixXd f;
   if (cached && ops->grid_design.size()) {
     f = ops->grid_design * model.coefficients;
-  } else if (!cached && double(grid.size()) * model.n_coefficients() <= kMaxCachedGrid) {
+  } else if (linear && !cached && double(grid.size()) * model.n_coefficients() <= kMaxCachedGrid) {
     made->grid_design = BrdfDesign(model, grid);
     f = made->grid_design * model.coefficients;
   } else {
@@ -191,7 +196,12 @@ PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& covera
   for (Eigen::Index j = 0; j < nq; ++j) wcos[j] = q.weights[j] * std::cos(q.directions[j].theta);
   // Albedo operator, row b = incidence b: sum_q wcos_q D(u_i^b, u_o^q), one
   // incidence's nq x K design at a time.
-  if (!cached) {
+  Eigen::MatrixXd albedo;  // incidences x C
+  if (!linear) {
+    const Eigen::MatrixXd fa = PredictBrdf(model, ap);
+    albedo.resize(Eigen::Index(n_in) * n_az, fa.cols());
+    for (Eigen::Index b = 0; b < albedo.rows(); ++b) albedo.row(b) = wcos.transpose() * fa.middleRows(b * nq, nq);
+  } else if (!cached) {
     const Eigen::Index nb = Eigen::Index(n_in) * n_az;
     made->albedo.resize(nb, model.n_coefficients());
     for (Eigen::Index b = 0; b < nb; ++b) {
@@ -202,7 +212,7 @@ PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& covera
     ops = made;
     Remember(made);
   }
-  const Eigen::MatrixXd albedo = ops->albedo * model.coefficients;  // incidences x C
+  if (linear) albedo = ops->albedo * model.coefficients;
   r.albedo_max = -1e300;
   for (Eigen::Index b = 0; b < albedo.rows(); ++b) {
     for (Eigen::Index c = 0; c < albedo.cols(); ++c) {

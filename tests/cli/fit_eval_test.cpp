@@ -100,6 +100,65 @@ TEST_F(FitEval, FailuresLeaveNoOutputAndKeepExistingFiles) {
   EXPECT_EQ(RunHshfit({"eval", model, data_, "-o", data_}, dir_).status, 1);
 }
 
+// Issue 17: --theta-h-warp and --link log through fit, info and eval; the
+// model file carries both, eval's predictions and standard errors use them.
+TEST_F(FitEval, WarpedLogLinkedFitThroughTheCommandLine) {
+  const std::string model = dir_ / "warped.h5", csv = dir_ / "pred.csv";
+  const auto r = RunHshfit({"fit", data_, "-o", model, "--basis", "halfdiff-hsh", "--order", "3", "--theta-h-warp",
+                            "0.5", "--link", "log", "--target", "brdf-coscos", "--json"},
+                           dir_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["theta_h_warp"], 0.5);
+  EXPECT_EQ(j["link"], "log");
+  EXPECT_EQ(j["n_coefficients"], 24);
+  EXPECT_GT(j["checks"]["min_value"].get<double>(), 0.0) << "exp(B c) is positive";
+  const auto i = RunHshfit({"info", model, "--json"}, dir_);
+  ASSERT_EQ(i.status, 0) << i.err;
+  const auto ji = nlohmann::json::parse(i.out);
+  EXPECT_EQ(ji["theta_h_warp"], 0.5);
+  EXPECT_EQ(ji["link"], "log");
+  const auto e = RunHshfit({"eval", model, data_, "--json", "-o", csv}, dir_);
+  ASSERT_EQ(e.status, 0) << e.err;
+  const auto je = nlohmann::json::parse(e.out);
+  // The same predictions as the fit's training error (JSON prints full precision).
+  EXPECT_NEAR(je["rms"].get<double>(), j["train"]["rms"].get<double>(), 1e-12 * j["train"]["rms"].get<double>());
+  const std::string text = test::Slurp(csv);
+  EXPECT_EQ(text.find("nan"), std::string::npos) << "standard errors and intervals are finite";
+  // The unwarped identity-link fit is a different model.
+  const auto p = RunHshfit({"fit", data_, "-o", dir_ / "plain.h5", "--basis", "halfdiff-hsh", "--order", "3",
+                            "--target", "brdf-coscos", "--json"},
+                           dir_);
+  ASSERT_EQ(p.status, 0) << p.err;
+  EXPECT_NE(nlohmann::json::parse(p.out)["train"]["rms"], j["train"]["rms"]);
+}
+
+TEST_F(FitEval, WarpAndLinkUsageErrors) {
+  const std::string model = dir_ / "m.h5";
+  struct Bad {
+    std::vector<std::string> args;
+    int status;
+    const char* says;
+  };
+  const Bad bad[] = {
+      {{"--basis", "isotropic-hsh", "--theta-h-warp", "0.5"}, 2, "half/difference"},
+      {{"--basis", "halfdiff-hsh", "--theta-h-warp", "0"}, 2, "(0, 1]"},
+      {{"--basis", "halfdiff-hsh", "--theta-h-warp", "1.5"}, 2, "(0, 1]"},
+      {{"--auto", "--link", "log"}, 2, "--auto"},
+      {{"--basis", "halfdiff-hsh", "--link", "logit"}, 1, "unknown link 'logit'"},
+      {{"--basis", "halfdiff-hsh", "--link", "log", "--lambda-rule", "gcv"}, 1, "fixed --lambda"},
+  };
+  for (const Bad& b : bad) {
+    std::vector<std::string> args = {"fit", data_, "-o", model, "--order", "2"};
+    args.insert(args.end(), b.args.begin(), b.args.end());
+    const auto r = RunHshfit(args, dir_);
+    EXPECT_EQ(r.status, b.status) << b.says << ": " << r.err;
+    EXPECT_NE(r.err.find(b.says), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(model)) << b.says;
+  }
+}
+
 TEST_F(FitEval, RankDeficientFitWarnsOnStderr) {
   const std::string few = dir_ / "few.h5", model = dir_ / "m.h5";
   ASSERT_EQ(RunHshfit({"synth", "-o", few, "--sampling", "few-incidence", "--samples", "3000"}, dir_).status, 0);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "hsh/basis.h"
+#include "hsh/error.h"
 #include "hshfit/analytic_brdf.h"
 #include "hshfit/error_measures.h"
 #include "hshfit/fit.h"
@@ -92,6 +93,43 @@ TEST(HalfDiffFit, SkinCookTorranceOrderSixBelowOnePercent) {
   EXPECT_LT(e_hd, kSkinOrder6RelRms * 1.05);
   EXPECT_LT(e_hd, 0.01);
   EXPECT_GT(e_iso, 10 * e_hd);  // measured 12x, with fewer coefficients
+}
+
+// The theta_h warp (issue 17) reaches the fit and the model: data made from
+// chosen coefficients of the warped basis are recovered by a fit with the
+// same warp, which the model records and its predictions use, and are not
+// in the span of the unwarped family.
+TEST(HalfDiffFit, WarpReachesTheFitAndTheModel) {
+  const double gamma = 0.5;
+  const auto warped = hsh::MakeBasis(hsh::Family::kHalfDiffHsh, 4, hsh::Part::kReciprocal, gamma);
+  const Eigen::VectorXd c = Eigen::VectorXd::LinSpaced(warped->size(), 1.0, -0.5);
+  Measurements m;
+  m.x = UniformPairs(3000, 5);
+  m.value = warped->Evaluate(m.x) * c;
+  m.channels = {"value"};
+  FitOptions o;
+  o.family = hsh::Family::kHalfDiffHsh;
+  o.order = 4;
+  o.theta_h_warp = gamma;
+  o.physical_checks = false;
+  const FitReport r = Fit(m, o);
+  EXPECT_EQ(r.model.theta_h_warp, gamma);
+  // Exact data: ~eps times the design condition (~3e3 at order 4); measured ~1e-13.
+  EXPECT_LE((r.model.coefficients.col(0) - c).cwiseAbs().maxCoeff(), 1e-9);
+  const hsh::DirectionPairs fresh = UniformPairs(500, 6);
+  const Eigen::VectorXd want = warped->Evaluate(fresh) * c;
+  EXPECT_LE((PredictBrdf(r.model, fresh).col(0) - want).cwiseAbs().maxCoeff(), 1e-9 * want.cwiseAbs().maxCoeff());
+  o.theta_h_warp = 1.0;
+  const FitReport plain = Fit(m, o);
+  EXPECT_GT(plain.residual_energy_fraction, 1e-4) << "the warped functions are not in the unwarped span";
+  EXPECT_THROW(
+      [&] {
+        FitOptions bad = o;
+        bad.family = hsh::Family::kIsotropicHsh;
+        bad.theta_h_warp = gamma;
+        Fit(m, bad);
+      }(),
+      hsh::Error);
 }
 
 // Smoothness weights n(n+1) + p(p+1) of (n, 0, p, q): the h and d degrees.

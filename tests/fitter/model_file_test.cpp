@@ -132,6 +132,77 @@ TEST(Model, TargetNamesAndMakeBasis) {
   ExpectError([&] { m.MakeBasis(); }, {"appears twice"});
 }
 
+// The optional attributes theta_h_warp and link (CONVENTIONS 3 and 6): read
+// back as written, and absent from a file whose model is unwarped with the
+// identity link (so such files are what they were before the attributes).
+TEST(ModelFile, WarpAndLinkRoundTrip) {
+  ScratchDir dir;
+  Model m = SmallModel();
+  WriteModel(dir / "plain.h5", m);
+  {
+    const h5::File f = h5::File::OpenRead(dir / "plain.h5");
+    EXPECT_FALSE(f.HasAttribute("/", "theta_h_warp"));
+    EXPECT_FALSE(f.HasAttribute("/", "link"));
+  }
+  const Model plain = ReadModel(dir / "plain.h5");
+  EXPECT_EQ(plain.theta_h_warp, 1.0);
+  EXPECT_EQ(plain.link, Link::kIdentity);
+
+  m.family = hsh::Family::kHalfDiffHsh;
+  m.theta_h_warp = 0.35;
+  m.link = Link::kLog;
+  m.index = hsh::MakeBasis(m.family, m.order)->index();
+  m.coefficients = Eigen::MatrixXd::Random(m.n_coefficients(), 2);
+  m.covariance.resize(0, 0);
+  WriteModel(dir / "warped.h5", m);
+  const Model r = ReadModel(dir / "warped.h5");
+  EXPECT_EQ(r.theta_h_warp, 0.35);
+  EXPECT_EQ(r.link, Link::kLog);
+  EXPECT_EQ(r.MakeBasis()->theta_h_warp(), 0.35);
+  EXPECT_EQ(r.numbers.count("theta_h_warp"), 0u) << "a reserved attribute, not a statistic";
+  EXPECT_EQ(r.strings.count("link"), 0u) << "a reserved attribute, not a free string";
+}
+
+TEST(ModelFile, BadWarpOrLinkIsReported) {
+  ScratchDir dir;
+  auto write = [&](const std::string& name, const std::string& basis, double warp, const std::string& link) {
+    const std::string path = dir / name;
+    h5::WriteAtomically(path, [&](h5::File& f) {
+      h5::WriteFormat(f, "hsh-model", 1);
+      f.WriteString("/", "basis", basis);
+      f.WriteInteger("/", "order", 1);
+      f.WriteStrings("/", "channels", {"v"});
+      f.WriteDouble("/", "theta_h_warp", warp);
+      if (!link.empty()) f.WriteString("/", "link", link);
+      f.CreateGroup("/model");
+      f.WriteIntegers("/model/index", Eigen::Vector4i(0, 0, 0, 0).transpose());
+      f.WriteDoubles("/model/coefficients", Eigen::MatrixXd::Ones(1, 1), 2);
+    });
+    return path;
+  };
+  const std::string zero = write("zero.h5", "halfdiff-hsh", 0.0, "");
+  ExpectError([&] { ReadModel(zero); }, {zero, "attribute theta_h_warp", "out of range (0, 1]"});
+  const std::string big = write("big.h5", "halfdiff-hsh-aniso", 1.5, "");
+  ExpectError([&] { ReadModel(big); }, {big, "attribute theta_h_warp", "out of range"});
+  const std::string iso = write("iso.h5", "isotropic-hsh", 0.5, "");
+  ExpectError([&] { ReadModel(iso); }, {iso, "attribute theta_h_warp", "half/difference basis"});
+  const std::string link = write("link.h5", "halfdiff-hsh", 0.5, "logit");
+  ExpectError([&] { ReadModel(link); }, {link, "attribute link", "unknown link 'logit'"});
+  EXPECT_EQ(ReadModel(write("ok.h5", "isotropic-hsh", 1.0, "identity")).theta_h_warp, 1.0);
+}
+
+TEST(Model, LinkNamesAndWarpChecks) {
+  for (Link l : {Link::kIdentity, Link::kLog}) EXPECT_EQ(LinkFromString(ToString(l)), l);
+  ExpectError([] { LinkFromString("exp"); }, {"unknown link 'exp'", "identity, log"});
+  EXPECT_EQ(ThetaHWarpProblem(hsh::Family::kHalfDiffHsh, 0.5), "");
+  EXPECT_EQ(ThetaHWarpProblem(hsh::Family::kZernikeIso, 1.0), "");
+  EXPECT_NE(ThetaHWarpProblem(hsh::Family::kZernikeIso, 0.5), "");
+  EXPECT_NE(ThetaHWarpProblem(hsh::Family::kHalfDiffHsh, std::nan("")), "");
+  Model m = SmallModel();
+  m.theta_h_warp = 0.5;  // isotropic-hsh has no half angle
+  ExpectError([&] { m.MakeBasis(); }, {"theta_h warp", "isotropic-hsh"});
+}
+
 TEST(Sha256, KnownVectors) {
   ScratchDir dir;
   testing::WriteBytes(dir / "abc", "abc");

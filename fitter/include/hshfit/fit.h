@@ -32,6 +32,11 @@ struct FitOptions {
   hsh::Family family = hsh::Family::kIsotropicHsh;
   int order = 4;
   Target target = Target::kBrdf;
+  // Warp exponent gamma of theta_h, half/difference families only (basis.h).
+  double theta_h_warp = 1.0;
+  // Log link (model.h): y = exp(B c), fitted by Levenberg-Marquardt from
+  // the linear fit of log y (log_link_fit.h); fixed lambda only.
+  Link link = Link::kIdentity;
   SolverOptions solver;
   Regulariser regulariser = Regulariser::kRidge;
   LambdaRule lambda_rule = LambdaRule::kFixed;

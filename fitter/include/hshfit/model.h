@@ -19,10 +19,27 @@ enum class Target { kBrdf, kBrdfCosCos };
 std::string ToString(Target t);                     // "brdf" | "brdf-coscos"
 Target TargetFromString(const std::string& name);   // throws hsh::Error
 
+// How the fitted quantity y (the target) follows from the linear combination
+// eta = sum_j c_j B_j of the basis: identity, y = eta (a linear least-squares
+// fit); log, y = exp(eta), positive by construction and still exactly
+// reciprocal (fitted by Levenberg-Marquardt, log_link_fit.h). The model
+// file records it as attribute link (absent: identity).
+enum class Link { kIdentity, kLog };
+std::string ToString(Link l);                  // "identity" | "log"
+Link LinkFromString(const std::string& name);  // throws hsh::Error
+
+// Empty when gamma is a valid theta_h warp for `family` (0 < gamma <= 1,
+// and gamma = 1 unless a half/difference family), else why not.
+std::string ThetaHWarpProblem(hsh::Family family, double gamma);
+
 struct Model {
   hsh::Family family = hsh::Family::kIsotropicHsh;
   int order = 0;
   Target target = Target::kBrdf;
+  // Warp exponent gamma of theta_h (half/difference families, basis.h;
+  // attribute theta_h_warp, absent = 1 = unwarped).
+  double theta_h_warp = 1.0;
+  Link link = Link::kIdentity;
   std::vector<hsh::BasisIndex> index;  // K entries, (n, m, p, q)
   Eigen::MatrixXd coefficients;        // K x C
   std::vector<std::string> channels;   // C names
@@ -30,7 +47,9 @@ struct Model {
   std::string solver;
   // Optional: unscaled covariance (A^T W A + lambda R)^-1 (A^T W A)(...)^-1
   // of the coefficients (K x K) and the residual variance per channel, so
-  // that cov_c = covariance * sigma2[c]. Empty when not computed.
+  // that cov_c = covariance * sigma2[c]. Empty when not computed. For the
+  // log link, A is the Jacobian diag(y_hat) A at the solution (channel 0's
+  // when there are several) and sigma2 the variance of y - y_hat.
   Eigen::MatrixXd covariance;
   Eigen::VectorXd sigma2;
   // Further attributes written to / read from the model file root: fit

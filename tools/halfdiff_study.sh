@@ -16,7 +16,10 @@
 # (../shared/data, or HSH_SHARED_DATA): NIST PTFE at 532 nm and the ALTA
 # retro-reflective tape, train and held-out (--validate --fold-kind
 # incidence) rel_rms, plain and with --regulariser smoothness --lambda-rule
-# cv; skipped when the data is absent. Needs jq and awk. Takes ~5 minutes.
+# cv; skipped when the data is absent. Issue 17: warped (--theta-h-warp) and
+# log-linked (--link log) half/difference rows, a sharper lobe (m 0.05), and
+# the issue's targets with 1 % training noise. Needs jq and awk. Takes ~15
+# minutes on the shared 2-core machine.
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -33,11 +36,20 @@ trap 'rm -rf "$work"' EXIT
 
 # Families and orders swept for the analytic BRDFs: "family=o1,o2,..."
 # words, the first family being the one the equal-size table compares.
+# "family:gamma[:log]=..." is the family with --theta-h-warp gamma (and
+# --link log): a variant row of the first table (issue 17), not counted in
+# the equal-size table.
 ISOTROPIC_SWEEP="halfdiff-hsh=2,3,4,5,6,7,8 isotropic-hsh=4,5,6,7,8,9,10 zernike-iso=6,8,10,12,14,16"
+# The warped and log-linked half/difference rows (issue 17).
+WARP_SWEEP="halfdiff-hsh:0.5=4,6,8 halfdiff-hsh:0.35=4,6,8 halfdiff-hsh:0.5:log=4,6 halfdiff-hsh:0.35:log=6 halfdiff-hsh:1:log=6"
+# Issue 17's targets at <= 120 coefficients (with 1 % noise in training).
+TARGET_SWEEP="halfdiff-hsh=6 halfdiff-hsh:0.5=6 halfdiff-hsh:0.35=6 halfdiff-hsh:1:log=6 halfdiff-hsh:0.5:log=6 halfdiff-hsh:0.35:log=6"
+# The sharper lobe (m 0.05): half/difference rows and the best standard ones.
+SHARPER_SWEEP="halfdiff-hsh=4,6,8 isotropic-hsh=8 zernike-iso=12,16 $WARP_SWEEP halfdiff-hsh:0.25=6,8"
 # Comparable sizes: halfdiff-hsh-aniso 45/128/325/648, helmholtz-hsh
 # 45/136/325/666, zernike-aniso 55/120/231/406/666, halfdiff-hsh
 # 45/112/225/396/637 coefficients.
-ANISOTROPIC_SWEEP="halfdiff-hsh-aniso=2,3,4,5 helmholtz-hsh=2,3,4,5 zernike-aniso=3,4,5,6,7 halfdiff-hsh=4,6,8,10,12"
+ANISOTROPIC_SWEEP="halfdiff-hsh-aniso=2,3,4,5 helmholtz-hsh=2,3,4,5 zernike-aniso=3,4,5,6,7 halfdiff-hsh=4,6,8,10,12 halfdiff-hsh-aniso:0.5=3,4 halfdiff-hsh:0.5=6,8,10 halfdiff-hsh:0.5:log=6"
 
 # pct X: X as a percentage with 3 significant digits.
 pct() { awk -v x="$1" 'BEGIN { printf "%.3g %%", 100 * x }'; }
@@ -54,28 +66,36 @@ score() {
 }
 
 # analytic NAME SWEEP SYNTH_ARGS...: the sweep table, and rows "family order
-# K all" in $work/NAME.rows.
+# K all" in $work/NAME.rows. $TRAIN_ARGS (e.g. "--noise 0.01") go to the
+# training synth only: the scores are always against the exact values.
 analytic() {
   local name=$1 sweep=$2
   shift 2
-  "$HSHFIT" synth -o "$work/$name.train.h5" --samples 30000 --seed 1 "$@" >/dev/null
+  # shellcheck disable=SC2086
+  "$HSHFIT" synth -o "$work/$name.train.h5" --samples 30000 --seed 1 "$@" ${TRAIN_ARGS:-} >/dev/null
   "$HSHFIT" synth -o "$work/$name.test.h5" --samples 29400 --seed 2 "$@" >/dev/null
   : >"$work/$name.rows"
   echo "| family | order | coefficients | condition | rel_rms, theta <= 80 deg | non-grazing | grazing (theta_i > 70 deg) |"
   echo "| --- | --- | --- | --- | --- | --- | --- |"
-  local spec fam n
+  local spec fam n variant gamma link label
   for spec in $sweep; do
-    fam=${spec%%=*}
+    variant=${spec%%=*}
+    IFS=: read -r fam gamma link <<<"$variant"
+    gamma=${gamma:-1}
+    [ "$link" = log ] || link=identity
+    label=$fam
+    [ "$gamma" = 1 ] || label="$label, warp $gamma"
+    [ "$link" = identity ] || label="$label, log link"
     for n in $(tr , ' ' <<<"${spec#*=}"); do
       local fit
       fit=$("$HSHFIT" fit "$work/$name.train.h5" -o "$work/m.h5" --basis "$fam" --order "$n" \
-        --target brdf-coscos --solver qr --json -q)
+        --theta-h-warp "$gamma" --link "$link" --target brdf-coscos --solver qr --json -q)
       local k cond
       k=$(jq -r .n_coefficients <<<"$fit")
       cond=$(jq -r '.condition' <<<"$fit" | awk '{ printf "%.2g", $1 }')
       read -r all ng gr count < <(score "$work/m.h5" "$work/$name.test.h5")
-      echo "$fam $n $k $all" >>"$work/$name.rows"
-      echo "| $fam | $n | $k | $cond | $(pct "$all") | $(pct "$ng") | $(pct "$gr") |"
+      if [ "$variant" = "$fam" ]; then echo "$fam $n $k $all" >>"$work/$name.rows"; fi
+      echo "| $label | $n | $k | $cond | $(pct "$all") | $(pct "$ng") | $(pct "$gr") |"
     done
   done
   echo
@@ -167,10 +187,16 @@ the 2-norm condition of the design matrix: halfdiff-hsh is orthonormal on its
 with the order, so fit it with qr/cod/svd (the normal-equation solvers llt
 and ldlt square it) or regularise.
 
+Issue 17 rows: "warp G" is `--theta-h-warp G` (theta_h enters the basis as
+(pi/2) (theta_h / (pi/2))^G, basis.h), "log link" is `--link log` (the
+fitted f cos theta_i cos theta_o = exp(B c), Levenberg-Marquardt from the
+log-space fit; "condition" is then that of its Jacobian at the solution).
+They are not counted in the equal-size tables.
+
 ## Cook-Torrance at the paper's skin means (rho_s 0.3753, m 0.3032, n 1.4433)
 
 EOF
-  analytic skin "$ISOTROPIC_SWEEP" --model cook-torrance
+  analytic skin "$ISOTROPIC_SWEEP $WARP_SWEEP" --model cook-torrance
   echo
   equal_size skin halfdiff-hsh
   cat <<'EOF'
@@ -178,9 +204,35 @@ EOF
 ## Sharp lobe (rho_s 0.458, m 0.125)
 
 EOF
-  analytic sharp "$ISOTROPIC_SWEEP" --model cook-torrance --rho-s 0.458 --m 0.125
+  analytic sharp "$ISOTROPIC_SWEEP $WARP_SWEEP" --model cook-torrance --rho-s 0.458 --m 0.125
   echo
   equal_size sharp halfdiff-hsh
+  cat <<'EOF'
+
+## Sharper lobe (rho_s 0.458, m 0.05)
+
+EOF
+  analytic sharper "$SHARPER_SWEEP" --model cook-torrance --rho-s 0.458 --m 0.05
+  cat <<'EOF'
+
+## Issue 17 targets: 1 % noise, <= 120 coefficients
+
+The same set-up with `--noise 0.01` in the 30 000 training samples (scored
+against the exact values at the fresh pairs), halfdiff-hsh order 6 (112
+coefficients) with explicit options: the issue's targets are rel_rms
+<= 2 % (sharp lobe) and <= 0.4 % (skin means) for `fit --auto
+--max-coefficients 120`, which does not choose the warp or the link yet.
+
+### Sharp lobe (rho_s 0.458, m 0.125), 1 % noise
+
+EOF
+  TRAIN_ARGS="--noise 0.01" analytic sharp_noisy "$TARGET_SWEEP" --model cook-torrance --rho-s 0.458 --m 0.125
+  cat <<'EOF'
+
+### Skin means, 1 % noise
+
+EOF
+  TRAIN_ARGS="--noise 0.01" analytic skin_noisy "$TARGET_SWEEP" --model cook-torrance
   cat <<'EOF'
 
 ## Anisotropic Cook-Torrance (m_x 0.2, m_y 0.4, phi_a 0; skin rho_s, n)

@@ -75,25 +75,35 @@ void BM_HshReference(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kReferenceDirections);
 }
 
-void BM_BasisEvaluate(benchmark::State& state) {
-  const auto family = static_cast<hsh::Family>(state.range(0));
-  const int order = static_cast<int>(state.range(1));
-  const auto basis = hsh::MakeBasis(family, order);
-  // 4096 pairs, fewer where the block would exceed kMaxBlockValues
-  // (helmholtz-hsh order 16 has 41905 columns).
-  const int rows = static_cast<int>(std::min<long long>(kDirections, kMaxBlockValues / basis->size()));
+// Rows of `basis` per second at 4096 pairs, fewer where the block would
+// exceed kMaxBlockValues (helmholtz-hsh order 16 has 41905 columns).
+void EvaluateRows(benchmark::State& state, const hsh::Basis& basis) {
+  const int rows = static_cast<int>(std::min<long long>(kDirections, kMaxBlockValues / basis.size()));
   const Directions in = RandomDirections(rows, 2), out = RandomDirections(rows, 3);
   hsh::DirectionPairs x(rows);
   for (int s = 0; s < rows; ++s) x.set(s, {in.theta[s], in.phi[s]}, {out.theta[s], out.phi[s]});
-  Eigen::MatrixXd a(rows, basis->size());
+  Eigen::MatrixXd a(rows, basis.size());
   for (auto _ : state) {
-    basis->Evaluate(x, 0, rows, a);
+    basis.Evaluate(x, 0, rows, a);
     benchmark::DoNotOptimize(a.data());
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * rows);
   state.counters["rows"] = rows;
-  state.SetLabel(basis->name());
+  state.SetLabel(basis.name());
+}
+
+void BM_BasisEvaluate(benchmark::State& state) {
+  const auto family = static_cast<hsh::Family>(state.range(0));
+  EvaluateRows(state, *hsh::MakeBasis(family, static_cast<int>(state.range(1))));
+}
+
+// The half/difference families with and without the theta_h warp (issue
+// 17): warp_pct = 100 gamma (100: unwarped; the warp is one pow per pair).
+void BM_HalfDiffEvaluate(benchmark::State& state) {
+  const auto family = static_cast<hsh::Family>(state.range(0));
+  const double gamma = double(state.range(2)) / 100;
+  EvaluateRows(state, *hsh::MakeBasis(family, static_cast<int>(state.range(1)), hsh::Part::kReciprocal, gamma));
 }
 
 BENCHMARK(BM_HshBatch)->ArgName("order")->Arg(4)->Arg(8)->Arg(16);
@@ -103,6 +113,11 @@ BENCHMARK(BM_BasisEvaluate)
     ->ArgsProduct({{static_cast<int>(hsh::Family::kIsotropicHsh),
                     static_cast<int>(hsh::Family::kHelmholtzHsh)},
                    {4, 8, 16}});
+BENCHMARK(BM_HalfDiffEvaluate)
+    ->ArgNames({"family", "order", "warp_pct"})
+    ->ArgsProduct({{static_cast<int>(hsh::Family::kHalfDiffHsh)}, {6, 8, 16}, {100, 50}})
+    ->Args({static_cast<int>(hsh::Family::kHalfDiffHshAniso), 4, 100})
+    ->Args({static_cast<int>(hsh::Family::kHalfDiffHshAniso), 4, 50});
 
 }  // namespace
 

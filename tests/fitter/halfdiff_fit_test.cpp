@@ -132,6 +132,33 @@ TEST(HalfDiffFit, WarpReachesTheFitAndTheModel) {
       hsh::Error);
 }
 
+// Issue 17: the sharp lobe (rho_s 0.458, m 0.125) in the reference set-up
+// (as SkinCookTorranceOrderSixBelowOnePercent; tools/halfdiff_study.sh),
+// halfdiff-hsh order 6 (112 coefficients) with and without the warp. The
+// issue's independent probe: 18.4 % unwarped, 4.05 % with gamma = 1/2;
+// measured here 20.6 % and 4.31 % (4.8x). Guards: the warp gains at least
+// 4x (the probe's 4.5x, less a margin for the rounding differences across
+// compilers and BLAS that the 2.4e5 design condition allows, not for
+// regressions), and the warped rel_rms stays below 5 % (measured + 16 %).
+TEST(HalfDiffFit, WarpResolvesTheSharpLobe) {
+  BrdfParameters p;
+  p["rho_s"] = 0.458;
+  p["m"] = 0.125;
+  const auto ct = MakeAnalyticBrdf("cook-torrance", p);
+  const Measurements m = UniformSamples(*ct, 30000, 1);
+  const hsh::DirectionPairs fresh = UniformPairs(29400, 2);
+  FitOptions o = CosCosQr(hsh::Family::kHalfDiffHsh, 6);
+  o.physical_checks = false;
+  o.nonreciprocal_check = false;
+  o.covariance = false;
+  const double e_plain = RelRms80(Fit(m, o).model, *ct, fresh);
+  o.theta_h_warp = 0.5;
+  const double e_warp = RelRms80(Fit(m, o).model, *ct, fresh);
+  std::printf("sharp lobe, halfdiff-hsh 6: rel_rms %.4f %% unwarped, %.4f %% warp 0.5\n", 100 * e_plain, 100 * e_warp);
+  EXPECT_LT(e_warp, 0.05);
+  EXPECT_GT(e_plain, 4 * e_warp);
+}
+
 // Smoothness weights n(n+1) + p(p+1) of (n, 0, p, q): the h and d degrees.
 TEST(HalfDiffFit, SmoothnessWeightsUseBothDegrees) {
   const auto b = hsh::MakeBasis(hsh::Family::kHalfDiffHsh, 3);

@@ -2,6 +2,7 @@
 //   [--lambda L | --lambda-rule gcv|cv] [--regulariser ridge|smoothness]
 //   [--folds K] [--fold-kind random|incidence] [--target brdf|brdf-coscos]
 //   [--loss none|huber|cauchy] [--loss-scale X] [--rcond R] [--no-sigma]
+//   [--theta-h-warp G] [--link identity|log]
 //   [--channel NAME] [--seed S] [--no-checks] [--no-complement] [--no-covariance]
 //   [--quiet] [--json]
 //   [--auto [--families F,...] [--max-order N] [--max-coefficients K] [--score-max-theta-deg T] [--no-prune]]
@@ -46,16 +47,18 @@ struct FitCliOptions {
     folds = f.folds;
     fold_kind = ToString(f.fold_kind);
     seed = f.seed;
+    theta_h_warp = f.theta_h_warp;
+    link = ToString(f.link);
     const AutoOptions a;
     max_order = a.max_order;
     max_coefficients = a.max_coefficients;
     score_max_theta_deg = a.score_max_theta * 180 / hsh::kPi;
     prune_tolerance_se = a.pruning.tolerance_se;
   }
-  std::string input, output, basis, solver, lambda_rule, regulariser, fold_kind, target, loss, channel;
+  std::string input, output, basis, solver, lambda_rule, regulariser, fold_kind, target, loss, link, channel;
   ImportFlags import;
   int order = 0, folds = 0;
-  double lambda = 0, loss_scale = 0, rcond = 0;
+  double lambda = 0, loss_scale = 0, rcond = 0, theta_h_warp = 0;
   std::uint64_t seed = 0;
   bool no_sigma = false, no_checks = false, no_prune = false, no_complement = false, no_covariance = false,
        quiet = false, json = false, validate = false, autoselect = false;
@@ -69,6 +72,8 @@ FitOptions ToFitOptions(const FitCliOptions& o) {
   f.family = hsh::FamilyFromString(o.basis);
   f.order = o.order;
   f.target = TargetFromString(o.target);
+  f.theta_h_warp = o.theta_h_warp;
+  f.link = LinkFromString(o.link);
   f.solver.solver = SolverFromString(o.solver);
   f.solver.loss = LossFromString(o.loss);
   f.solver.loss_scale = o.loss_scale;
@@ -147,6 +152,12 @@ void CheckFiniteResults(const FitReport& r, const std::string& input) {
 int RunFit(const FitCliOptions& o) {
   if (o.output.empty()) throw CLI::RequiredError("-o MODEL.h5");
   RefuseOverwritingInput(o.output, {o.input});
+  // Usage errors (exit 2): --auto does not choose the warp or the link yet
+  // (issue 17, item 3), and only the half/difference families have a theta_h.
+  if (o.autoselect && (o.theta_h_warp != 1.0 || o.link != "identity"))
+    throw CLI::ValidationError("--auto", "does not choose --theta-h-warp or --link yet: give them with --basis and --order");
+  if (const std::string why = ThetaHWarpProblem(hsh::FamilyFromString(o.basis), o.theta_h_warp); !why.empty())
+    throw CLI::ValidationError("--theta-h-warp", why);
   FitOptions f = ToFitOptions(o);
   Measurements data = LoadMeasurements(o.input, o.import);
   if (!o.channel.empty()) data = SelectChannel(data, o.channel, o.input);
@@ -210,6 +221,15 @@ void RegisterFit(CLI::App& app, Runner* run) {
   sub->add_option("--rcond", o->rcond, "relative singular value threshold of rank-revealing solvers")
       ->capture_default_str()
       ->check(FiniteAbove(0, 1));
+  sub->add_option("--theta-h-warp", o->theta_h_warp,
+                  "halfdiff-hsh(-aniso): theta_h enters the basis as (pi/2) (theta_h / (pi/2))^G, 0 < G <= 1 "
+                  "(1: unwarped; 0.5: MERL's theta_h spacing, for sharp specular lobes)")
+      ->capture_default_str();
+  sub->add_option("--link", o->link,
+                  "identity (target = B c) or log (target = exp(B c): positive, fitted by Levenberg-Marquardt "
+                  "from the linear fit of log target)")
+      ->capture_default_str()
+      ->check(NameOf(LinkFromString));
   sub->add_option("--channel", o->channel, "fit only this channel");
   sub->add_option("--seed", o->seed, "seed for random folds")->capture_default_str()->check(Unsigned());
   sub->add_flag("--no-sigma", o->no_sigma, "ignore /samples/sigma (unweighted fit)");

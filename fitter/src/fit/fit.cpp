@@ -12,6 +12,7 @@
 #include "hshfit/model_evaluation.h"
 #include "hshfit/subset_basis.h"
 #include "hshfit/tsqr.h"
+#include "internal/log_link_fit.h"
 #include "internal/symmetric_eigen.h"
 #include "internal/text_format.h"
 
@@ -53,12 +54,15 @@ LambdaRule LambdaRuleFromString(const std::string& name) {
 
 std::string FitOptions::Invalid() const {
   if (order < 0 || order > hsh::kMaxOrder) return "order must be in [0, " + std::to_string(hsh::kMaxOrder) + "]";
+  if (const std::string why = ThetaHWarpProblem(family, theta_h_warp); !why.empty()) return why;
+  if (link == Link::kLog && lambda_rule != LambdaRule::kFixed)
+    return "the log link takes a fixed --lambda (no gcv or cv lambda rule)";
   if (!(lambda >= 0) || !std::isfinite(lambda)) return "lambda must be finite and >= 0";
   if (lambda_rule == LambdaRule::kCv && folds < 2) return "cross-validation needs at least 2 folds";
   if (!(solver.rcond > 0 && solver.rcond < 1)) return "rcond must be in (0, 1)";
-  if (solver.loss != Loss::kNone && solver.solver != Solver::kCeresDenseQr &&
+  if (solver.loss != Loss::kNone && link == Link::kIdentity && solver.solver != Solver::kCeresDenseQr &&
       solver.solver != Solver::kCeresSparseNormalCholesky && solver.solver != Solver::kCeresCgnr)
-    return "a robust loss needs a Ceres solver (ceres-dense-qr, ceres-sparse-normal-cholesky, ceres-cgnr)";
+    return "a robust loss needs a Ceres solver (ceres-dense-qr, ceres-sparse-normal-cholesky, ceres-cgnr) or the log link";
   return "";
 }
 
@@ -66,8 +70,14 @@ namespace {
 
 // The functions a fit uses: the whole order, or options.columns of it.
 std::unique_ptr<hsh::Basis> FitBasis(const FitOptions& options) {
-  if (options.columns.empty()) return hsh::MakeBasis(options.family, options.order);
-  return MakeSubsetBasis(options.family, options.order, options.columns);
+  if (options.columns.empty())
+    return hsh::MakeBasis(options.family, options.order, hsh::Part::kReciprocal, options.theta_h_warp);
+  return MakeSubsetBasis(options.family, options.order, options.columns, options.theta_h_warp);
+}
+
+// The non-reciprocal complement of the fit's family (same warp).
+std::unique_ptr<hsh::Basis> ComplementBasis(const FitOptions& options) {
+  return hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement, options.theta_h_warp);
 }
 
 // Size of the complement the non-reciprocal check fits beside the basis
@@ -123,7 +133,7 @@ FitSums AccumulateSums(const FitProblem& p, const hsh::Basis& basis, Solver solv
   HSH_CHECK(solver == Solver::kTsqr || UsesNormalEquations(solver), "fit sums: solver must stream (llt, ldlt, tsqr)");
   const int P = basis.size();
   const int Pc = ComplementSize(p.options, P);
-  const auto comp = Pc > 0 ? hsh::MakeBasis(p.options.family, p.options.order, hsh::Part::kComplement) : nullptr;
+  const auto comp = Pc > 0 ? ComplementBasis(p.options) : nullptr;
   std::vector<const hsh::Basis*> bases{&basis};
   if (comp) bases.push_back(comp.get());
   FitSums sums;
@@ -318,6 +328,7 @@ void RecordModel(const FitOptions& options, const hsh::Basis& basis, Solver solv
   Model& m = rep->model;
   m.family = options.family;
   m.order = options.order;
+  m.theta_h_warp = options.theta_h_warp;
   m.target = options.target;
   m.index = basis.index();
   if (!options.columns.empty()) m.numbers["pruned_from"] = hsh::BasisSize(options.family, options.order);
@@ -346,7 +357,7 @@ void RecordModel(const FitOptions& options, const hsh::Basis& basis, Solver solv
 // reports. `rss` is the reciprocal fit's residual over all channels.
 double NonreciprocalEnergyFraction(const NormalEquations& joint, const NormalEquations& ne, const FitOptions& options,
                                    int P, double lambda, const Eigen::VectorXd& penalty, double rss) {
-  const auto comp = hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement);
+  const auto comp = ComplementBasis(options);
   Eigen::MatrixXd Nf = joint.G;
   Nf.diagonal().head(P) += penalty;
   Nf.diagonal().tail(comp->size()) +=
@@ -567,7 +578,7 @@ DesignAndSums BuildDesignOrSums(const FitProblem& p, const hsh::Basis& basis, So
   d.sums.ne.yy = p.Yw.colwise().squaredNorm().transpose();
   d.sums.ne.n_samples = p.data.size();
   if (ComplementSize(p.options, basis.size()) > 0) {
-    const auto comp = hsh::MakeBasis(p.options.family, p.options.order, hsh::Part::kComplement);
+    const auto comp = ComplementBasis(p.options);
     d.sums.complement = true;
     d.sums.joint = AccumulateNormalEquations({&basis, comp.get()}, p.data.x, p.Y, p.w);
   }
@@ -616,6 +627,9 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
     merged.time_total_s = Seconds(t0);
     return merged;
   }
+
+  // y = exp(B c): Levenberg-Marquardt, its own stages (log_link_fit.h).
+  if (options.link == Link::kLog) return internal::FitLogLink(data, options);
 
   const FitProblem problem = PrepareFitProblem(data, options);
   const auto basis = FitBasis(options);

@@ -30,6 +30,15 @@ std::string Attribute(const Model& m, const std::string& key) {
   return it == m.strings.end() ? std::string() : it->second;
 }
 
+// " (theta_h warp G)", " log link": what sets the model apart from its
+// family's plain linear one; "" for that.
+std::string Variant(const Model& m) {
+  std::string v;
+  if (m.theta_h_warp != 1.0) v += " (theta_h warp " + std::to_string(m.theta_h_warp) + ")";
+  if (m.link != Link::kIdentity) v += " " + ToString(m.link) + " link";
+  return v;
+}
+
 }  // namespace
 
 std::string ToString(FitStatus s) { return internal::EnumToString(kStatuses, s, "fit status"); }
@@ -46,7 +55,7 @@ std::string FitReport::BriefReport() const {
   std::ostringstream h;
   h.precision(4);
   if (status == FitStatus::kFailed) return "fit failed: " + message;
-  h << hsh::ToString(model.family) << " order " << model.order << ": " << model.n_coefficients()
+  h << hsh::ToString(model.family) << " order " << model.order << Variant(model) << ": " << model.n_coefficients()
     << " coefficients x " << channels.size() << " channel(s) from " << n_samples << " samples, solver "
     << model.solver;
   for (const auto& ch : channels) h << "; " << ch.name << " train rms " << ch.train.rms << ", rel_rms " << ch.train.rel_rms;
@@ -58,7 +67,7 @@ std::string FitReport::FullReport() const {
   const Model& m = model;
   std::ostringstream h;
   h.precision(4);
-  h << hsh::ToString(m.family) << " order " << m.order << ": " << m.n_coefficients() << " coefficients x "
+  h << hsh::ToString(m.family) << " order " << m.order << Variant(m) << ": " << m.n_coefficients() << " coefficients x "
     << channels.size() << " channel(s) from " << n_samples << " samples, solver " << m.solver << ", lambda "
     << lambda << " (" << lambda_rule << ", " << Attribute(m, "regulariser") << ")\n";
   h << "  condition " << condition << ", rank " << rank << " of " << m.n_coefficients() << ", dof " << dof << "\n";

@@ -24,6 +24,8 @@ nlohmann::json FitReportJson(const FitReport& r) {
   j["regulariser"] = reg == m.strings.end() ? std::string() : reg->second;
   j["solver"] = m.solver;
   j["target"] = ToString(m.target);
+  j["theta_h_warp"] = m.theta_h_warp;
+  j["link"] = ToString(m.link);
   j["status"] = ToString(r.status);
   j["condition"] = r.condition;
   j["rank"] = r.rank;

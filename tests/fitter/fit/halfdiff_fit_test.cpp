@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "hsh/basis.h"
+#include "hsh/error.h"
 #include "hshfit/analytic_brdf.h"
 #include "hshfit/error_measures.h"
 #include "hshfit/fit.h"
@@ -92,6 +93,70 @@ TEST(HalfDiffFit, SkinCookTorranceOrderSixBelowOnePercent) {
   EXPECT_LT(e_hd, kSkinOrder6RelRms * 1.05);
   EXPECT_LT(e_hd, 0.01);
   EXPECT_GT(e_iso, 10 * e_hd);  // measured 12x, with fewer coefficients
+}
+
+// The theta_h warp (issue 17) reaches the fit and the model: data made from
+// chosen coefficients of the warped basis are recovered by a fit with the
+// same warp, which the model records and its predictions use, and are not
+// in the span of the unwarped family.
+TEST(HalfDiffFit, WarpReachesTheFitAndTheModel) {
+  const double gamma = 0.5;
+  const auto warped = hsh::MakeBasis(hsh::Family::kHalfDiffHsh, 4, hsh::Part::kReciprocal, gamma);
+  const Eigen::VectorXd c = Eigen::VectorXd::LinSpaced(warped->size(), 1.0, -0.5);
+  Measurements m;
+  m.x = UniformPairs(3000, 5);
+  m.value = warped->Evaluate(m.x) * c;
+  m.channels = {"value"};
+  FitOptions o;
+  o.family = hsh::Family::kHalfDiffHsh;
+  o.order = 4;
+  o.theta_h_warp = gamma;
+  o.physical_checks = false;
+  const FitReport r = Fit(m, o);
+  EXPECT_EQ(r.model.theta_h_warp, gamma);
+  // Exact data: ~eps times the design condition (~3e3 at order 4); measured ~1e-13.
+  EXPECT_LE((r.model.coefficients.col(0) - c).cwiseAbs().maxCoeff(), 1e-9);
+  const hsh::DirectionPairs fresh = UniformPairs(500, 6);
+  const Eigen::VectorXd want = warped->Evaluate(fresh) * c;
+  EXPECT_LE((PredictBrdf(r.model, fresh).col(0) - want).cwiseAbs().maxCoeff(), 1e-9 * want.cwiseAbs().maxCoeff());
+  o.theta_h_warp = 1.0;
+  const FitReport plain = Fit(m, o);
+  EXPECT_GT(plain.residual_energy_fraction, 1e-4) << "the warped functions are not in the unwarped span";
+  EXPECT_THROW(
+      [&] {
+        FitOptions bad = o;
+        bad.family = hsh::Family::kIsotropicHsh;
+        bad.theta_h_warp = gamma;
+        Fit(m, bad);
+      }(),
+      hsh::Error);
+}
+
+// Issue 17: the sharp lobe (rho_s 0.458, m 0.125) in the reference set-up
+// (as SkinCookTorranceOrderSixBelowOnePercent; tools/halfdiff_study.sh),
+// halfdiff-hsh order 6 (112 coefficients) with and without the warp. The
+// issue's independent probe: 18.4 % unwarped, 4.05 % with gamma = 1/2;
+// measured here 20.6 % and 4.31 % (4.8x). Guards: the warp gains at least
+// 4x (the probe's 4.5x, less a margin for the rounding differences across
+// compilers and BLAS that the 2.4e5 design condition allows, not for
+// regressions), and the warped rel_rms stays below 5 % (measured + 16 %).
+TEST(HalfDiffFit, WarpResolvesTheSharpLobe) {
+  BrdfParameters p;
+  p["rho_s"] = 0.458;
+  p["m"] = 0.125;
+  const auto ct = MakeAnalyticBrdf("cook-torrance", p);
+  const Measurements m = UniformSamples(*ct, 30000, 1);
+  const hsh::DirectionPairs fresh = UniformPairs(29400, 2);
+  FitOptions o = CosCosQr(hsh::Family::kHalfDiffHsh, 6);
+  o.physical_checks = false;
+  o.nonreciprocal_check = false;
+  o.covariance = false;
+  const double e_plain = RelRms80(Fit(m, o).model, *ct, fresh);
+  o.theta_h_warp = 0.5;
+  const double e_warp = RelRms80(Fit(m, o).model, *ct, fresh);
+  std::printf("sharp lobe, halfdiff-hsh 6: rel_rms %.4f %% unwarped, %.4f %% warp 0.5\n", 100 * e_plain, 100 * e_warp);
+  EXPECT_LT(e_warp, 0.05);
+  EXPECT_GT(e_plain, 4 * e_warp);
 }
 
 // Smoothness weights n(n+1) + p(p+1) of (n, 0, p, q): the h and d degrees.

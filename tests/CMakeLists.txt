@@ -14,7 +14,9 @@ function(hsh_test_binary name dir)
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main Boost::boost)
   # Test helpers of a layer (tests/<dir>/*_util.h) serve its subfolders too.
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/${dir})
+  # Tests of private pieces include them as "internal/x.h" (fitter/src).
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/${dir}
+                             ${PROJECT_SOURCE_DIR}/fitter/src)
   target_compile_definitions(${name} PRIVATE
     HSH_SHARED_DATA="${HSH_SHARED_DATA}"
     HSHFIT_BINARY="$<TARGET_FILE:hshfit>"

@@ -9,7 +9,7 @@
 #include <unistd.h>
 
 #include "hsh/error.h"
-#include "import_util.h"
+#include "internal/import_util.h"
 #include "internal/output_target.h"
 
 namespace hshfit {

@@ -8,7 +8,7 @@
 #include "hsh/error.h"
 #include "hshfit/measurement_file.h"
 #include "hshfit/merl.h"
-#include "import_util.h"
+#include "internal/import_util.h"
 
 namespace hshfit {
 namespace {

@@ -1,9 +1,9 @@
-// The log-linked fit (fitter/src/log_link_fit.cpp, FitOptions::link = kLog):
+// The log-linked fit (fitter/src/fit/log_link_fit.cpp, FitOptions::link = kLog):
 // known coefficients recovered from y = exp(B c), predictions through the
 // model (exp, the target factor) positive everywhere, standard errors that
 // match the spread of refits over fresh noise, robust losses against
 // outliers, held-out validation, and the options it refuses.
-#include "../../fitter/src/log_link_fit.h"
+#include "internal/log_link_fit.h"
 
 #include <gtest/gtest.h>
 

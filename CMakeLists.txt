@@ -32,6 +32,13 @@ add_subdirectory(libhsh)
 add_subdirectory(fitter)
 add_subdirectory(fitter/mpi)
 
+# Install rules, CMake package, Python module (issue 18).
+include(cmake/hshfitInstall.cmake)
+option(HSH_BUILD_PYTHON "Build the Python module hshfit (needs pybind11)" ON)
+if(HSH_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
 if(HSH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

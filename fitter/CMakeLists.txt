@@ -11,18 +11,39 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
 
 # One concept per file in src/; new files are picked up on the next cmake run.
+# Two libraries: hshfit_core (hsh::fitter) fits and predicts from memory and
+# needs neither HDF5 nor OpenSSL; hshfit_io (hsh::fitter_io) holds every file
+# reader and writer (HDF5 measurement/model/texel files, importers, MERL,
+# exports) on top of it.
 file(GLOB HSHFIT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+set(HSHFIT_IO_NAMES hdf5_util importers import_alta import_csv import_ptfe measurement_file
+    model_file texel_models texel_set texel_fit merl csv_table
+    model_export export_merl export_source export_csv_grid)
+set(HSHFIT_IO_SOURCES "")
+foreach(name ${HSHFIT_IO_NAMES})
+  list(APPEND HSHFIT_IO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}.cpp)
+endforeach()
+list(REMOVE_ITEM HSHFIT_CORE_SOURCES ${HSHFIT_IO_SOURCES})
+
 add_library(hshfit_core ${HSHFIT_CORE_SOURCES})
 add_library(hsh::fitter ALIAS hshfit_core)
 target_include_directories(hshfit_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE src ${HDF5_INCLUDE_DIRS})
+  PRIVATE src)
 target_link_libraries(hshfit_core
   PUBLIC hsh::hsh Threads::Threads
-  PRIVATE ${HDF5_C_LIBRARIES} Ceres::ceres OpenSSL::Crypto PkgConfig::OPENBLAS)
+  PRIVATE Ceres::ceres PkgConfig::OPENBLAS)
 target_compile_definitions(hshfit_core PRIVATE HSHFIT_VERSION="${PROJECT_VERSION}")
+
+add_library(hshfit_io ${HSHFIT_IO_SOURCES})
+add_library(hsh::fitter_io ALIAS hshfit_io)
+target_include_directories(hshfit_io PRIVATE src ${HDF5_INCLUDE_DIRS})
+target_link_libraries(hshfit_io
+  PUBLIC hsh::fitter
+  PRIVATE ${HDF5_C_LIBRARIES} OpenSSL::Crypto)
+target_compile_definitions(hshfit_io PRIVATE HSHFIT_VERSION="${PROJECT_VERSION}")
 
 file(GLOB HSHFIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(hshfit ${HSHFIT_CLI_SOURCES})
-target_link_libraries(hshfit PRIVATE hsh::fitter nlohmann_json::nlohmann_json)
+target_link_libraries(hshfit PRIVATE hsh::fitter_io nlohmann_json::nlohmann_json)
 target_compile_definitions(hshfit PRIVATE HSHFIT_VERSION="${PROJECT_VERSION}")

@@ -18,8 +18,11 @@ target_include_directories(hsh PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE src)
 target_link_libraries(hsh PUBLIC Eigen3::Eigen)
-# Eigen's object layout depends on the SIMD flags: users of libhsh must be
-# compiled with the same ones, so -march=native is part of its interface.
+# Eigen's object layout and allocator depend on the SIMD flags: code that
+# shares Eigen objects with libhsh must agree on them. Inside this build every
+# target gets -march=native (HSH_NATIVE); installed, the flag is not passed on
+# (users choose their own), only the alignment that fixes the layout and the
+# allocator (cmake/hshfitInstall.cmake, HSH_EIGEN_ALIGN_DEFINITIONS).
 if(HSH_NATIVE)
-  target_compile_options(hsh PUBLIC -march=native)
+  target_compile_options(hsh PUBLIC $<BUILD_INTERFACE:-march=native>)
 endif()

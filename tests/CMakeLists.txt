@@ -22,8 +22,8 @@ function(hsh_test_binary name dir)
 endfunction()
 
 hsh_test_binary(hsh_tests libhsh hsh::hsh)
-hsh_test_binary(fitter_tests fitter hsh::fitter)
-hsh_test_binary(cli_tests cli hsh::fitter)
+hsh_test_binary(fitter_tests fitter hsh::fitter_io)
+hsh_test_binary(cli_tests cli hsh::fitter_io)
 if(TARGET cli_tests)
   add_dependencies(cli_tests hshfit)
 endif()
@@ -35,3 +35,6 @@ file(GLOB tool_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cmake
 foreach(t ${tool_tests})
   include(${t})
 endforeach()
+
+# Install + find_package from a separate project (cmake/hshfitInstall.cmake).
+include(${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)

@@ -9,6 +9,7 @@ pkgs=(
   libcli11-dev nlohmann-json3-dev libnanoflann-dev libssl-dev
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py
   libopenmpi-dev openmpi-bin jq
+  python3-dev python3-pybind11 pybind11-dev python3-pytest glslang-tools
 )
 missing=()
 for p in "${pkgs[@]}"; do

@@ -23,6 +23,7 @@ void RegisterBasis(CLI::App& app, Runner* run);
 void RegisterFit(CLI::App& app, Runner* run);
 void RegisterEval(CLI::App& app, Runner* run);
 void RegisterReciprocity(CLI::App& app, Runner* run);
+void RegisterExport(CLI::App& app, Runner* run);
 
 // The whole command line as typed (for model provenance).
 const std::string& CommandLine();

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   RegisterFit(app, &run);
   RegisterEval(app, &run);
   RegisterReciprocity(app, &run);
+  RegisterExport(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -13,5 +13,5 @@ file(GLOB HSHFIT_MPI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 # The fit report's JSON is shared with hshfit's CLI.
 add_executable(hshfit-mpi ${HSHFIT_MPI_SOURCES} ${PROJECT_SOURCE_DIR}/fitter/cli/fit_report_json.cpp)
 target_include_directories(hshfit-mpi PRIVATE ${PROJECT_SOURCE_DIR}/fitter/cli)
-target_link_libraries(hshfit-mpi PRIVATE hsh::fitter MPI::MPI_CXX nlohmann_json::nlohmann_json)
+target_link_libraries(hshfit-mpi PRIVATE hsh::fitter_io MPI::MPI_CXX nlohmann_json::nlohmann_json)
 target_compile_definitions(hshfit-mpi PRIVATE HSHFIT_VERSION="${PROJECT_VERSION}")

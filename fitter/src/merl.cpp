@@ -19,18 +19,7 @@ constexpr size_t kHeaderBytes = 3 * sizeof(std::int32_t);
 constexpr size_t kFileBytes = kHeaderBytes + 3 * sizeof(double) * kPlane;
 constexpr const char* kChannels[3] = {"R", "G", "B"};
 
-hsh::HalfDiff CellCentre(int cell) {
-  const int i = cell / (kMerlThetaD * kMerlPhiD);
-  const int j = (cell / kMerlPhiD) % kMerlThetaD;
-  const int k = cell % kMerlPhiD;
-  hsh::HalfDiff hd;
-  const double u = (i + 0.5) / kMerlThetaH;
-  hd.theta_h = hsh::kPi / 2 * u * u;
-  hd.theta_d = (j + 0.5) * (hsh::kPi / 2) / kMerlThetaD;
-  hd.phi_d = (k + 0.5) * hsh::kPi / kMerlPhiD;
-  hd.phi_h = 0;
-  return hd;
-}
+hsh::HalfDiff CellCentre(int cell) { return MerlCellAngles(cell, 0.5); }
 
 int Clamp(int v, int n) { return std::min(std::max(v, 0), n - 1); }
 
@@ -63,6 +52,19 @@ void Store(const std::string& path, int cell, const double* rgb, const std::stri
 }
 
 }  // namespace
+
+hsh::HalfDiff MerlCellAngles(int cell, double at) {
+  const int i = cell / (kMerlThetaD * kMerlPhiD);
+  const int j = (cell / kMerlPhiD) % kMerlThetaD;
+  const int k = cell % kMerlPhiD;
+  hsh::HalfDiff hd;
+  const double u = (i + at) / kMerlThetaH;
+  hd.theta_h = hsh::kPi / 2 * u * u;
+  hd.theta_d = (j + at) * (hsh::kPi / 2) / kMerlThetaD;
+  hd.phi_d = (k + at) * hsh::kPi / kMerlPhiD;
+  hd.phi_h = 0;
+  return hd;
+}
 
 int MerlCell(const hsh::Direction& in, const hsh::Direction& out) {
   const hsh::HalfDiff hd = hsh::ToHalfDiff(in, out);
@@ -167,6 +169,21 @@ void WriteMerl(const std::string& path, const MerlFunction& fn) {
   for (Eigen::Index s = 0; s < x.size(); ++s) {
     const std::array<double, 3> rgb = fn(x.in(s), x.out(s));
     Store(path, cells[s], rgb.data(), CellName(cells[s]), &planes);
+  }
+  WriteFileAtomically(path, Encode(planes));
+}
+
+void WriteMerlTable(const std::string& path, const std::vector<double>& brdf) {
+  if (brdf.size() != 3 * static_cast<size_t>(kPlane))
+    throw hsh::Error(path + ": a MERL table needs 3 x " + std::to_string(kPlane) + " values, got " +
+                     std::to_string(brdf.size()));
+  std::vector<double> planes(brdf.size());
+  for (size_t v = 0; v < brdf.size(); ++v) {
+    const int c = static_cast<int>(v / kPlane), cell = static_cast<int>(v % kPlane);
+    if (!std::isfinite(brdf[v]))
+      throw hsh::Error(path + ": " + CellName(cell) + ", channel " + kChannels[c] +
+                       ": value is not finite");
+    planes[v] = brdf[v] / kMerlScale[c];
   }
   WriteFileAtomically(path, Encode(planes));
 }

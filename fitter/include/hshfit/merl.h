@@ -21,6 +21,7 @@
 #include <string>
 
 #include "hsh/direction.h"
+#include "hsh/halfdiff.h"
 #include "hshfit/measurements.h"
 
 namespace hshfit {
@@ -41,6 +42,12 @@ Measurements ReadMerl(const std::string& path);
 // i * 90 * 180 + j * 180 + k.
 hsh::DirectionPairs MerlCellCentres(std::vector<int>* cells = nullptr);
 
+// The angles of cell i * 90 * 180 + j * 180 + k at fraction `at` of its
+// extent in each index: theta_h = (pi/2) ((i + at) / 90)^2, theta_d = (j + at)
+// (pi/2) / 90, phi_d = (k + at) pi / 180, phi_h = 0. at = 0.5: the centre;
+// at = 0: the start, where MERL's reader's floor index begins the cell.
+hsh::HalfDiff MerlCellAngles(int cell, double at);
+
 // The cell number of a direction pair (MERL's index functions).
 int MerlCell(const hsh::Direction& in, const hsh::Direction& out);
 
@@ -51,6 +58,12 @@ using MerlFunction = std::function<std::array<double, 3>(const hsh::Direction& i
 // Writes `f` evaluated at every valid cell centre (other cells -1),
 // atomically. Throws if `f` returns a negative or non-finite value.
 void WriteMerl(const std::string& path, const MerlFunction& f);
+
+// Writes a whole table of BRDF values (sr^-1): planes R, G, B of kMerlCells
+// values each in cell order, stored divided by kMerlScale, atomically. Throws
+// on a wrong size or a non-finite value (negative values are stored as given:
+// MERL's mark of an invalid cell).
+void WriteMerlTable(const std::string& path, const std::vector<double>& brdf);
 
 // Writes measurements with channels R, G, B (BRDF values, see
 // Measurements::BrdfValues): each sample fills the cell containing its

@@ -1,0 +1,33 @@
+# The Python module `hshfit` (issue 18, CONVENTIONS 8), with pybind11 from
+# Debian (python3-pybind11) for Debian's python3 (which has numpy). Installed
+# into P/lib/python3/dist-packages: PYTHONPATH=P/lib/python3/dist-packages.
+# The module is a shared object linking the static libraries, so they are
+# built position-independent when it is on (HSH_BUILD_PYTHON).
+set(HSH_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python interpreter the module is built for")
+set(Python_EXECUTABLE ${HSH_PYTHON})
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.6 CONFIG QUIET)
+if(NOT pybind11_FOUND)
+  message(STATUS "pybind11 not found (Debian python3-pybind11): the Python module is not built")
+  return()
+endif()
+find_package(nlohmann_json REQUIRED)
+set_target_properties(hsh hshfit_core hshfit_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# fit_report_json.cpp (the `fit --json` object) is compiled in, as hshfit-mpi does.
+pybind11_add_module(hshfit_python MODULE hshfit_module.cpp ${PROJECT_SOURCE_DIR}/fitter/cli/fit_report_json.cpp)
+set_target_properties(hshfit_python PROPERTIES OUTPUT_NAME hshfit)
+target_include_directories(hshfit_python PRIVATE ${PROJECT_SOURCE_DIR}/fitter/cli)
+target_link_libraries(hshfit_python PRIVATE hsh::fitter_io nlohmann_json::nlohmann_json)
+target_compile_definitions(hshfit_python PRIVATE HSHFIT_VERSION="${PROJECT_VERSION}")
+
+set(HSH_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING "Python module install directory (relative to the prefix)")
+install(TARGETS hshfit_python LIBRARY DESTINATION ${HSH_PYTHON_INSTALL_DIR})
+
+if(HSH_BUILD_TESTS)
+  # pytest (python3-pytest) under ctest: the module against the CLI.
+  add_test(NAME python.hshfit
+    COMMAND ${HSH_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(python.hshfit PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:hshfit_python>;HSHFIT_BINARY=$<TARGET_FILE:hshfit>")
+endif()

@@ -114,6 +114,24 @@ constexpr double kMerlTol = 1e-12;
 // two conversions (the library accepts theta <= pi/2 + 1e-9).
 constexpr double kHorizonBand = 1e-8;
 
+// Half/difference families are discontinuous at theta_h = 0 (basis.h: phi_h
+// is undefined there and phi_d jumps with it), and a direction pair at
+// theta_h = 0 carries phi_h only as rounding noise: cells i = 0 hold
+// whichever side that noise picks, so they are not compared for them.
+bool DefinedAtNormalHalfVector(hsh::Family f) {
+  return f != hsh::Family::kHalfDiffHsh && f != hsh::Family::kHalfDiffHshAniso;
+}
+
+// And near theta_h = 0 the same noise moves phi_h (so phi_d) by ~1e-16 /
+// sin(theta_h) (halfdiff.h): at i = 1 (theta_h = 1.9e-4) ~5e-13 rad, times
+// |df/dphi_d| <= ~q_max |f|. Allowed: 1e-13 / sin(theta_h) of the largest |f|
+// (5e-10 at i = 1, 3e-12 at i = 10), still far below a one-cell shift.
+double PhiHTolerance(hsh::Family f, int cell, double scale) {
+  if (DefinedAtNormalHalfVector(f)) return 0.0;
+  const double u = static_cast<double>(cell / (kTd * kPd)) / kTh;
+  return 1e-13 * scale / std::sin(kPi / 2 * u * u);
+}
+
 void CheckMerl(const Model& model, int stride) {
   ScratchDir dir;
   const std::string path = dir / "model.binary";
@@ -142,6 +160,7 @@ void CheckMerl(const Model& model, int stride) {
       continue;
     }
     if (cell % stride) continue;
+    if (cell < kTd * kPd && !DefinedAtNormalHalfVector(model.family)) continue;
     above.push_back(cell);
     ins.push_back(a);
     outs.push_back(b);
@@ -151,19 +170,23 @@ void CheckMerl(const Model& model, int stride) {
   x.resize(static_cast<Eigen::Index>(above.size()));
   for (size_t k = 0; k < above.size(); ++k) x.set(static_cast<Eigen::Index>(k), ins[k], outs[k]);
   const Eigen::MatrixXd expected = PredictBrdf(model, x);
-  const double tol = kMerlTol * expected.cwiseAbs().maxCoeff();
+  const double scale = expected.cwiseAbs().maxCoeff();
+  const double tol = kMerlTol * scale;
   long long negative = 0;
   for (size_t k = 0; k < above.size(); ++k) {
     for (int c = 0; c < 3; ++c) {
       const double e = expected(static_cast<Eigen::Index>(k), model.n_channels() == 1 ? 0 : c);
       negative += e < 0;
       const double got = f.data[static_cast<size_t>(c) * kCells + above[k]] * kScale[c];
-      ASSERT_NEAR(got, std::max(e, 0.0), tol) << "cell " << above[k] << " channel " << c;
+      ASSERT_NEAR(got, std::max(e, 0.0), tol + PhiHTolerance(model.family, above[k], scale))
+          << "cell " << above[k] << " channel " << c;
     }
   }
   // Sampled cells with negative f are a subset of the clamped ones.
   EXPECT_LE(negative, s.n_clamped);
-  if (negative > 0) EXPECT_GT(s.n_clamped, 0);
+  if (negative > 0) {
+    EXPECT_GT(s.n_clamped, 0);
+  }
 
   // The reference reader's lookup of a point inside each sampled cell lands
   // on that cell: the layout is the one MERL's reader expects.

@@ -47,6 +47,8 @@ foreach(t hsh hshfit_core hshfit_io)
   target_include_directories(${t} INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 endforeach()
 set_target_properties(hsh PROPERTIES EXPORT_NAME hsh)
+set_target_properties(hshfit_core PROPERTIES EXPORT_NAME fitter)
+set_target_properties(hshfit_io PROPERTIES EXPORT_NAME io)
 
 install(TARGETS hsh hshfit_core hshfit_io EXPORT hshfitTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

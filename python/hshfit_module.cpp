@@ -27,6 +27,7 @@
 #include "hshfit/model_file.h"
 #include "hshfit/model_selection.h"
 #include "hshfit/reciprocity.h"
+#include "hshfit/selected_fit.h"
 
 namespace py = pybind11;
 
@@ -152,18 +153,7 @@ PyModel PyFit(const InArray& ti, const InArray& pi, const InArray& to, const InA
     py::gil_scoped_release release;
     if (autoselect) {
       const AutoReport ar = SelectModel(data, a);
-      f.family = ar.chosen.family;
-      f.order = ar.chosen.order;
-      f.target = ar.chosen.target;
-      f.regulariser = Regulariser::kSmoothness;
-      f.lambda_rule = LambdaRule::kFixed;
-      f.lambda = ar.chosen.lambda;
-      f.fold_kind = ar.fold_kind;
-      f.folds = ar.n_folds;
-      f.validate = true;
-      if (ar.chosen.n_coefficients > 1 && f.solver.solver == Solver::kQr) f.solver.solver = Solver::kCod;
-      f.validation_fold = ar.fold;
-      if (ar.pruning.n_after < ar.pruning.n_before) f.columns = ar.pruning.kept;
+      ApplySelection(ar, &f);
     }
     FitReport r = Fit(data, f);
     r.model.strings["software_version"] = "hshfit " HSHFIT_VERSION " (python)";

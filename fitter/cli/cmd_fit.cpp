@@ -19,6 +19,7 @@
 #include "hshfit/fit.h"
 #include "hshfit/model_file.h"
 #include "hshfit/model_selection.h"
+#include "hshfit/selected_fit.h"
 #include "progress_bar.h"
 
 namespace hshfit::cli {
@@ -164,21 +165,8 @@ int RunFit(const FitCliOptions& o) {
     bar.Update("model selection", 0.0);
     ar = SelectModel(data, a);
     bar.Update("model selection", 1.0);
-    f.family = ar.chosen.family;
-    f.order = ar.chosen.order;
-    f.target = ar.chosen.target;
-    f.regulariser = Regulariser::kSmoothness;
-    f.lambda_rule = LambdaRule::kFixed;
-    f.lambda = ar.chosen.lambda;
-    f.fold_kind = ar.fold_kind;
-    f.folds = ar.n_folds;
-    f.validate = true;
-    if (ar.chosen.n_coefficients > 1 && f.solver.solver == Solver::kQr) f.solver.solver = Solver::kCod;
+    ApplySelection(ar, &f);
     AutoJson(ar, &jauto, &hauto);
-  }
-  if (o.autoselect) {
-    f.validation_fold = ar.fold;  // held-out errors over the selection's own folds
-    if (ar.pruning.n_after < ar.pruning.n_before) f.columns = ar.pruning.kept;
   }
   FitReport r = Fit(data, f);
   bar.Clear();

@@ -24,10 +24,4 @@ target_compile_definitions(hshfit_python PRIVATE HSHFIT_VERSION="${PROJECT_VERSI
 set(HSH_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING "Python module install directory (relative to the prefix)")
 install(TARGETS hshfit_python LIBRARY DESTINATION ${HSH_PYTHON_INSTALL_DIR})
 
-if(HSH_BUILD_TESTS)
-  # pytest (python3-pytest) under ctest: the module against the CLI.
-  add_test(NAME python.hshfit
-    COMMAND ${HSH_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
-  set_tests_properties(python.hshfit PROPERTIES TIMEOUT 300
-    ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:hshfit_python>;HSHFIT_BINARY=$<TARGET_FILE:hshfit>")
-endif()
+# Its pytest suite (tests/python) is registered in tests/CMakeLists.txt (ctest python.hshfit).

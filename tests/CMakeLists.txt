@@ -38,3 +38,11 @@ endforeach()
 
 # Install + find_package from a separate project (cmake/hshfitInstall.cmake).
 include(${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
+
+# The Python module (python/): pytest (python3-pytest) against the CLI.
+if(TARGET hshfit_python)
+  add_test(NAME python.hshfit
+    COMMAND ${HSH_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.hshfit PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:hshfit_python>;HSHFIT_BINARY=$<TARGET_FILE:hshfit>")
+endif()

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   RegisterFit(app, &run);
   RegisterEval(app, &run);
   RegisterReciprocity(app, &run);
+  RegisterExport(app, &run);
   if (argc > 1 && argv[1][0] != '-') {
     // CLI11 would say "A subcommand is required" for a misspelt one.
     std::string names;

@@ -31,6 +31,9 @@ constexpr double kRankThreshold = 1e-7;
 // Largest design (S x P doubles, 1.6 GB) held for the dense solvers: above
 // it, qr runs as tsqr (the same Householder QR, blocked over streamed rows).
 constexpr double kMaxHeldDesign = 2e8;
+// The default solver `auto` runs the normal equations up to this condition
+// (ChooseSolver states the rule and why).
+constexpr double kMaxNormalEquationsCondition = 1e4;
 
 using internal::Format;
 
@@ -148,6 +151,9 @@ FitSums AccumulateSums(const FitProblem& p, const hsh::Basis& basis, Solver solv
 // sums alone.
 struct SampleHooks {
   std::function<Solution(const Eigen::VectorXd& penalty, const SolverOptions&)> dense_solve;
+  // The tsqr R factor of the basis alone over the samples (a second pass,
+  // when the default solver finds the normal equations unsafe).
+  std::function<FitSums()> stream_qr;
   std::function<CvCurve(const Eigen::VectorXd& R, const std::vector<double>& abs_grid, int* n_folds)> cross_validate;
 };
 
@@ -181,7 +187,7 @@ void WarnAboutSize(Eigen::Index S, int P, Solver asked, Solver runs, FitReport* 
   if (S < P)
     rep->warnings.push_back(std::to_string(S) + " samples for " + std::to_string(P) +
                             " coefficients: the data cannot determine the model without regularisation");
-  if (runs != asked)
+  if (runs != asked && asked != Solver::kAuto)
     rep->warnings.push_back("solver " + ToString(asked) + " ran as " + ToString(runs) + " (the " + std::to_string(S) +
                             " x " + std::to_string(P) + " design is not held in memory)");
 }
@@ -241,18 +247,79 @@ void WarnAboutConditioning(int P, FitReport* rep) {
   }
 }
 
-// The coefficients from the solver that runs: normal equations, the tsqr R
-// factor, or a dense solver of the held design.
+// The solver that runs and why (FitReport::solver_reason). For the default
+// `auto` (whose sums are the streamed normal equations, FitSolver), decided
+// from the Gram eigenvalues of AnalyseConditioning, `ev`:
+//   kappa = sqrt((ev_max + max_j pen_j) / (ev_min + min_j pen_j)),
+// a bound (Weyl) on the condition of the penalised design [A; D^1/2] that
+// QR would factor, and then
+//   kappa <= 1e4 (kMaxNormalEquationsCondition): llt on the streamed Gram;
+//   1e4 < kappa <= 1e7 = 1/kRankThreshold: tsqr (streamed Householder QR);
+//   kappa > 1e7 (rank below P at the reported rank's threshold): cod of the
+//     tsqr R factor (A = Q R: the same singular values and minimum-norm
+//     solution as cod of A, rank threshold rcond).
+// Why: the normal equations square the condition. Their coefficients differ
+// from QR's by ~ eps kappa^2 relative where QR's own error is ~ eps kappa
+// (Higham, Accuracy and Stability of Numerical Algorithms, 2nd ed., 19-20),
+// so up to kappa = 1e4 they agree with qr to ~ 2e-8, far below the
+// coefficients' statistical error on measured data and invisible in the
+// residual (its change is quadratic in the coefficient change); beyond it,
+// or where the Gram eigenvalues no longer resolve sigma_min (~1e-8 sigma_max),
+// QR accuracy is needed. Without the samples (a fit from sums) the normal
+// equations are kept, with a warning, since a second pass is not possible.
+Solver ChooseSolver(const FitSums& sums, const Eigen::VectorXd& ev, const Eigen::VectorXd& penalty,
+                    const FitOptions& options, const SampleHooks& hooks, FitReport* rep) {
+  const Solver asked = options.solver.solver;
+  if (asked != Solver::kAuto) {
+    rep->solver_reason = sums.solver == asked ? "as asked"
+                                              : "asked for " + ToString(asked) + ", ran as " + ToString(sums.solver) +
+                                                    " (the design is too big to hold)";
+    return sums.solver;
+  }
+  HSH_CHECK(UsesNormalEquations(sums.solver), "auto solver: the sums must be normal equations");
+  const double pmax = penalty.size() ? penalty.maxCoeff() : 0.0, pmin = penalty.size() ? penalty.minCoeff() : 0.0;
+  const double lo = std::max(ev.minCoeff(), 0.0) + pmin;
+  const double kappa = lo > 0 ? std::sqrt((ev.maxCoeff() + pmax) / lo) : std::numeric_limits<double>::infinity();
+  const std::string cond = "condition " + Format(kappa) + (pmax > 0 ? " (penalised)" : "");
+  if (kappa <= kMaxNormalEquationsCondition) {
+    rep->solver_reason = "auto: " + cond + " <= " + Format(kMaxNormalEquationsCondition) +
+                         ": normal equations (llt), within ~eps cond^2 of qr";
+    return sums.solver;
+  }
+  const bool rank_deficient = !(kappa <= 1.0 / kRankThreshold);
+  const Solver want = rank_deficient ? Solver::kCod : Solver::kTsqr;
+  if (!hooks.stream_qr) {
+    rep->solver_reason = "auto: " + cond + " needs " + ToString(want) + ", but the samples are not here";
+    rep->warnings.push_back("auto solver: " + cond + " > " + Format(kMaxNormalEquationsCondition) +
+                            ", normal equations kept (a fit from sums cannot re-read the samples): coefficients may "
+                            "lose ~eps cond^2; use --solver tsqr");
+    return sums.solver;
+  }
+  rep->solver_reason = rank_deficient ? "auto: " + cond + " > " + Format(1.0 / kRankThreshold) +
+                                            " (rank deficient): cod of the streamed tsqr R factor (minimum norm)"
+                                      : "auto: " + cond + " > " + Format(kMaxNormalEquationsCondition) +
+                                            ": tsqr (normal equations would lose ~eps cond^2)";
+  return want;
+}
+
+// The coefficients from the solver that runs (`runs`): normal equations, the
+// tsqr R factor (solved by back substitution, or cod of R for the auto
+// rule), or a dense solver of the held design.
 Solution SolveCoefficients(const FitSums& sums, const NormalEquations& ne, int P, const Eigen::VectorXd& penalty,
-                           const FitOptions& options, const SampleHooks& hooks, FitReport* rep) {
-  const Solver solver = sums.solver;
+                           Solver runs, const FitOptions& options, const SampleHooks& hooks, FitReport* rep) {
+  const Solver solver = runs;
   SolverOptions solver_options = options.solver;
   solver_options.solver = solver;
-  const bool dense = solver != Solver::kTsqr && !UsesNormalEquations(solver);
+  const bool dense = sums.solver != Solver::kTsqr && !UsesNormalEquations(solver);
   if (dense && !hooks.dense_solve)
     throw hsh::Error("fit: solver " + ToString(solver) + " needs the design in one process (use llt, ldlt or tsqr)");
   const auto ts = Clock::now();
-  Solution sol = solver == Solver::kTsqr           ? TsqrSolve(sums.tsqr, P, penalty)
+  auto cod_of_r = [&] {
+    const Eigen::Index K = sums.tsqr.n_columns, C = sums.tsqr.R.cols() - K;
+    const Eigen::MatrixXd R11 = sums.tsqr.R.topLeftCorner(P, P).triangularView<Eigen::Upper>();
+    return SolveLeastSquares(R11, sums.tsqr.R.block(0, K, P, C), penalty, solver_options);
+  };
+  Solution sol = sums.solver == Solver::kTsqr ? (solver == Solver::kCod ? cod_of_r() : TsqrSolve(sums.tsqr, P, penalty))
                  : UsesNormalEquations(solver) ? SolveNormalEquations(ne.G, ne.B, penalty, solver)
                                                : hooks.dense_solve(penalty, solver_options);
   rep->time_solve_s = Seconds(ts);
@@ -392,14 +459,20 @@ FitReport Solve(const FitSums& sums, const FitOptions& options, const std::vecto
   WarnAboutConditioning(P, &rep);
 
   progress("solving", 0.0);
-  Solution sol = SolveCoefficients(sums, ne, P, penalty, options, hooks, &rep);
+  const Solver runs = ChooseSolver(sums, eigG.values, penalty, options, hooks, &rep);
+  FitSums qr_sums;
+  const auto tq = Clock::now();
+  if (runs != sums.solver) qr_sums = hooks.stream_qr();
+  const double time_stream_qr = Seconds(tq);
+  Solution sol = SolveCoefficients(runs != sums.solver ? qr_sums : sums, ne, P, penalty, runs, options, hooks, &rep);
+  rep.time_solve_s += time_stream_qr;  // the second pass over the samples is part of this solver's solve
   progress("solving", 1.0);
 
   ComputeCoefficientStatistics(ne, eigG, penalty, options.covariance && P <= kMaxCovarianceSize, &rep);
   const ResidualSums res = residuals(sol.coefficients);
   HSH_CHECK(res.rss.size() == C && static_cast<int>(res.errors.size()) == C, "residual sums: one per channel");
   rep.residual_energy_fraction = res.rss.sum() / std::max(ne.yy.sum(), 1e-300);
-  RecordModel(options, *basis, sums.solver, channels, weighted, std::move(sol.coefficients), res, &rep);
+  RecordModel(options, *basis, runs, channels, weighted, std::move(sol.coefficients), res, &rep);
 
   if (Pc > 0) {
     progress("complement check", 0.0);
@@ -418,6 +491,7 @@ Eigen::VectorXd FitRowWeights(const Measurements& data, const FitOptions& option
 
 Solver FitSolver(const FitOptions& options, Eigen::Index S, bool streaming) {
   Solver solver = options.solver.solver;
+  if (solver == Solver::kAuto) solver = Solver::kLlt;  // the Gram first; ChooseSolver may switch
   const double P = options.columns.empty() ? hsh::BasisSize(options.family, options.order, hsh::Part::kReciprocal)
                                             : double(options.columns.size());
   if (solver == Solver::kQr && double(S) * P > kMaxHeldDesign) solver = Solver::kTsqr;
@@ -507,6 +581,7 @@ void FinishFitReport(FitReport* report, const FitOptions& options, const Physica
   }
   m.strings["regulariser"] = ToString(options.regulariser);
   m.strings["lambda_rule"] = rep.lambda_rule;
+  if (!rep.solver_reason.empty()) m.strings["solver_reason"] = rep.solver_reason;
   if (options.solver.loss != Loss::kNone) m.strings["loss"] = ToString(options.solver.loss);
   std::string warn;
   for (const auto& s : rep.warnings) warn += (warn.empty() ? "" : "; ") + s;
@@ -630,6 +705,13 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
   SampleHooks hooks;
   hooks.dense_solve = [&](const Eigen::VectorXd& penalty, const SolverOptions& so) {
     return SolveLeastSquares(design.A, problem.Yw, penalty, so);
+  };
+  hooks.stream_qr = [&] {
+    FitSums s;
+    s.solver = Solver::kTsqr;
+    s.tsqr = TsqrFactorise({basis.get()}, data.x, problem.Y, problem.w);
+    s.ne.n_samples = data.size();
+    return s;
   };
   hooks.cross_validate = [&](const Eigen::VectorXd& R, const std::vector<double>& abs_grid, int* n_folds) {
     *n_folds = problem.n_folds;

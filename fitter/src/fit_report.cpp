@@ -62,6 +62,7 @@ std::string FitReport::FullReport() const {
     << channels.size() << " channel(s) from " << n_samples << " samples, solver " << m.solver << ", lambda "
     << lambda << " (" << lambda_rule << ", " << Attribute(m, "regulariser") << ")\n";
   h << "  condition " << condition << ", rank " << rank << " of " << m.n_coefficients() << ", dof " << dof << "\n";
+  if (!solver_reason.empty()) h << "  solver " << m.solver << ": " << solver_reason << "\n";
   for (size_t c = 0; c < validation.size(); ++c)
     h << "  " << channels[c].name << ": held-out (" << validation_folds << ") rms " << validation[c].rms
       << ", nrmse " << validation[c].nrmse << ", rel_rms " << validation[c].rel_rms << "\n";

@@ -23,6 +23,7 @@ nlohmann::json FitReportJson(const FitReport& r) {
   const auto reg = m.strings.find("regulariser");
   j["regulariser"] = reg == m.strings.end() ? std::string() : reg->second;
   j["solver"] = m.solver;
+  j["solver_reason"] = r.solver_reason;
   j["target"] = ToString(m.target);
   j["status"] = ToString(r.status);
   j["condition"] = r.condition;

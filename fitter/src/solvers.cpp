@@ -13,6 +13,7 @@ namespace hshfit {
 namespace {
 
 constexpr internal::EnumName<Solver> kSolvers[] = {
+    {Solver::kAuto, "auto"},
     {Solver::kQr, "qr"},
     {Solver::kColPivQr, "colpiv-qr"},
     {Solver::kCod, "cod"},
@@ -176,6 +177,15 @@ Solution SolveLeastSquares(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y,
       return internal::SolveWithCeres(A, Y, penalty, options);
     case Solver::kLsqr:
       return internal::SolveWithLsqr(A, Y, penalty, options);
+    case Solver::kAuto: {
+      // Fit() chooses from the conditioning before it holds anything (fit.cpp,
+      // ChooseSolver); a caller holding the design gets the rank-revealing cod.
+      SolverOptions cod = options;
+      cod.solver = Solver::kCod;
+      Solution sol = SolveLeastSquares(A, Y, penalty, cod);
+      sol.message = "auto: cod on the held design";
+      return sol;
+    }
   }
   throw hsh::PreconditionError("unknown solver");
 }

@@ -75,7 +75,7 @@ TEST(FitReport, SummariesAndJsonReadTheSameFields) {
   o.validate = true;
   const FitReport r = Fit(CookTorrance(3000, 4), o);
   const std::string brief = r.BriefReport();
-  EXPECT_NE(brief.find("isotropic-hsh order 3: 20 coefficients x 1 channel(s) from 3000 samples, solver qr"),
+  EXPECT_NE(brief.find("isotropic-hsh order 3: 20 coefficients x 1 channel(s) from 3000 samples, solver llt"),
             std::string::npos)
       << brief;
   const std::string full = r.FullReport();
@@ -86,7 +86,9 @@ TEST(FitReport, SummariesAndJsonReadTheSameFields) {
   EXPECT_EQ(j["basis"], "isotropic-hsh");
   EXPECT_EQ(j["order"], 3);
   EXPECT_EQ(j["n_coefficients"], 20);
-  EXPECT_EQ(j["solver"], "qr");
+  EXPECT_EQ(j["solver"], "llt");  // the default auto on a well-conditioned design
+  EXPECT_EQ(j["solver_reason"], r.solver_reason);
+  EXPECT_NE(full.find("solver llt: auto: condition"), std::string::npos) << full;
   EXPECT_EQ(j["regulariser"], "ridge");
   // One mean over channels: the JSON, the model attributes and MeanTrain agree exactly.
   EXPECT_EQ(j["train"]["rel_rms"].get<double>(), r.MeanTrain().rel_rms);

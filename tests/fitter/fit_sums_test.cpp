@@ -14,6 +14,7 @@
 #include "hsh/error.h"
 #include "hshfit/measurement_file.h"
 #include "hshfit/physical_checks.h"
+#include "hshfit/sampling.h"
 #include "io_test_util.h"
 
 namespace hshfit {
@@ -118,6 +119,26 @@ TEST(FitSums, RefusesWhatNeedsTheSamples) {
   EXPECT_THROW(SolveFitSums(sums, o, data.channels, true,
                             [&](const Eigen::MatrixXd& c) { return FitResiduals(data, o, c); }),
                hsh::Error);
+}
+
+TEST(FitSums, AutoStreamsNormalEquationsAndWarnsWhenItCannotSwitch) {
+  FitOptions o;
+  o.order = 4;
+  o.physical_checks = false;
+  EXPECT_EQ(FitSolver(o, 1000, true), Solver::kLlt);  // auto accumulates the Gram first
+  // The holed grid at order 4: condition 6.4e5 (docs/STABILITY.md), where
+  // the rule asks for tsqr; a fit from sums cannot re-read the samples.
+  Measurements data;
+  data.x = Sample(Sampling::kHoled, SamplingOptions{});
+  data.value = Eigen::MatrixXd::Constant(data.x.size(), 1, 0.3);
+  data.channels = {"value"};
+  const FitSums sums = AccumulateFitSums(data, o, FitSolver(o, data.size(), true));
+  const FitReport r = SolveFitSums(sums, o, data.channels, false,
+                                   [&](const Eigen::MatrixXd& c) { return FitResiduals(data, o, c); });
+  EXPECT_GT(r.condition, 1e4);
+  EXPECT_EQ(r.model.solver, "llt");
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings.front().find("auto solver"), std::string::npos) << r.warnings.front();
 }
 
 TEST(FitSums, ErrorSumsInPartsEqualMeasureErrors) {

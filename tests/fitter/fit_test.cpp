@@ -214,6 +214,76 @@ TEST(Fit, RankDeficientDesignIsReportedAndRegularisationStaysBounded) {
 // by the few samples nearest grazing (CONVENTIONS 5: the BRDF is not square
 // integrable) and varies from 0.92 to 0.99 across seeds; the theta < 80
 // degree number is the informative one.
+// --- The default solver (auto): ChooseSolver's rule in fit.cpp ---
+
+constexpr double kEps = 2.220446049250313e-16;
+
+double RelativeDifference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / b.norm(); }
+
+TEST(Fit, DefaultSolverIsAutoAndRunsNormalEquationsWhenWellConditioned) {
+  EXPECT_EQ(FitOptions().solver.solver, Solver::kAuto);
+  // Noisy Cook-Torrance (a non-zero residual), isotropic-hsh order 6 on
+  // 3000 uniform pairs: condition ~ 10.
+  const auto ct = MakeAnalyticBrdf("cook-torrance", {});
+  const Measurements m = Synthetic(*ct, testing::UniformPairs(3000, 21), 0.01, 22);
+  const FitReport def = Fit(m, Options(hsh::Family::kIsotropicHsh, 6, Solver::kAuto));
+  const FitReport qr = Fit(m, Options(hsh::Family::kIsotropicHsh, 6, Solver::kQr));
+  EXPECT_EQ(def.model.solver, "llt");
+  EXPECT_NE(def.solver_reason.find("auto: condition"), std::string::npos) << def.solver_reason;
+  EXPECT_EQ(def.model.strings.at("solver_reason"), def.solver_reason);
+  ASSERT_LE(def.condition, 1e4);
+  // Cholesky of the normal equations: forward error <= ~P eps kappa^2
+  // (Higham, ch. 20, kappa^2 = cond(A^T A)); QR's own error is a smaller
+  // eps kappa (+ the same kappa^2 residual term): the difference is bounded
+  // by the normal equations' bound.
+  const double P = def.model.n_coefficients();
+  EXPECT_LT(RelativeDifference(def.model.coefficients, qr.model.coefficients), P * kEps * std::pow(def.condition, 2))
+      << "condition " << def.condition;
+  // The residual is stationary at the solution: its change is quadratic in
+  // the coefficient change (~1e-28 here), so rounding of the nrmse (1e-12).
+  EXPECT_NEAR(def.channels[0].train.nrmse, qr.channels[0].train.nrmse, 1e-12);
+  EXPECT_EQ(def.status, FitStatus::kOk) << def.message;  // choosing llt is not a warning
+}
+
+TEST(Fit, DefaultSolverSwitchesToTsqrWhenIllConditioned) {
+  // The holed grid (theta <= 60 deg, beam hole) at isotropic-hsh order 4:
+  // condition 6.4e5 (docs/STABILITY.md), between 1e4 and 1e7.
+  const auto basis = hsh::MakeBasis(hsh::Family::kIsotropicHsh, 4);
+  Eigen::MatrixXd c(basis->size(), 1);
+  for (int j = 0; j < basis->size(); ++j) c(j, 0) = std::cos(0.5 + j);
+  const Measurements m = testing::FromCoefficients(*basis, Sample(Sampling::kHoled, SamplingOptions{}), c);
+  const FitReport def = Fit(m, Options(hsh::Family::kIsotropicHsh, 4, Solver::kAuto));
+  const FitReport qr = Fit(m, Options(hsh::Family::kIsotropicHsh, 4, Solver::kQr));
+  ASSERT_GT(def.condition, 1e4);
+  ASSERT_LT(def.condition, 1e7);
+  EXPECT_EQ(def.model.solver, "tsqr");
+  EXPECT_NE(def.solver_reason.find("tsqr"), std::string::npos) << def.solver_reason;
+  // Exact in-span data (zero residual): both Householder QRs are backward
+  // stable with forward error <= ~P eps kappa (Higham, ch. 19).
+  const double P = basis->size();
+  EXPECT_LT(RelativeDifference(def.model.coefficients, qr.model.coefficients), P * kEps * def.condition);
+  EXPECT_LT(RelativeDifference(def.model.coefficients, c), P * kEps * def.condition);
+}
+
+TEST(Fit, DefaultSolverSwitchesToCodWhenRankDeficient) {
+  // The in-plane grid (phi_o in {0, pi}) cannot separate cos(m dphi) for
+  // different m: isotropic-hsh order 4 has rank 25 of 35 there.
+  const auto on = MakeAnalyticBrdf("oren-nayar", {{"sigma", 0.3}, {"rho", 0.6}});
+  const Measurements m = Synthetic(*on, Sample(Sampling::kInPlane, SamplingOptions{}), 0, 0);
+  const FitReport def = Fit(m, Options(hsh::Family::kIsotropicHsh, 4, Solver::kAuto));
+  const FitReport cod = Fit(m, Options(hsh::Family::kIsotropicHsh, 4, Solver::kCod));
+  EXPECT_LT(def.rank, 35);
+  EXPECT_EQ(def.model.solver, "cod");
+  EXPECT_NE(def.solver_reason.find("rank deficient"), std::string::npos) << def.solver_reason;
+  EXPECT_EQ(def.solver_rank, cod.solver_rank);  // cod of R and of A see the same singular values
+  EXPECT_EQ(def.status, FitStatus::kWarnings);  // never silently: the rank-deficiency warning
+  // Both are the minimum-norm least-squares solution with the same rank
+  // threshold; on the kept subspace (condition <= 1/rcond... in practice
+  // ~1e3 here) backward-stable QRs agree to ~P eps kappa_kept ~ 1e-11:
+  // allow 1e-9.
+  EXPECT_LT(RelativeDifference(def.model.coefficients, cod.model.coefficients), 1e-9);
+}
+
 TEST(Fit, CookTorranceAccuracyByOrderMatchesTheDocs) {
   const auto ct = MakeAnalyticBrdf("cook-torrance");
   SamplingOptions tr, te;

@@ -88,6 +88,7 @@ struct FitReport {
   double condition = 0;       // 2-norm condition of the weighted design (from Gram eigenvalues)
   int rank = 0;               // numerical rank (singular values > 1e-7 sigma_max)
   int solver_rank = -1;       // from the rank-revealing solver, if any
+  std::string solver_reason;  // why the solver that ran (model.solver) did: the auto rule, or as asked
   double dof = 0;             // trace of the hat matrix
   double lambda = 0;
   std::string lambda_rule;

@@ -16,6 +16,8 @@
 namespace hshfit {
 
 enum class Solver {
+  kAuto,         // "auto" (the default): Fit() runs the streamed normal equations when the
+                 // design's condition allows, else tsqr or cod; the rule is ChooseSolver in fit.cpp
   kQr,           // "qr": Householder QR of the augmented matrix
   kColPivQr,     // "colpiv-qr": column-pivoting QR (rank revealing)
   kCod,          // "cod": complete orthogonal decomposition (minimum norm)
@@ -41,7 +43,7 @@ std::string ToString(Loss l);
 Loss LossFromString(const std::string& name);
 
 struct SolverOptions {
-  Solver solver = Solver::kQr;
+  Solver solver = Solver::kAuto;
   double rcond = 1e-12;       // SVD truncation / rank threshold, relative to sigma_max
   Loss loss = Loss::kNone;
   double loss_scale = 0.0;    // residual scale of the robust loss (0: 1.4826 * MAD of LS residuals)

@@ -55,9 +55,10 @@ FitOptions CandidateFitOptions(const Candidate& c, FitOptions base) {
   base.lambda_rule = LambdaRule::kFixed;
   base.lambda = c.lambda;
   base.columns.clear();
-  // The default Householder QR has no rank threshold, and a smooth model of
-  // scattered data may be rank deficient without its penalty (lambda = 0 is
-  // on the selection's grid): the rank-revealing cod instead.
+  // Householder QR (when asked for) has no rank threshold, and a smooth model
+  // of scattered data may be rank deficient without its penalty (lambda = 0
+  // is on the selection's grid): the rank-revealing cod instead. The default
+  // auto makes that switch itself (fit.cpp, ChooseSolver).
   if (c.n_coefficients > 1 && base.solver.solver == Solver::kQr) base.solver.solver = Solver::kCod;
   return base;
 }

@@ -49,9 +49,11 @@ TEST(FitReport, WarningsMakeTheStatusAndTheFirstIsTheMessage) {
 }
 
 TEST(FitReport, TryFitReturnsAFailureThatFitThrows) {
-  // 5 samples for 35 coefficients with Householder QR: Fit refuses.
+  // 5 samples for 35 coefficients with Householder QR: Fit refuses (the
+  // default auto would give the minimum-norm cod solution instead).
   const Measurements m = CookTorrance(5, 3);
-  const FitOptions o = Quick(4);
+  FitOptions o = Quick(4);
+  o.solver.solver = Solver::kQr;
   std::string thrown;
   try {
     (void)Fit(m, o);

@@ -72,7 +72,7 @@ TEST(ModelSelection, ChosenFitOptionsAreTheChoiceWithItsKeptFunctionsAndFolds) {
   EXPECT_EQ(o.regulariser, Regulariser::kSmoothness);
   EXPECT_EQ(o.lambda_rule, LambdaRule::kFixed);
   EXPECT_EQ(o.lambda, 2.5e-6);
-  EXPECT_EQ(o.solver.solver, Solver::kCod);  // qr has no rank threshold
+  EXPECT_EQ(o.solver.solver, Solver::kAuto);  // the default: it switches to cod itself when rank deficient
   EXPECT_TRUE(o.validate);
   EXPECT_EQ(o.validation_fold, r.fold);
   EXPECT_EQ(o.fold_kind, FoldKind::kIncidence);

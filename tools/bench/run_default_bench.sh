@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# The default path against the project's fast path (issue 15, docs/PERFORMANCE.md):
+#  1. `hshfit fit` with no solver flags (solver auto, checks and complement on)
+#     against the bare Gram path `--solver llt --no-checks --no-complement`,
+#     and against `--solver qr` (the old default), on one Oren-Nayar file per
+#     S, isotropic-hsh order 12 (455 coefficients): wall time and peak RSS
+#     (/usr/bin/time), the solver that ran, and the nrmse of each;
+#  2. `fit --auto` against one default fit of the model it chose (the chosen
+#     basis, order and lambda, same flags otherwise) on Cook-Torrance files.
+# Ratios are what to compare: both sides run back to back in one run; the
+# load average and the FMA check (when fit_bench is built) are printed.
+#
+# Usage: tools/bench/run_default_bench.sh [S ...]   (default: 1e4 1e5 1e6)
+#        AUTO_S="1e4 1e5" selects the --auto sizes (default: 1e4 1e5).
+# Environment: BUILD_DIR (default <repo>/build), WORK (default
+# /tmp/hshfit-default-bench). OPENBLAS_CORETYPE is left as set and printed.
+# Output: a markdown table on stdout and tools/bench/results/default-<host>-<date>.log.
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+repo="$(cd "$here/../.." && pwd)"
+build="${BUILD_DIR:-$repo/build}"
+work="${WORK:-/tmp/hshfit-default-bench}"
+hshfit="$build/fitter/hshfit"
+sizes=("$@")
+[ ${#sizes[@]} -gt 0 ] || sizes=(1e4 1e5 1e6)
+read -r -a auto_sizes <<<"${AUTO_S:-1e4 1e5}"
+mkdir -p "$work" "$here/results"
+log="$here/results/default-$(hostname -s)-$(date +%Y-%m-%d).log"
+: >"$log"
+say() { echo "$*" | tee -a "$log"; }
+count() { python3 -c "print(int(float('$1')))"; }
+
+say "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+say "OPENBLAS_CORETYPE=${OPENBLAS_CORETYPE-<unset>}; load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+if [ -x "$build/tools/bench/fit_bench" ]; then
+  say "FMA check (GFLOP/s, 1 and 2 threads): $("$build/tools/bench/fit_bench" --benchmark_filter=BM_FmaPeak 2>/dev/null |
+    awk '/BM_FmaPeak/ {print $1, $NF}' | tr '\n' ' ')"
+fi
+
+# "wall_s rss_MB solver nrmse" of one `hshfit fit ... --json`
+run() {
+  /usr/bin/time -f "%e %M" -o "$work/time.txt" "$hshfit" fit "$@" --json -q >"$work/out.json" 2>"$work/err.txt" || {
+    cat "$work/err.txt" >&2; return 1; }
+  python3 - "$work/time.txt" "$work/out.json" <<'PY'
+import json, sys
+t, rss = open(sys.argv[1]).read().split()[-2:]
+j = json.load(open(sys.argv[2]))
+print(t, round(int(rss) / 1024), j["solver"], repr(j["train"]["nrmse"]), j.get("order", ""), j.get("basis", ""),
+      j.get("lambda", ""))
+PY
+}
+
+say ""
+say "| S | P | command | wall s | peak MB | solver | train nrmse | / bare |"
+say "| ---: | ---: | --- | ---: | ---: | --- | ---: | ---: |"
+for S in "${sizes[@]}"; do
+  f="$work/on-$S.h5"
+  [ -s "$f" ] || "$hshfit" synth --model oren-nayar --samples "$(count "$S")" --noise 0.01 --seed 1 -o "$f" --json >/dev/null
+  read -r tb mb sb nb _ < <(run "$f" -o "$work/m.h5" --basis isotropic-hsh --order 12 --solver llt --no-checks --no-complement)
+  for flags in "" "--solver llt" "--solver qr"; do
+    # shellcheck disable=SC2086
+    read -r t m s n _ < <(run "$f" -o "$work/m.h5" --basis isotropic-hsh --order 12 $flags)
+    say "| $S | 455 | fit ${flags:-(defaults)} | $t | $m | $s | $n | $(python3 -c "print(f'{$t / $tb:.2f}x')") |"
+  done
+  say "| $S | 455 | fit --solver llt --no-checks --no-complement (bare) | $tb | $mb | $sb | $nb | 1.00x |"
+done
+
+say ""
+say "| S | command | wall s | peak MB | chosen | / one fit |"
+say "| ---: | --- | ---: | ---: | --- | ---: |"
+for S in "${auto_sizes[@]}"; do
+  f="$work/ct-$S.h5"
+  [ -s "$f" ] || "$hshfit" synth --model cook-torrance --samples "$(count "$S")" --noise 0.01 --seed 1 -o "$f" --json >/dev/null
+  read -r ta ma sa na order basis lambda < <(run "$f" -o "$work/auto.h5" --auto)
+  read -r t1 m1 s1 n1 _ < <(run "$f" -o "$work/one.h5" --basis "$basis" --order "$order" --lambda "$lambda" \
+    --regulariser smoothness)
+  say "| $S | fit --auto | $ta | $ma | $basis $order, lambda $lambda ($sa) | $(python3 -c "print(f'{$ta / $t1:.1f}x')") |"
+  say "| $S | fit --basis $basis --order $order --lambda $lambda --regulariser smoothness | $t1 | $m1 | $s1 | 1.0x |"
+done
+say "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"

@@ -249,10 +249,10 @@ void WarnAboutConditioning(int P, FitReport* rep) {
 
 // The solver that runs and why (FitReport::solver_reason). For the default
 // `auto` (whose sums are the streamed normal equations, FitSolver), decided
-// from the Gram eigenvalues of AnalyseConditioning, `ev`:
-//   kappa = sqrt((ev_max + max_j pen_j) / (ev_min + min_j pen_j)),
-// a bound (Weyl) on the condition of the penalised design [A; D^1/2] that
-// QR would factor, and then
+// from kappa = sqrt(ev_max / ev_min), ev the eigenvalues of G + D
+// (D = diag(penalty); G's own from AnalyseConditioning, `ev`, when there is no
+// penalty): the condition of the penalised design [A; D^1/2] that QR would
+// factor. Then
 //   kappa <= 1e4 (kMaxNormalEquationsCondition): llt on the streamed Gram;
 //   1e4 < kappa <= 1e7 = 1/kRankThreshold: tsqr (streamed Householder QR);
 //   kappa > 1e7 (rank below P at the reported rank's threshold): cod of the
@@ -277,10 +277,17 @@ Solver ChooseSolver(const FitSums& sums, const Eigen::VectorXd& ev, const Eigen:
     return sums.solver;
   }
   HSH_CHECK(UsesNormalEquations(sums.solver), "auto solver: the sums must be normal equations");
-  const double pmax = penalty.size() ? penalty.maxCoeff() : 0.0, pmin = penalty.size() ? penalty.minCoeff() : 0.0;
-  const double lo = std::max(ev.minCoeff(), 0.0) + pmin;
-  const double kappa = lo > 0 ? std::sqrt((ev.maxCoeff() + pmax) / lo) : std::numeric_limits<double>::infinity();
-  const std::string cond = "condition " + Format(kappa) + (pmax > 0 ? " (penalised)" : "");
+  const bool penalised = penalty.size() && (penalty.array() > 0).any();
+  Eigen::VectorXd ev_own;
+  if (penalised) {
+    Eigen::MatrixXd N = sums.ne.G;
+    N.diagonal() += penalty;
+    ev_own = internal::EigenDecompose(N, false).values;  // values only: ~P^3, small beside the Gram
+  }
+  const Eigen::VectorXd& evn = penalised ? ev_own : ev;
+  const double lo = evn.minCoeff();
+  const double kappa = lo > 0 ? std::sqrt(evn.maxCoeff() / lo) : std::numeric_limits<double>::infinity();
+  const std::string cond = "condition " + Format(kappa) + (penalised ? " (penalised)" : "");
   if (kappa <= kMaxNormalEquationsCondition) {
     rep->solver_reason = "auto: " + cond + " <= " + Format(kMaxNormalEquationsCondition) +
                          ": normal equations (llt), within ~eps cond^2 of qr";

@@ -223,7 +223,8 @@ double RelativeDifference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { 
 TEST(Fit, DefaultSolverIsAutoAndRunsNormalEquationsWhenWellConditioned) {
   EXPECT_EQ(FitOptions().solver.solver, Solver::kAuto);
   // Noisy Cook-Torrance (a non-zero residual), isotropic-hsh order 6 on
-  // 3000 uniform pairs: condition ~ 10.
+  // 3000 uniform pairs (uniform designs stay below condition 5e2,
+  // docs/STABILITY.md).
   const auto ct = MakeAnalyticBrdf("cook-torrance", {});
   const Measurements m = Synthetic(*ct, testing::UniformPairs(3000, 21), 0.01, 22);
   const FitReport def = Fit(m, Options(hsh::Family::kIsotropicHsh, 6, Solver::kAuto));
@@ -240,7 +241,8 @@ TEST(Fit, DefaultSolverIsAutoAndRunsNormalEquationsWhenWellConditioned) {
   EXPECT_LT(RelativeDifference(def.model.coefficients, qr.model.coefficients), P * kEps * std::pow(def.condition, 2))
       << "condition " << def.condition;
   // The residual is stationary at the solution: its change is quadratic in
-  // the coefficient change (~1e-28 here), so rounding of the nrmse (1e-12).
+  // the coefficient change (bounded above by (P eps kappa^2)^2 <= 1e-20), so
+  // what is left is rounding of the nrmse sums: 1e-12.
   EXPECT_NEAR(def.channels[0].train.nrmse, qr.channels[0].train.nrmse, 1e-12);
   EXPECT_EQ(def.status, FitStatus::kOk) << def.message;  // choosing llt is not a warning
 }
@@ -278,9 +280,10 @@ TEST(Fit, DefaultSolverSwitchesToCodWhenRankDeficient) {
   EXPECT_EQ(def.solver_rank, cod.solver_rank);  // cod of R and of A see the same singular values
   EXPECT_EQ(def.status, FitStatus::kWarnings);  // never silently: the rank-deficiency warning
   // Both are the minimum-norm least-squares solution with the same rank
-  // threshold; on the kept subspace (condition <= 1/rcond... in practice
-  // ~1e3 here) backward-stable QRs agree to ~P eps kappa_kept ~ 1e-11:
-  // allow 1e-9.
+  // threshold (rcond), from backward-stable factorisations of A and of its R
+  // factor: they differ by rounding amplified by the condition of the kept
+  // part (not reported); 1e-9 allows a kept-part condition up to ~1e5
+  // (P eps kappa_kept = 35 * 2.2e-16 * 1e5 ~ 8e-10).
   EXPECT_LT(RelativeDifference(def.model.coefficients, cod.model.coefficients), 1e-9);
 }
 

@@ -23,6 +23,7 @@ nlohmann::json FitReportJson(const FitReport& r) {
   const auto reg = m.strings.find("regulariser");
   j["regulariser"] = reg == m.strings.end() ? std::string() : reg->second;
   j["solver"] = m.solver;
+  j["solver_reason"] = r.solver_reason;
   j["target"] = ToString(m.target);
   j["theta_h_warp"] = m.theta_h_warp;
   j["link"] = ToString(m.link);

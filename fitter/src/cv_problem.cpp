@@ -10,6 +10,7 @@
 #include "hshfit/fit.h"
 #include "hshfit/model_evaluation.h"
 #include "hshfit/regularisation.h"
+#include "normal_matrix.h"
 
 namespace hshfit::internal {
 namespace {
@@ -19,7 +20,8 @@ namespace {
 // lambda = 0 on gonio data), as in RegularisationPath.
 constexpr double kPinvThreshold = 1e-13;
 // Cholesky is used when every pivot is above this fraction of the largest
-// diagonal entry (well away from the pseudo-inverse's threshold).
+// diagonal entry (well away from the pseudo-inverse's threshold) and the
+// rank test of normal_matrix.h passes.
 constexpr double kCholeskyPivot = 1e-10;
 
 Eigen::MatrixXd Sub(const Eigen::MatrixXd& M, const std::vector<int>& cols) {
@@ -42,25 +44,10 @@ Eigen::MatrixXd SolvePenalised(const Eigen::MatrixXd& G, const Eigen::VectorXd& 
                                Eigen::MatrixXd* inverse) {
   Eigen::MatrixXd N = G;
   N.diagonal() += penalty;
-  {
-    // Cholesky pivots L_jj^2 bound the smallest eigenvalue from above: a
-    // pivot below kCholeskyPivot max_j N_jj flags a nearly singular N.
-    const Eigen::LLT<Eigen::MatrixXd> llt(N);
-    if (llt.info() == Eigen::Success &&
-        llt.matrixLLT().diagonal().array().square().minCoeff() > kCholeskyPivot * N.diagonal().maxCoeff()) {
-      if (inverse) *inverse = llt.solve(Eigen::MatrixXd::Identity(N.rows(), N.cols()));
-      return llt.solve(B);
-    }
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(N);
-  if (eig.info() != Eigen::Success) throw hsh::Error("cross-validation: eigen-decomposition failed");
-  const Eigen::VectorXd& ev = eig.eigenvalues();
-  const double top = std::max(ev.maxCoeff(), 1e-300);
-  Eigen::VectorXd inv(ev.size());
-  for (Eigen::Index k = 0; k < ev.size(); ++k) inv[k] = ev[k] > kPinvThreshold * top ? 1.0 / ev[k] : 0.0;
-  const Eigen::MatrixXd& V = eig.eigenvectors();
-  if (inverse) *inverse = V * inv.asDiagonal() * V.transpose();
-  return V * (inv.asDiagonal() * (V.transpose() * B));
+  NormalSolution s = SolveNormalMatrix(N, B, Factorisation::kLlt, true, inverse != nullptr, kCholeskyPivot,
+                                       kPinvThreshold);
+  if (inverse) *inverse = std::move(s.inverse);
+  return std::move(s.x);
 }
 
 std::vector<int> FirstColumns(int n) {

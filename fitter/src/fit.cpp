@@ -181,8 +181,8 @@ FitReport Solve(const FitSums& sums_in, const FitOptions& options, const std::ve
   if (rep.rank < P && lambda == 0) {
     rep.warnings.push_back("design is rank deficient (rank " + std::to_string(rep.rank) + " of " +
                            std::to_string(P) + ", condition " + Format(rep.condition) +
-                           "): coefficients are not determined by the data; use --lambda-rule gcv|cv, "
-                           "--lambda or --regulariser smoothness, or a lower order");
+                           "): coefficients are not determined by the data; use FitOptions::lambda_rule gcv or cv, "
+                           "lambda > 0 or regulariser smoothness, or a lower order");
   } else if (rep.condition > 1e8 && lambda == 0) {
     rep.warnings.push_back("design is ill-conditioned (condition " + Format(rep.condition) +
                            "): expect noise amplification away from the samples");
@@ -201,10 +201,12 @@ FitReport Solve(const FitSums& sums_in, const FitOptions& options, const std::ve
                                                : hooks.dense_solve(penalty, solver_options);
   rep.time_solve_s = Seconds(ts);
   rep.solver_rank = sol.rank;
+  if (!sol.warning.empty()) rep.warnings.push_back(sol.warning);
   if (!sol.coefficients.allFinite())
     throw hsh::Error("solver " + ToString(solver) + " returned non-finite coefficients: the design is rank deficient (rank " +
                      std::to_string(rep.rank) + " of " + std::to_string(P) +
-                     "); use a rank-revealing solver (cod, svd), --lambda-rule gcv|cv or --lambda, or a lower order");
+                     "); use a rank-revealing solver (SolverOptions::solver cod or svd), FitOptions::lambda_rule gcv or cv "
+                     "or lambda > 0, or a lower order");
   progress("solving", 1.0);
 
   // Statistics from one eigen-decomposition of N = G + D, D = diag(penalty)
@@ -444,6 +446,7 @@ void FinishFitReport(FitReport* report, const FitOptions& options, const Physica
 FitReport Fit(const Measurements& data, const FitOptions& options) {
   const auto t0 = Clock::now();
   if (const std::string why = options.Invalid(); !why.empty()) throw hsh::Error("fit options: " + why);
+  data.Validate("Fit: measurements");
   auto progress = [&](const std::string& stage, double f) {
     if (options.progress) options.progress(stage, f);
   };

@@ -6,6 +6,7 @@
 
 #include "enum_names.h"
 #include "hsh/error.h"
+#include "normal_matrix.h"
 
 namespace hshfit {
 namespace {
@@ -46,12 +47,23 @@ RegularisationPath::RegularisationPath(const Eigen::MatrixXd& G, const Eigen::Ma
   if (!(s_ > 0)) s_ = 1.0;
   Eigen::MatrixXd M = G;
   M.diagonal() += s_ * R;
-  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> gep(G, M, Eigen::ComputeEigenvectors | Eigen::Ax_lBx);
-  if (gep.info() != Eigen::Success)
-    throw hsh::Error("regularisation path: G + s R is not positive definite (a function is "
-                     "neither determined by the data nor penalised)");
-  V_ = gep.eigenvectors();
-  mu_ = gep.eigenvalues().cwiseMax(0.0).cwiseMin(1.0);
+  // Generalised eigenproblem G v = mu M v, M = L L^T, V^T M V = I: with the
+  // rank-checked Cholesky factor of M (normal_matrix.h), the symmetric
+  // C = L^-1 G L^-T = W diag(mu) W^T and V = L^-T W.
+  Eigen::MatrixXd L;
+  const internal::RankCheck check = internal::CheckNormalMatrix(M, &L);
+  if (!check.full_rank)
+    throw hsh::Error("regularisation path: G + s R is numerically singular (" + check.Describe() +
+                     "): a function is neither determined by the data nor penalised; use regulariser ridge "
+                     "(FitOptions::regulariser), which penalises every function");
+  const auto Lt = L.triangularView<Eigen::Lower>();
+  Eigen::MatrixXd C = Lt.solve(G);
+  C = Lt.solve(C.transpose()).eval();
+  C = (0.5 * (C + C.transpose())).eval();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C);
+  if (eig.info() != Eigen::Success) throw hsh::Error("regularisation path: eigen-decomposition failed");
+  V_ = L.transpose().triangularView<Eigen::Upper>().solve(eig.eigenvectors());
+  mu_ = eig.eigenvalues().cwiseMax(0.0).cwiseMin(1.0);
   z_ = V_.transpose() * B;
 }
 

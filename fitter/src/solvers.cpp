@@ -7,6 +7,7 @@
 #include "hsh/error.h"
 #include "hshfit/solver.h"
 #include "hshfit/tsqr.h"
+#include "normal_matrix.h"
 #include "solvers_internal.h"
 
 namespace hshfit {
@@ -91,23 +92,31 @@ Loss LossFromString(const std::string& name) { return internal::EnumFromString(k
 
 Solution SolveNormalEquations(const Eigen::MatrixXd& G, const Eigen::MatrixXd& B,
                               const Eigen::VectorXd& penalty, Solver solver) {
+  HSH_CHECK(UsesNormalEquations(solver), "SolveNormalEquations needs solver llt or ldlt");
+  HSH_CHECK(G.rows() == G.cols() && G.rows() == B.rows(), "normal matrix and right-hand side shapes");
+  HSH_CHECK(penalty.size() == 0 || penalty.size() == G.rows(), "penalty must have P entries");
+  if (G.rows() == 0) throw hsh::Error("empty least-squares problem");
   Eigen::MatrixXd N = G;
   if (penalty.size()) N.diagonal() += penalty;
+  const bool llt = solver == Solver::kLlt;
+  // llt refuses a rank-deficient N (its documented contract); ldlt falls
+  // back to the minimum-norm solution and says so.
+  internal::NormalSolution ns = internal::SolveNormalMatrix(
+      N, B, llt ? internal::Factorisation::kLlt : internal::Factorisation::kLdlt, !llt);
+  const std::string deficient = "the normal matrix A^T A + diag(penalty) (P = " + std::to_string(G.rows()) +
+                                ") is numerically rank deficient: " + ns.check.Describe();
+  if (llt && !ns.check.full_rank)
+    throw hsh::Error("solver llt: " + deficient +
+                     "; its coefficients are not determined by the data. Give a positive penalty (FitOptions: "
+                     "lambda > 0, lambda_rule gcv or cv, regulariser smoothness), or a rank-revealing solver "
+                     "(SolverOptions::solver cod or svd; ldlt falls back to the minimum-norm solution)");
   Solution sol;
-  if (solver == Solver::kLlt) {
-    Eigen::LLT<Eigen::MatrixXd> llt(N);
-    if (llt.info() != Eigen::Success)
-      throw hsh::Error(
-          "normal matrix is not positive definite (rank deficient design): use --lambda > 0, "
-          "a smoothness penalty, or a rank-revealing solver (cod, svd)");
-    sol.coefficients = llt.solve(B);
-  } else {
-    Eigen::LDLT<Eigen::MatrixXd> ldlt(N);
-    if (ldlt.info() != Eigen::Success) throw hsh::Error("LDL^T factorisation failed");
-    sol.coefficients = ldlt.solve(B);
-    if (!sol.coefficients.allFinite())
-      throw hsh::Error("normal matrix is singular: use --lambda > 0 or a rank-revealing solver");
-  }
+  sol.coefficients = std::move(ns.x);
+  sol.rank = ns.rank;
+  if (ns.fallback)
+    sol.warning = "solver ldlt: " + deficient + "; solved by the minimum-norm eigen pseudo-inverse instead (rank " +
+                  std::to_string(ns.rank) + " of " + std::to_string(G.rows()) +
+                  "): the coefficients of the undetermined directions are set to zero, not fitted";
   return sol;
 }
 

@@ -132,8 +132,9 @@ Solution TsqrSolve(const TsqrFactor& f, Eigen::Index P, const Eigen::VectorXd& p
   const auto R11 = R.topLeftCorner(P, P).triangularView<Eigen::Upper>();
   const Eigen::VectorXd d = R.diagonal().head(P).cwiseAbs();
   if (!(d.minCoeff() > 0) || !d.allFinite())
-    throw hsh::Error("TSQR: the design is rank deficient (a zero pivot in R): use --lambda > 0, "
-                     "a smoothness penalty, or a rank-revealing solver (cod, svd)");
+    throw hsh::Error("TSQR: the design is rank deficient (a zero pivot in R): give a positive "
+                     "penalty (FitOptions: lambda > 0, lambda_rule gcv or cv), or a rank-revealing solver "
+                     "(SolverOptions::solver cod or svd)");
   Solution sol;
   sol.coefficients = R11.solve(R.topRightCorner(P, C));
   return sol;

@@ -92,7 +92,7 @@ TEST_F(FitEval, FailuresLeaveNoOutputAndKeepExistingFiles) {
   ASSERT_EQ(RunHshfit({"synth", "-o", few, "--sampling", "few-incidence", "--samples", "3000"}, dir_).status, 0);
   r = RunHshfit({"fit", few, "-o", model, "--order", "8", "--solver", "llt", "-q"}, dir_);
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find("positive definite"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("rank deficient"), std::string::npos) << r.err;
   EXPECT_EQ(test::Slurp(model), before);
   for (const auto& f : std::filesystem::directory_iterator(dir_.path()))
     EXPECT_EQ(f.path().string().find(".tmp"), std::string::npos) << f.path();
@@ -108,6 +108,18 @@ TEST_F(FitEval, RankDeficientFitWarnsOnStderr) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_LT(j["rank"].get<int>(), j["n_coefficients"].get<int>());
   EXPECT_NE(r.err.find("rank deficient"), std::string::npos) << r.err;
+}
+
+TEST_F(FitEval, LdltFallbackOnARankDeficientDesignIsInTheJsonWarnings) {
+  const std::string few = dir_ / "few.h5", model = dir_ / "m.h5";
+  ASSERT_EQ(RunHshfit({"synth", "-o", few, "--sampling", "few-incidence", "--samples", "3000"}, dir_).status, 0);
+  const auto r = RunHshfit({"fit", few, "-o", model, "--order", "8", "--solver", "ldlt", "--json"}, dir_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  bool said = false;
+  for (const auto& w : j["warnings"]) said |= w.get<std::string>().find("minimum-norm") != std::string::npos;
+  EXPECT_TRUE(said) << r.out;
+  EXPECT_NE(r.err.find("minimum-norm"), std::string::npos) << r.err;
 }
 
 TEST_F(FitEval, AutoReportsAnisotropyStabilityAndPruningAndEvalReadsThePrunedModel) {

@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "fit_test_util.h"
+#include "io_test_util.h"
 #include "hsh/error.h"
 #include "hshfit/analytic_brdf.h"
 #include "hshfit/corruption.h"
@@ -203,6 +205,59 @@ TEST(Fit, RankDeficientDesignIsReportedAndRegularisationStaysBounded) {
   EXPECT_LT(err_reg, 0.5);
   EXPECT_LT(err_reg, err_plain);
   EXPECT_GT(rr.lambda, 0.0);
+}
+
+TEST(Fit, RankDeficientNormalEquationsAreRefusedByLltAndReportedByLdlt) {
+  // Three incidences at order 8: exactly rank deficient (as above), so the
+  // Cholesky pivots of the undetermined directions are rounding noise,
+  // whatever the kernel, far below the rank threshold (normal_matrix.h).
+  const auto ct = MakeAnalyticBrdf("cook-torrance");
+  SamplingOptions so;
+  so.count = 6000;
+  so.seed = 3;
+  const Measurements m = Synthetic(*ct, Sample(Sampling::kFewIncidence, so), 0.01, 4);
+  testing::ExpectError([&] { Fit(m, Options(hsh::Family::kIsotropicHsh, 8, Solver::kLlt)); },
+                       {"solver llt", "rank deficient", "lambda", "cod or svd"}, "llt");
+  const FitReport r = Fit(m, Options(hsh::Family::kIsotropicHsh, 8, Solver::kLdlt));
+  const int P = r.model.n_coefficients();
+  EXPECT_GT(r.solver_rank, 0);
+  EXPECT_LT(r.solver_rank, P);
+  bool said = false;
+  for (const auto& w : r.warnings) said |= w.find("minimum-norm") != std::string::npos;
+  EXPECT_TRUE(said) << "ldlt's fallback is not in the report's warnings";
+  EXPECT_NE(r.model.strings.at("warnings").find("minimum-norm"), std::string::npos);  // and in the model file
+  EXPECT_EQ(r.model.numbers.at("solver_rank"), r.solver_rank);
+  EXPECT_TRUE(r.model.coefficients.allFinite());
+}
+
+TEST(Fit, ValidatesItsMeasurementsNamingTheRow) {
+  const auto basis = hsh::MakeBasis(hsh::Family::kIsotropicHsh, 2);
+  const Measurements good =
+      testing::FromCoefficients(*basis, testing::UniformPairs(200, 9), Eigen::VectorXd::Ones(basis->size()));
+  const FitOptions o = Options(hsh::Family::kIsotropicHsh, 2);
+  ASSERT_NO_THROW(Fit(good, o));
+  Measurements m = good;
+  m.value(7, 0) = std::numeric_limits<double>::quiet_NaN();
+  testing::ExpectError([&] { Fit(m, o); }, {"Fit: measurements", "row 7", "not finite"}, "nan value");
+  m = good;
+  m.x.theta_o[3] = 2.0;  // radians, beyond pi/2
+  testing::ExpectError([&] { Fit(m, o); }, {"Fit: measurements", "row 3", "theta_o", "[0, pi/2]"}, "theta range");
+  m = good;
+  m.x.phi_i[5] = std::numeric_limits<double>::infinity();
+  testing::ExpectError([&] { Fit(m, o); }, {"row 5", "phi_i is not finite"}, "phi");
+  m = good;
+  m.value.conservativeResize(150, 1);
+  testing::ExpectError([&] { Fit(m, o); }, {"Fit: measurements", "150 rows", "200 direction pairs"}, "rows");
+  m = good;
+  m.channels.clear();
+  testing::ExpectError([&] { Fit(m, o); }, {"0 channel names for 1 value columns"}, "channels");
+  m = good;
+  m.sigma = Eigen::MatrixXd::Constant(200, 1, -1.0);
+  testing::ExpectError([&] { Fit(m, o); }, {"sigma must be finite and > 0"}, "sigma");
+  m = good;
+  m.x.resize(0);
+  m.value.resize(0, 1);
+  testing::ExpectError([&] { Fit(m, o); }, {"Fit: measurements: no samples"}, "empty");
 }
 
 // Documented in docs/FITTER.md: Cook-Torrance (paper's skin means), 1 %

@@ -1,11 +1,14 @@
 // Every solver recovers known coefficients; solvers agree; Cholesky refuses
-// a singular normal matrix; a robust loss resists gross outliers.
+// a singular or nearly singular normal matrix and LDL^T falls back to the
+// minimum-norm solution, saying so; a robust loss resists gross outliers.
 #include "hshfit/solver.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <random>
+#include <string>
 
 #include "fit_test_util.h"
 #include "hsh/error.h"
@@ -88,6 +91,63 @@ TEST(Solver, CholeskyRefusesSingularNormalMatrix) {
   EXPECT_EQ(s.rank, p.A.cols() - 1);
   // Residual still minimal: the data lie in the span.
   EXPECT_LT((p.A * s.coefficients - p.Y).norm() / p.Y.norm(), 1e-10);
+}
+
+TEST(Solver, LdltFallsBackToMinimumNormOnSingularNormalMatrixAndSaysSo) {
+  Problem p = WellConditioned();
+  p.A.col(3) = p.A.col(2);  // exactly rank deficient
+  p.Y = p.A * p.c;
+  SolverOptions o;
+  o.solver = Solver::kLdlt;
+  const Solution s = SolveLeastSquares(p.A, p.Y, Eigen::VectorXd(), o);
+  EXPECT_EQ(s.rank, p.A.cols() - 1);
+  EXPECT_NE(s.warning.find("rank deficient"), std::string::npos) << s.warning;
+  EXPECT_NE(s.warning.find("minimum-norm"), std::string::npos) << s.warning;
+  // The minimum-norm solution, as cod's: the problem has condition ~ 5 on
+  // the range of A, so both agree to ~1e-14 (1e-9 leaves room for kernels).
+  o.solver = Solver::kCod;
+  const Solution c = SolveLeastSquares(p.A, p.Y, Eigen::VectorXd(), o);
+  EXPECT_LT((s.coefficients - c.coefficients).norm() / c.coefficients.norm(), 1e-9);
+}
+
+TEST(Solver, CholeskyRefusesNearlySingularNormalMatrix) {
+  // Column 3 = column 2 + 3e-8 rms(column 2) x noise: cond(A) ~ 3e7, cond(A^T A)
+  // ~ 1e15, the Cholesky pivot of column 3 ~ 1e-15 of the largest diagonal,
+  // an order below the rank threshold 1e-14 (normal_matrix.h).
+  Problem p = WellConditioned();
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0, 1);
+  const double rms = p.A.col(2).norm() / std::sqrt(double(p.A.rows()));
+  for (Eigen::Index s = 0; s < p.A.rows(); ++s) p.A(s, 3) = p.A(s, 2) + 3e-8 * rms * n(rng);
+  p.Y = p.A * p.c;
+  SolverOptions o;
+  o.solver = Solver::kLlt;
+  try {
+    SolveLeastSquares(p.A, p.Y, Eigen::VectorXd(), o);
+    ADD_FAILURE() << "llt accepted a normal matrix of condition ~1e15";
+  } catch (const hsh::Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("rank deficient"), std::string::npos) << what;
+    EXPECT_NE(what.find("lambda"), std::string::npos) << what;  // names the remedy (an API setting)
+    EXPECT_EQ(what.find("--"), std::string::npos) << what;      // not a CLI flag
+  }
+  o.solver = Solver::kLdlt;
+  EXPECT_FALSE(SolveLeastSquares(p.A, p.Y, Eigen::VectorXd(), o).warning.empty());
+}
+
+TEST(Solver, WellConditionedNormalMatrixIsNotRefused) {
+  const Problem p = WellConditioned();
+  SolverOptions o;
+  o.solver = Solver::kQr;
+  const Eigen::MatrixXd ref = SolveLeastSquares(p.A, p.Y, Eigen::VectorXd(), o).coefficients;
+  for (Solver s : {Solver::kLlt, Solver::kLdlt}) {
+    o.solver = s;
+    const Solution sol = SolveLeastSquares(p.A, p.Y, Eigen::VectorXd(), o);
+    EXPECT_EQ(sol.rank, p.A.cols()) << ToString(s);
+    EXPECT_TRUE(sol.warning.empty()) << sol.warning;
+    // condition ~ 5: the normal equations lose ~ cond^2 eps ~ 1e-14.
+    EXPECT_LT((sol.coefficients - ref).norm() / ref.norm(), 1e-12) << ToString(s);
+  }
 }
 
 TEST(Solver, HuberRecoversCleanFitUnderGrossOutliers) {

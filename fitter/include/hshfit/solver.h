@@ -19,8 +19,10 @@ enum class Solver {
   kQr,           // "qr": Householder QR of the augmented matrix
   kColPivQr,     // "colpiv-qr": column-pivoting QR (rank revealing)
   kCod,          // "cod": complete orthogonal decomposition (minimum norm)
-  kLlt,          // "llt": normal equations, Cholesky (fails if not PD)
-  kLdlt,         // "ldlt": normal equations, robust Cholesky LDL^T
+  kLlt,          // "llt": normal equations, Cholesky; refuses a numerically rank-deficient
+                 // normal matrix (hsh::Error naming the remedies)
+  kLdlt,         // "ldlt": normal equations, pivoted LDL^T; on a numerically rank-deficient
+                 // normal matrix, the minimum-norm solution with Solution::warning set
   kSvd,          // "svd": SVD of the augmented matrix, truncated at rcond
   kCeresDenseQr, // "ceres-dense-qr"
   kCeresSparseNormalCholesky,  // "ceres-sparse-normal-cholesky"
@@ -54,6 +56,8 @@ struct Solution {
   int rank = -1;                 // numerical rank where the method reveals it, else -1
   int iterations = 0;            // iterative solvers
   std::string message;           // e.g. Ceres' brief report
+  std::string warning;           // what the caller must report (Fit: FitReport::warnings),
+                                 // e.g. ldlt's minimum-norm fallback on a rank-deficient matrix
 };
 
 // Solves (1). Throws hsh::Error when the method cannot (e.g. LLT of a matrix
@@ -62,6 +66,10 @@ Solution SolveLeastSquares(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y,
                            const Eigen::VectorXd& penalty, const SolverOptions& options);
 
 // Solve (1) from the normal equations G = A^T A, B = A^T Y (streaming path).
+// llt / ldlt only. The rank test and its threshold are those of the factor
+// (fitter/src/normal_matrix.h: pivot ratio and condition estimate against
+// 1e-14): Solution::rank is P when the factor is used; ldlt's fallback sets
+// the eigen rank and Solution::warning.
 Solution SolveNormalEquations(const Eigen::MatrixXd& G, const Eigen::MatrixXd& B,
                               const Eigen::VectorXd& penalty, Solver solver);
 

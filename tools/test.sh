@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # README command 2 (and .ci/run): install what is missing, build everything
-# and run the whole test suite with ctest. With CI=true it also builds the
+# and run the whole test suite with ctest, then the numerical tests under a
+# second OpenBLAS kernel. With CI=true it also builds the
 # fitter tests with AddressSanitizer + UndefinedBehaviorSanitizer and runs
 # the bad-input and random-corruption tests under them.
 set -euo pipefail
@@ -11,6 +12,15 @@ JOBS=$(nproc)
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD_DIR" -j"$JOBS"
 ctest --test-dir "$BUILD_DIR" -j"$JOBS" --output-on-failure --timeout 600
+# Rounding must not decide a test (issue 14): the solver, normal-matrix, TSQR,
+# fit and regularisation tests again under an OpenBLAS kernel other than the
+# environment's (a fresh machine may pick any of unset, Haswell, Zen,
+# Sandybridge, Cooperlake). Always run, not only in CI.
+ALT_CORETYPE=Sandybridge
+[ "${OPENBLAS_CORETYPE:-}" = Sandybridge ] && ALT_CORETYPE=Zen
+echo "fitter numerical tests under OPENBLAS_CORETYPE=$ALT_CORETYPE"
+OPENBLAS_CORETYPE=$ALT_CORETYPE "$BUILD_DIR/tests/fitter_tests" --gtest_brief=1 \
+  --gtest_filter='Solver.*:EverySolver*:NormalMatrix.*:Tsqr*:Fit.*:FitSums*:Regular*:CrossValidation.*:Penalty.*'
 if [ "${CI:-}" = "true" ] || [ "${HSH_SANITIZE_TESTS:-}" = "1" ]; then
   cmake -S . -B "$BUILD_DIR-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHSH_SANITIZE=ON \
     -DHSH_BUILD_BENCHMARKS=OFF >/dev/null

@@ -59,7 +59,8 @@ int main(int argc, char** argv) {
   try {
     return run ? run() : 2;
   } catch (const hsh::PreconditionError& e) {
-    std::cerr << "hshfit: error: " << e.what() << "\n";
+    // A bug, not bad input: reported as such (same status as other internal errors).
+    std::cerr << "hshfit: internal error: " << e.what() << "\n";
     return 1;
   } catch (const hsh::Error& e) {
     std::cerr << "hshfit: error: " << e.what() << "\n";

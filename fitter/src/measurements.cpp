@@ -68,23 +68,11 @@ Eigen::MatrixXd Measurements::BrdfValues() const {
   return f;
 }
 
-void Measurements::Validate(const std::string& where, Eigen::Index first_row) const {
+void ValidateDirections(const hsh::DirectionPairs& x, const std::string& where, Eigen::Index first_row) {
   auto fail = [&](const std::string& what) { throw hsh::Error(where + ": " + what); };
   const Eigen::Index n = x.size();
-  if (n == 0) fail("no samples");
   if (x.phi_i.size() != n || x.theta_o.size() != n || x.phi_o.size() != n)
     fail("theta_i, phi_i, theta_o, phi_o have different lengths");
-  if (value.rows() != n)
-    fail("value has " + std::to_string(value.rows()) + " rows but there are " +
-         std::to_string(n) + " direction pairs");
-  if (value.cols() == 0) fail("no value channels");
-  if (static_cast<Eigen::Index>(channels.size()) != value.cols())
-    fail(std::to_string(channels.size()) + " channel names for " + std::to_string(value.cols()) +
-         " value columns");
-  std::set<std::string> unique(channels.begin(), channels.end());
-  if (unique.size() != channels.size()) fail("channel names are not unique");
-  if (sigma.size() && (sigma.rows() != n || (sigma.cols() != 1 && sigma.cols() != value.cols())))
-    fail("sigma must be [S] or [S, C] with S = " + std::to_string(n));
   const double tmax = hsh::kPi / 2 + hsh::kThetaTolerance;
   for (Eigen::Index s = 0; s < n; ++s) {
     const double a[4] = {x.theta_i[s], x.phi_i[s], x.theta_o[s], x.phi_o[s]};
@@ -100,15 +88,42 @@ void Measurements::Validate(const std::string& where, Eigen::Index first_row) co
         fail(os.str());
       }
     }
+  }
+}
+
+void ValidateSamples(const hsh::DirectionPairs& x, const Eigen::MatrixXd& value, const Eigen::MatrixXd& sigma,
+                     const std::string& where, Eigen::Index first_row, const std::vector<std::string>* channels) {
+  auto fail = [&](const std::string& what) { throw hsh::Error(where + ": " + what); };
+  const Eigen::Index n = x.size();
+  if (n == 0) fail("no samples");
+  ValidateDirections(x, where, first_row);
+  if (value.rows() != n)
+    fail("value has " + std::to_string(value.rows()) + " rows but there are " +
+         std::to_string(n) + " direction pairs");
+  if (value.cols() == 0) fail("no value channels");
+  if (sigma.size() && (sigma.rows() != n || (sigma.cols() != 1 && sigma.cols() != value.cols())))
+    fail("sigma must be [S] or [S, C] with S = " + std::to_string(n));
+  for (Eigen::Index s = 0; s < n; ++s) {
     for (Eigen::Index c = 0; c < value.cols(); ++c) {
       if (!std::isfinite(value(s, c)))
-        fail("row " + std::to_string(first_row + s) + ", channel " + channels[c] + ": value is not finite");
+        fail("row " + std::to_string(first_row + s) + ", channel " +
+             (channels ? (*channels)[c] : std::to_string(c)) + ": value is not finite");
     }
     for (Eigen::Index c = 0; c < sigma.cols(); ++c) {
       if (!std::isfinite(sigma(s, c)) || sigma(s, c) <= 0)
         fail("row " + std::to_string(first_row + s) + ": sigma must be finite and > 0");
     }
   }
+}
+
+void Measurements::Validate(const std::string& where, Eigen::Index first_row) const {
+  auto fail = [&](const std::string& what) { throw hsh::Error(where + ": " + what); };
+  if (x.size() > 0 && value.cols() > 0 && static_cast<Eigen::Index>(channels.size()) != value.cols())
+    fail(std::to_string(channels.size()) + " channel names for " + std::to_string(value.cols()) +
+         " value columns");
+  std::set<std::string> unique(channels.begin(), channels.end());
+  if (unique.size() != channels.size()) fail("channel names are not unique");
+  ValidateSamples(x, value, sigma, where, first_row, &channels);
 }
 
 }  // namespace hshfit

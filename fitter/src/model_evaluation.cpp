@@ -7,6 +7,7 @@
 
 #include "hsh/error.h"
 #include "hshfit/design_matrix.h"
+#include "hshfit/measurements.h"
 
 namespace hshfit {
 
@@ -17,7 +18,29 @@ Eigen::VectorXd CosCos(const hsh::DirectionPairs& x) {
   return cc;
 }
 
+namespace {
+
+// Entry checks of the Predict functions (library users pass any Model):
+// hsh::Error naming `where`.
+void CheckModel(const Model& model, const char* where, bool coefficients) {
+  const int K = model.n_coefficients();
+  if (K == 0) throw hsh::Error(std::string(where) + ": the model has no functions (Model::index is empty)");
+  if (!coefficients) return;
+  if (model.coefficients.rows() != K || model.coefficients.cols() == 0)
+    throw hsh::Error(std::string(where) + ": Model::coefficients is " + std::to_string(model.coefficients.rows()) +
+                     " x " + std::to_string(model.coefficients.cols()) + ", expected " + std::to_string(K) +
+                     " x C with C >= 1 (one row per Model::index entry)");
+  if (!model.channels.empty() && static_cast<Eigen::Index>(model.channels.size()) != model.coefficients.cols())
+    throw hsh::Error(std::string(where) + ": " + std::to_string(model.channels.size()) + " Model::channels for " +
+                     std::to_string(model.coefficients.cols()) + " coefficient columns");
+  if (!model.coefficients.allFinite()) throw hsh::Error(std::string(where) + ": Model::coefficients are not all finite");
+}
+
+}  // namespace
+
 Eigen::MatrixXd ModelDesignMatrix(const Model& model, const hsh::DirectionPairs& x) {
+  CheckModel(model, "ModelDesignMatrix", false);
+  ValidateDirections(x, "ModelDesignMatrix");
   const auto basis = model.MakeBasis();
   const auto& full = basis->index();
   const int K = model.n_coefficients();
@@ -43,6 +66,8 @@ Eigen::MatrixXd PredictBrdf(const Model& model, const hsh::DirectionPairs& x) {
   // 2.9 GB for the anisotropic physical-check grid at K = 1225).
   // A subset model (pruned) is the full basis with zeros for the dropped
   // functions' coefficients: streamed the same way.
+  CheckModel(model, "PredictBrdf", true);
+  ValidateDirections(x, "PredictBrdf");
   const auto basis = model.MakeBasis();
   Eigen::MatrixXd coefficients = model.coefficients;
   if (basis->index() != model.index) {
@@ -65,6 +90,9 @@ Eigen::MatrixXd PredictBrdf(const Model& model, const hsh::DirectionPairs& x) {
 Eigen::MatrixXd PredictionStandardError(const Model& model, const hsh::DirectionPairs& x) {
   const int K = model.n_coefficients();
   if (model.covariance.rows() != K || model.sigma2.size() != model.n_channels()) return {};
+  CheckModel(model, "PredictionStandardError", true);
+  if (model.covariance.cols() != K || !model.covariance.allFinite() || !model.sigma2.allFinite())
+    throw hsh::Error("PredictionStandardError: Model::covariance must be K x K and finite, and Model::sigma2 finite");
   const Eigen::MatrixXd A = ModelDesignMatrix(model, x);
   // a^T Cov a for every row at once: rowwise sum of (A Cov) .* A.
   const Eigen::VectorXd q = ((A * model.covariance).cwiseProduct(A)).rowwise().sum().cwiseMax(0.0);

@@ -61,8 +61,21 @@ Model FitCandidate(const Measurements& data, const internal::ScoreSetup& setup, 
 
 }  // namespace
 
+std::string AutoOptions::Invalid() const {
+  if (targets.empty()) return "targets is empty";
+  if (max_order < 0 || max_order > hsh::kMaxOrder) return "max_order must be in [0, " + std::to_string(hsh::kMaxOrder) + "]";
+  if (max_coefficients < 1) return "max_coefficients must be >= 1";
+  if (max_folds < 2) return "max_folds must be >= 2";
+  if (!(score_max_theta > 0 && score_max_theta <= 0.5 * hsh::kPi)) return "score_max_theta must be in (0, pi/2] radians";
+  if (!(max_negative >= 0) || !(max_albedo > 0) || !(max_far_ratio > 0))
+    return "max_negative must be >= 0, max_albedo and max_far_ratio > 0";
+  return "";
+}
+
 AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (const std::string why = options.Invalid(); !why.empty()) throw hsh::Error("SelectModel: AutoOptions: " + why);
+  data.Validate("SelectModel: measurements");
   AutoReport rep;
   const Eigen::Index S = data.size();
   const int C = data.n_channels();

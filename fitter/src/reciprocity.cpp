@@ -107,6 +107,7 @@ ReciprocityReport MeasureReciprocity(const Measurements& data, const Reciprocity
   const Eigen::Index S = data.size();
   r.n_samples = S;
   if (S == 0) throw hsh::Error("reciprocity: no samples");
+  data.Validate("MeasureReciprocity: measurements");
   const Eigen::MatrixXd y = data.BrdfValues();
   Eigen::MatrixXd sigma;
   if (options.use_sigma && data.sigma.size() > 0) {

@@ -52,6 +52,8 @@ std::vector<Variant> Variants(bool isotropic) {
 
 Diagnosis DiagnoseMixups(const hsh::DirectionPairs& x, const Eigen::MatrixXd& values, const Eigen::MatrixXd& sigma,
                          const ReciprocityOptions& options, double p_value) {
+  if (const std::string why = options.Invalid(); !why.empty()) throw hsh::Error("DiagnoseMixups: " + why);
+  ValidateSamples(x, values, sigma, "DiagnoseMixups");
   Diagnosis d;
   const bool iso = hsh::IsIsotropic(options.family);
   std::vector<Eigen::Index> rows;

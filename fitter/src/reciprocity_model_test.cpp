@@ -44,10 +44,15 @@ ModelTest TestReciprocalModel(const hsh::DirectionPairs& x, const Eigen::MatrixX
                               const Eigen::MatrixXd& sigma, const std::vector<std::string>& channels,
                               hsh::Family family, int order, double rank_tolerance) {
   const Eigen::Index S = x.size(), C = values.cols();
-  HSH_CHECK(values.rows() == S, "values must have one row per sample");
-  HSH_CHECK(static_cast<Eigen::Index>(channels.size()) == C, "one channel name per column");
-  HSH_CHECK(sigma.size() == 0 || (sigma.rows() == S && (sigma.cols() == 1 || sigma.cols() == C)),
-            "sigma must be empty, S x 1 or S x C");
+  if (static_cast<Eigen::Index>(channels.size()) != C)
+    throw hsh::Error("TestReciprocalModel: " + std::to_string(channels.size()) + " channel names for " +
+                     std::to_string(C) + " value columns");
+  ValidateSamples(x, values, sigma, "TestReciprocalModel", 0, &channels);
+  if (order < 0 || order > hsh::kMaxOrder)
+    throw hsh::Error("TestReciprocalModel: order " + std::to_string(order) + " is not in [0, " +
+                     std::to_string(hsh::kMaxOrder) + "]");
+  if (!(rank_tolerance > 0 && rank_tolerance < 1))
+    throw hsh::Error("TestReciprocalModel: rank_tolerance must be in (0, 1)");
   ModelTest t;
   t.family = family;
   t.order = order;
@@ -55,13 +60,13 @@ ModelTest TestReciprocalModel(const hsh::DirectionPairs& x, const Eigen::MatrixX
   t.n_complement = hsh::BasisSize(family, order, hsh::Part::kComplement);
   if (t.n_complement <= 0)
     throw hsh::Error("reciprocity: " + hsh::ToString(family) + " order " + std::to_string(order) +
-                     " has no non-reciprocal complement (raise --order or choose another --basis)");
+                     " has no non-reciprocal complement (raise ReciprocityOptions::order or choose another family)");
   const Eigen::Index P = t.n_reciprocal + t.n_complement;
   if (S <= P)
     throw hsh::Error("reciprocity: " + std::to_string(S) + " samples are too few for " + hsh::ToString(family) +
                      " order " + std::to_string(order) + " with its complement (" + std::to_string(t.n_reciprocal) +
                      " + " + std::to_string(t.n_complement) + " functions need more than " + std::to_string(P) +
-                     " samples); lower --order");
+                     " samples); lower ReciprocityOptions::order");
   const auto B = hsh::MakeBasis(family, order, hsh::Part::kReciprocal);
   const auto A = hsh::MakeBasis(family, order, hsh::Part::kComplement);
   Eigen::MatrixXd full(S, P);

@@ -53,7 +53,9 @@ bool Within(const Point& p, const Point& q, double chord2) {
 }  // namespace
 
 std::vector<SwappedPair> FindSwappedPairs(const hsh::DirectionPairs& x, double tolerance, bool isotropic) {
-  HSH_CHECK(tolerance > 0 && tolerance < hsh::kPi, "tolerance must be in (0, pi)");
+  if (!(tolerance > 0 && tolerance < hsh::kPi))
+    throw hsh::Error("FindSwappedPairs: tolerance must be in (0, pi) radians (ReciprocityOptions::tolerance)");
+  ValidateDirections(x, "FindSwappedPairs");
   const Eigen::Index S = x.size();
   std::vector<SwappedPair> pairs;
   if (S < 2) return pairs;

@@ -10,7 +10,11 @@ namespace hshfit {
 
 TexelModels FitTexels(const std::string& path, const TexelLayout& layout, Eigen::Index begin, Eigen::Index end,
                       const FitOptions& options, const std::string& channel) {
-  HSH_CHECK(begin >= 0 && begin <= end && end <= layout.n_texels(), "texel range out of bounds");
+  if (!(begin >= 0 && begin <= end && end <= layout.n_texels()))
+    throw hsh::Error("FitTexels: texel range [" + std::to_string(begin) + ", " + std::to_string(end) +
+                     ") is not inside [0, " + std::to_string(layout.n_texels()) + "] of " + path);
+  // Invalid options would fail every texel alike: one error instead.
+  if (const std::string why = options.Invalid(); !why.empty()) throw hsh::Error("FitTexels: fit options: " + why);
   TexelModels out;
   out.first_texel = begin;
   out.width = layout.width;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "hsh/basis.h"
+#include "hsh/error.h"
 #include "hshfit/analytic_brdf.h"
 #include "hshfit/coefficient_pruning.h"
 #include "hshfit/corruption.h"
@@ -54,6 +55,30 @@ FitOptions Fixed(const Candidate& c) {
   o.solver.solver = Solver::kCod;
   o.physical_checks = o.nonreciprocal_check = o.covariance = false;
   return o;
+}
+
+TEST(ModelSelection, InvalidOptionsOrMeasurementsAreDataErrorsNamingTheSetting) {
+  const Measurements m = Synth("oren-nayar", {{"sigma", 0.0}}, 300, 5, 0.0);
+  auto expect = [&](const AutoOptions& o, const Measurements& d, const std::string& part) {
+    try {
+      SelectModel(d, o);
+      ADD_FAILURE() << part << ": no error";
+    } catch (const hsh::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+  };
+  AutoOptions o;
+  o.max_folds = 1;
+  expect(o, m, "AutoOptions: max_folds");
+  o = AutoOptions();
+  o.score_max_theta = 0;
+  expect(o, m, "AutoOptions: score_max_theta");
+  o = AutoOptions();
+  o.targets.clear();
+  expect(o, m, "AutoOptions: targets");
+  Measurements bad = m;
+  bad.x.theta_i[2] = 3.0;
+  expect(AutoOptions(), bad, "SelectModel: measurements: row 2: theta_i");
 }
 
 TEST(ModelSelection, LambertianDataGetsOneCoefficient) {

@@ -18,6 +18,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include "fitter/fit_test_util.h"
@@ -260,6 +261,35 @@ TEST(Reciprocity, TooFewSamplesIsAnError) {
     EXPECT_NE(std::string(e.what()).find("too few"), std::string::npos) << e.what();
   }
   EXPECT_THROW(RunTest(m, 0), hsh::Error);  // order 0 has no complement
+}
+
+TEST(Reciprocity, EntryPointsValidateTheirInputsAsDataErrors) {
+  const Measurements m = CookTorrance(400, 0.0, 0.0, 3);
+  auto expect = [](auto&& f, const std::string& part, const std::string& label) {
+    try {
+      f();
+      ADD_FAILURE() << label << ": no error";
+    } catch (const hsh::Error& e) {  // a data error, not a PreconditionError
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << label << ": " << e.what();
+      EXPECT_EQ(std::string(e.what()).find("--"), std::string::npos) << label << ": names a CLI flag: " << e.what();
+    }
+  };
+  const Eigen::MatrixXd short_values = m.value.topRows(300);
+  expect([&] { TestReciprocalModel(m.x, short_values, {}, m.channels, hsh::Family::kIsotropicHsh, 2); },
+         "300 rows but there are 400", "rows");
+  expect([&] { TestReciprocalModel(m.x, m.value, {}, {"a", "b"}, hsh::Family::kIsotropicHsh, 2); },
+         "2 channel names for 1", "channels");
+  hsh::DirectionPairs bad = m.x;
+  bad.theta_i[11] = -0.5;
+  expect([&] { TestReciprocalModel(bad, m.value, {}, m.channels, hsh::Family::kIsotropicHsh, 2); }, "row 11",
+         "theta");
+  expect([&] { FindSwappedPairs(m.x, 0.0, true); }, "tolerance", "tolerance");
+  expect([&] { FindSwappedPairs(bad, 0.01, true); }, "row 11", "pairs theta");
+  Measurements nan = m;
+  nan.value(4, 0) = std::numeric_limits<double>::quiet_NaN();
+  expect([&] { MeasureReciprocity(nan); }, "row 4", "nan");
+  expect([&] { TestReciprocalModel(m.x, m.value, {}, m.channels, hsh::Family::kIsotropicHsh, 0); },
+         "ReciprocityOptions::order", "no complement: names the API setting");
 }
 
 TEST(Reciprocity, RankDeficiencyIsReportedThroughTheRanks) {

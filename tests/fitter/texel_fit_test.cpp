@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "fit_test_util.h"
+#include "hsh/error.h"
 #include "hshfit/measurement_file.h"
 #include "io_test_util.h"
 
@@ -103,6 +104,35 @@ TEST(TexelFit, TexelsThatCannotBeFittedFailAlone) {
   const TexelModels with_hole = FitTexels(path, holes, 0, holes.n_texels(), Options());
   EXPECT_EQ(with_hole.ok[1], 0);
   EXPECT_NE(with_hole.errors[1].find("no samples"), std::string::npos) << with_hole.errors[1];
+}
+
+TEST(TexelFit, BadRangeOrOptionsAreOneErrorNotFailedTexels) {
+  ScratchDir dir;
+  Eigen::MatrixXd truth;
+  const std::string path = WriteSet(dir, 3, 200, -1, &truth);
+  const TexelLayout layout = ReadTexelLayout(path);
+  ExpectError([&] { FitTexels(path, layout, 2, 1, Options()); }, {"FitTexels: texel range [2, 1)", path}, "range");
+  ExpectError([&] { FitTexels(path, layout, 0, 4, Options()); }, {"not inside [0, 3]"}, "end");
+  FitOptions bad = Options();
+  bad.lambda = -1;
+  ExpectError([&] { FitTexels(path, layout, 0, 3, bad); }, {"FitTexels: fit options", "lambda"}, "options");
+}
+
+TEST(TexelFit, AProgrammingErrorIsNotCaughtAsAFailedTexel) {
+  // A bug inside a texel's fit (here: the progress callback throws a
+  // PreconditionError, as a violated HSH_CHECK would) propagates, while a data
+  // error (hsh::Error) fails that texel alone.
+  ScratchDir dir;
+  Eigen::MatrixXd truth;
+  const std::string path = WriteSet(dir, 3, 200, -1, &truth);
+  const TexelLayout layout = ReadTexelLayout(path);
+  FitOptions o = Options();
+  o.progress = [](const std::string&, double) { throw hsh::PreconditionError("a bug"); };
+  EXPECT_THROW(FitTexels(path, layout, 0, 3, o), hsh::PreconditionError);
+  o.progress = [](const std::string&, double) { throw hsh::Error("bad data"); };
+  const TexelModels failed = FitTexels(path, layout, 0, 3, o);
+  EXPECT_EQ(failed.n_failed(), 3);
+  EXPECT_NE(failed.errors[0].find("bad data"), std::string::npos) << failed.errors[0];
 }
 
 TEST(TexelFit, OneChannelOfMany) {

@@ -42,4 +42,15 @@ struct Measurements {
   void Validate(const std::string& where, Eigen::Index first_row = 0) const;
 };
 
+// Checks direction pairs as Measurements::Validate does (equal lengths,
+// finite angles, theta in [0, pi/2] radians); throws hsh::Error naming
+// `where` and the first bad row. For library entry points taking bare pairs.
+void ValidateDirections(const hsh::DirectionPairs& x, const std::string& where, Eigen::Index first_row = 0);
+// The same and the values: S > 0 pairs, `value` S x C (C > 0) and finite,
+// `sigma` empty, S x 1 or S x C, finite and > 0. `channels` (C names), when
+// given, names the channel of a bad value.
+void ValidateSamples(const hsh::DirectionPairs& x, const Eigen::MatrixXd& value, const Eigen::MatrixXd& sigma,
+                     const std::string& where, Eigen::Index first_row = 0,
+                     const std::vector<std::string>* channels = nullptr);
+
 }  // namespace hshfit

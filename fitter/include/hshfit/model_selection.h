@@ -97,6 +97,9 @@ struct AutoOptions {
   double max_far_ratio = 10.0;   // max |f| far from every sample / max |f_measured|
   bool prune = true;
   PruningOptions pruning;        // use_sigma and score_max_theta are taken from here
+
+  // Empty if valid, else why not (naming the field).
+  std::string Invalid() const;
 };
 
 struct Candidate {

@@ -1,6 +1,10 @@
-// Errors raised by libhsh and the fitter. The library never exits: it throws
-// hsh::Error (bad input, failed computation); only the CLI's main() turns
-// errors into an exit status.
+// Errors raised by libhsh and the fitter, in two tiers. The library never
+// exits: it throws hsh::Error for bad input or a failed computation (the
+// caller can act on it; graceful catches such as a failed texel catch only
+// this), and hsh::PreconditionError for a programming error (a violated
+// precondition: a bug in the caller, never caught as a data error). Only the
+// CLI's main() turns errors into an exit status ("error: ..." for the first,
+// "internal error: ..." for the second).
 #pragma once
 
 #include <stdexcept>
@@ -16,11 +20,12 @@ class Error : public std::runtime_error {
 };
 
 // A precondition of a library call was violated (a programming error in the
-// caller, e.g. an order out of range). Thrown, never aborted, so tests can
-// check preconditions.
-class PreconditionError : public Error {
+// caller, e.g. matrices of mismatched shapes). Thrown, never aborted, so
+// tests can check preconditions. Deliberately not an hsh::Error: a
+// `catch (const hsh::Error&)` that degrades gracefully must not hide a bug.
+class PreconditionError : public std::logic_error {
  public:
-  explicit PreconditionError(const std::string& what) : Error(what) {}
+  explicit PreconditionError(const std::string& what) : std::logic_error(what) {}
 };
 
 namespace internal {

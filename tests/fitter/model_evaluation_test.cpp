@@ -38,7 +38,7 @@ TEST(ModelEvaluation, BadModelsAndDirectionsAreDataErrors) {
   const hsh::DirectionPairs x = testing::UniformPairs(50, 3);
   Model m = Linear();
   m.coefficients.conservativeResize(3, 1);
-  testing::ExpectError([&] { PredictBrdf(m, x); }, {"PredictBrdf", "Model::coefficients is 3 x 1", "expected 6"},
+  testing::ExpectError([&] { PredictBrdf(m, x); }, {"PredictBrdf", "Model::coefficients is 3 x 1", "expected 10"},
                        "rows");
   m = Linear();
   m.coefficients(1, 0) = std::numeric_limits<double>::infinity();
@@ -57,7 +57,7 @@ TEST(ModelEvaluation, BadModelsAndDirectionsAreDataErrors) {
   bad.phi_o.conservativeResize(10);
   testing::ExpectError([&] { PredictBrdf(Linear(), bad); }, {"different lengths"}, "lengths");
   m = Linear();
-  m.covariance = Eigen::MatrixXd::Identity(6, 6);
+  m.covariance = Eigen::MatrixXd::Identity(10, 10);
   m.sigma2 = Eigen::VectorXd::Constant(1, std::numeric_limits<double>::quiet_NaN());
   testing::ExpectError([&] { PredictionStandardError(m, x); }, {"PredictionStandardError", "sigma2"}, "sigma2");
 }

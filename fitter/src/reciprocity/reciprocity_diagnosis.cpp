@@ -71,6 +71,8 @@ std::string FixVerdict(const std::string& best, const std::string& change) {
 
 Diagnosis DiagnoseMixups(const hsh::DirectionPairs& x, const Eigen::MatrixXd& values, const Eigen::MatrixXd& sigma,
                          const ReciprocityOptions& options, double p_value, bool model_test_valid) {
+  if (const std::string why = options.Invalid(); !why.empty()) throw hsh::Error("DiagnoseMixups: " + why);
+  ValidateSamples(x, values, sigma, "DiagnoseMixups");
   Diagnosis d;
   const bool iso = hsh::IsIsotropic(options.family);
   std::vector<Eigen::Index> rows;

@@ -6,7 +6,7 @@
 
 #include <functional>
 
-#include "../../fitter/src/hdf5_util.h"
+#include "internal/hdf5_util.h"
 #include "io_test_util.h"
 
 namespace hshfit {

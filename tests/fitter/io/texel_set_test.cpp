@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../../fitter/src/hdf5_util.h"
+#include "internal/hdf5_util.h"
 #include "hshfit/measurement_file.h"
 #include "io_test_util.h"
 

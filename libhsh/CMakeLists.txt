@@ -13,7 +13,7 @@ add_library(hsh
   src/quadrature.cpp
   src/scatmech.cpp
 )
-add_library(hsh::hsh ALIAS hsh)
+add_library(hshfit::hsh ALIAS hsh)
 target_include_directories(hsh PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE src)

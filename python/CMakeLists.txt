@@ -17,7 +17,7 @@ set_target_properties(hsh hshfit_core hshfit_io PROPERTIES POSITION_INDEPENDENT_
 # The report is the library's `fit --json` object (hshfit/report_json.h).
 pybind11_add_module(hshfit_python MODULE hshfit_module.cpp)
 set_target_properties(hshfit_python PROPERTIES OUTPUT_NAME hshfit)
-target_link_libraries(hshfit_python PRIVATE hsh::fitter_io nlohmann_json::nlohmann_json)
+target_link_libraries(hshfit_python PRIVATE hshfit::io nlohmann_json::nlohmann_json)
 target_compile_definitions(hshfit_python PRIVATE HSHFIT_VERSION="${PROJECT_VERSION}")
 
 set(HSH_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING "Python module install directory (relative to the prefix)")

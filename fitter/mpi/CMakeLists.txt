@@ -11,5 +11,5 @@ find_package(CLI11 CONFIG QUIET)
 
 file(GLOB HSHFIT_MPI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(hshfit-mpi ${HSHFIT_MPI_SOURCES})
-target_link_libraries(hshfit-mpi PRIVATE hsh::fitter_io MPI::MPI_CXX nlohmann_json::nlohmann_json)
+target_link_libraries(hshfit-mpi PRIVATE hshfit::io MPI::MPI_CXX nlohmann_json::nlohmann_json)
 target_compile_definitions(hshfit-mpi PRIVATE HSHFIT_VERSION="${PROJECT_VERSION}")

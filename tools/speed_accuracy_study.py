@@ -345,7 +345,7 @@ def auto_study(runner, cfg, log):
         data = synth(runner, brdf, S, TRAIN_SEED, NOISE)
         for fam, orders in cfg["auto_fixed"]:
             for order in orders:
-                row, _ = fit_and_score(runner, data, fresh, ["--basis", fam, "--order", order],
+                row, _ = fit_and_score(runner, data, fresh, ["--basis", fam, "--order", order, "--solver", "qr"],
                                        f"auto-{brdf}-{fam}-{order}")
                 rows.append(dict(brdf=brdf, setting="fixed", family=fam, order=order, S=S, **row))
                 log(f"[auto] {brdf} fixed {fam} {order}: {row['status']} wall {row['wall_s']:.3f}s")
@@ -896,7 +896,7 @@ def report_auto(p, rows, arows, wrows, cfg, meta, fronts, afronts, figs, command
     p("## Model selection: `fit --auto` against fixed orders\n")
     p(f"![auto](figures/{os.path.basename(figs['auto'])})\n")
     p(f"S = {fmt_S(cfg['auto_samples'])} training samples (same data as above), same fresh samples and error domain. "
-      "Fixed orders are `fit --basis F --order N` with the default solver (qr), the same flags as above. `--auto` "
+      "Fixed orders are `fit --basis F --order N` with `--solver qr` (the default when this study was written; the default is now `auto`, docs/FITTER.md), the same flags as above. `--auto` "
       "runs its cross-validated selection (every candidate family, both fitted quantities, nested orders, 12 "
       "smoothness lambdas; model_selection.h) and then the final fit with `--validate`; its wall time is the whole "
       "process.\n")

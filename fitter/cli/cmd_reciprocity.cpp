@@ -35,7 +35,7 @@ struct ReciprocityCliOptions {
   std::string input, basis = "isotropic-hsh", channel, target = "brdf-coscos";
   ImportFlags import;
   int order = 6;
-  double tolerance_deg = 1.0, alpha = 0.05, diagnosis_max_theta_deg = 85;
+  double tolerance_deg = 1.0, alpha = 0.05, diagnosis_max_theta_deg = 85, theta_h_warp = 1.0;
   bool no_sigma = false, no_diagnosis = false, json = false;
 };
 
@@ -105,6 +105,7 @@ int RunReciprocity(const ReciprocityCliOptions& o) {
   ReciprocityOptions ro;
   ro.family = hsh::FamilyFromString(o.basis);
   ro.order = o.order;
+  ro.theta_h_warp = o.theta_h_warp;
   ro.target = TargetFromString(o.target);
   ro.use_sigma = !o.no_sigma;
   ro.tolerance = o.tolerance_deg * kDegree;
@@ -123,6 +124,7 @@ int RunReciprocity(const ReciprocityCliOptions& o) {
   j["input"] = o.input;
   j["basis"] = o.basis;
   j["order"] = o.order;
+  j["theta_h_warp"] = o.theta_h_warp;
   j["target"] = o.target;
   j["n_samples"] = r.n_samples;
   j["n_reciprocal"] = m.n_reciprocal;
@@ -265,6 +267,10 @@ void RegisterReciprocity(CLI::App& app, Runner* run) {
                   "retro-reflection at theta_d = 0, its complement is the odd phi_d degrees)")
       ->capture_default_str()
       ->check(NameOf(hsh::FamilyFromString));
+  sub->add_option("--theta-h-warp", o->theta_h_warp,
+                  "halfdiff-hsh(-aniso): theta_h enters the basis and its complement as (pi/2) (theta_h / (pi/2))^G, "
+                  "0 < G <= 1 (1: unwarped)")
+      ->capture_default_str();
   sub->add_option("--order", o->order, "basis order N of both the reciprocal basis and its complement")
       ->capture_default_str()
       ->check(CLI::Range(0, hsh::kMaxOrder));

@@ -232,6 +232,10 @@ constexpr double kMaxValidNrmse = 0.10;
 struct ReciprocityOptions {
   hsh::Family family = hsh::Family::kIsotropicHsh;
   int order = 6;
+  // Half/difference families: theta_h enters the basis and its complement
+  // warped (hsh/basis.h); 1 is unwarped. Even and odd q stay apart, so the
+  // test is unchanged in kind.
+  double theta_h_warp = 1.0;
   Target target = Target::kBrdfCosCos;    // the tested quantity y (header comment)
   bool use_sigma = true;                   // weight by /samples/sigma when present
   double tolerance = hsh::kPi / 180;       // pair matching angle, radians (> 0)
@@ -276,7 +280,8 @@ struct ModelTest {
 // complement.
 ModelTest TestReciprocalModel(const hsh::DirectionPairs& x, const Eigen::MatrixXd& values,
                               const Eigen::MatrixXd& sigma, const std::vector<std::string>& channels,
-                              hsh::Family family, int order, double rank_tolerance = 1e-9);
+                              hsh::Family family, int order, double rank_tolerance = 1e-9,
+                              double theta_h_warp = 1.0);
 
 // Whether the model-based test can judge the data (section 5).
 struct ModelTestValidity {

@@ -119,6 +119,7 @@ std::vector<ViolationBin> IncidenceGroups(const Eigen::VectorXd& theta_i, const 
 
 std::string ReciprocityOptions::Invalid() const {
   if (order < 0 || order > hsh::kMaxOrder) return "order must be in [0, " + std::to_string(hsh::kMaxOrder) + "]";
+  if (const std::string why = ThetaHWarpProblem(family, theta_h_warp); !why.empty()) return why;
   if (!(tolerance > 0 && tolerance < 0.5 * hsh::kPi)) return "tolerance must be in (0, 90) degrees";
   if (!(rank_tolerance > 0 && rank_tolerance < 1)) return "rank tolerance must be in (0, 1)";
   if (!(alpha > 0 && alpha < 1)) return "alpha must be in (0, 1)";
@@ -152,7 +153,7 @@ ReciprocityReport MeasureReciprocity(const Measurements& data, const Reciprocity
     if (sigma.size()) q_sigma = cc.asDiagonal() * sigma;
   }
   r.model = TestReciprocalModel(data.x, q, q_sigma, data.channels, options.family, options.order,
-                                options.rank_tolerance);
+                                options.rank_tolerance, options.theta_h_warp);
   const ModelTest& m = r.model;
   const int P = m.n_reciprocal + m.n_complement;
   if (m.df1 == 0) {

@@ -105,7 +105,8 @@ Diagnosis DiagnoseMixups(const hsh::DirectionPairs& x, const Eigen::MatrixXd& va
       if (sv.size()) sv.row(k) *= f;
     }
     try {
-      const ModelTest t = TestReciprocalModel(xv, yv, sv, names, options.family, options.order, options.rank_tolerance);
+      const ModelTest t = TestReciprocalModel(xv, yv, sv, names, options.family, options.order, options.rank_tolerance,
+                                              options.theta_h_warp);
       const PairTest pt = SummarisePairs(v.factor ? pairs : FindSwappedPairs(xv, options.tolerance, iso), xv, yv, sv);
       d.variants.push_back({v.name, v.description, t.violation_l2, pt});
     } catch (const hsh::Error& e) {

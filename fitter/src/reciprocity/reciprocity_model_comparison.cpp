@@ -68,7 +68,7 @@ ModelTestValidity JudgeModelTest(const ModelTest& t) {
 
 ModelTest TestReciprocalModel(const hsh::DirectionPairs& x, const Eigen::MatrixXd& values,
                               const Eigen::MatrixXd& sigma, const std::vector<std::string>& channels,
-                              hsh::Family family, int order, double rank_tolerance) {
+                              hsh::Family family, int order, double rank_tolerance, double theta_h_warp) {
   const Eigen::Index S = x.size(), C = values.cols();
   if (static_cast<Eigen::Index>(channels.size()) != C)
     throw hsh::Error("TestReciprocalModel: " + std::to_string(channels.size()) + " channel names for " +
@@ -93,8 +93,8 @@ ModelTest TestReciprocalModel(const hsh::DirectionPairs& x, const Eigen::MatrixX
                      " order " + std::to_string(order) + " with its complement (" + std::to_string(t.n_reciprocal) +
                      " + " + std::to_string(t.n_complement) + " functions need more than " + std::to_string(P) +
                      " samples); lower ReciprocityOptions::order");
-  const auto B = hsh::MakeBasis(family, order, hsh::Part::kReciprocal);
-  const auto A = hsh::MakeBasis(family, order, hsh::Part::kComplement);
+  const auto B = hsh::MakeBasis(family, order, hsh::Part::kReciprocal, theta_h_warp);
+  const auto A = hsh::MakeBasis(family, order, hsh::Part::kComplement, theta_h_warp);
   Eigen::MatrixXd full(S, P);
   full.leftCols(t.n_reciprocal) = BuildDesignMatrix(*B, x);
   full.rightCols(t.n_complement) = BuildDesignMatrix(*A, x);

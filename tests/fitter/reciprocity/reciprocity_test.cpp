@@ -704,6 +704,48 @@ TEST(Reciprocity, HalfDiffModelTestMeasuresItsComplement) {
   EXPECT_EQ(r1.verdict_from, "model");
 }
 
+TEST(Reciprocity, WarpedHalfDiffModelTestUsesTheWarpedBasisAndComplement) {
+  // Data in the span of the theta_h-warped (gamma 0.5) halfdiff-hsh order 3
+  // basis: the warped model test sees no violation (rounding), while the
+  // unwarped one, whose span differs, cannot represent the data; an added
+  // warped odd-q function is measured as its size (exact data, as above).
+  const hsh::DirectionPairs x = testing::UniformPairs(3000, 82);
+  const double gamma = 0.5;
+  const auto B = hsh::MakeBasis(hsh::Family::kHalfDiffHsh, 3, hsh::Part::kReciprocal, gamma);
+  const auto A = hsh::MakeBasis(hsh::Family::kHalfDiffHsh, 3, hsh::Part::kComplement, gamma);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(B->size()), a = Eigen::VectorXd::Zero(A->size());
+  b[0] = 1, b[1] = 0.3, b[B->size() - 1] = 0.2;
+  a[0] = 0.05;
+  const Eigen::VectorXd fb = B->Evaluate(x) * b, fa = A->Evaluate(x) * a;
+  ReciprocityOptions o;
+  o.family = hsh::Family::kHalfDiffHsh;
+  o.order = 3;
+  o.theta_h_warp = gamma;
+  o.target = Target::kBrdf;
+  o.diagnose = false;
+  Measurements m;
+  m.x = x;
+  m.value = fb;
+  m.channels = {"value"};
+  const ReciprocityReport warped = MeasureReciprocity(m, o);
+  EXPECT_LT(warped.model.violation_l2, 1e-10);  // exact data: rounding only
+  EXPECT_LT(warped.model.channels[0].nrmse_reciprocal, 1e-10);
+  ReciprocityOptions plain = o;
+  plain.theta_h_warp = 1.0;
+  // The unwarped order-3 span misses the warped functions' theta_h shape:
+  // a misfit far above the 1e-10 of rounding (asserted > 1e-4; printed).
+  const double plain_misfit = MeasureReciprocity(m, plain).model.channels[0].nrmse_full;
+  std::printf("unwarped model test on warped data: nrmse_full %.3g\n", plain_misfit);
+  EXPECT_GT(plain_misfit, 1e-4);
+  m.value = fb + fa;
+  const ReciprocityReport r1 = MeasureReciprocity(m, o);
+  EXPECT_NEAR(r1.model.channels[0].violation_l2_complement, fa.norm() / (fb + fa).norm(), 1e-9);
+  // The warp is the family's: other families refuse it.
+  ReciprocityOptions bad = o;
+  bad.family = hsh::Family::kIsotropicHsh;
+  EXPECT_FALSE(bad.Invalid().empty());
+}
+
 TEST(Reciprocity, RetroTapeAsGivenHasNoMixup) {
   if (!std::filesystem::exists(kRetroTape)) GTEST_SKIP() << "shared data absent: " << kRetroTape;
   const Measurements m = Import(kRetroTape);

@@ -1,5 +1,6 @@
 # pytest of the Python tools' logic (tests/tools/**/*_test.py: the paper
-# claims' verdict rules, hshtools' CLI client and report writer). The test
+# claims' verdict rules, hshtools' CLI client and report writer, the pure parts
+# of fitter_report.py and model_selection_study.py). The test
 # files are listed explicitly, and the list must not be empty, so pytest
 # cannot exit with 5 (no tests collected); -p no:cacheprovider keeps it from
 # writing .pytest_cache into the source tree. Needs Debian's python3-pytest

@@ -6,6 +6,11 @@ import os
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DOCS = os.path.join(ROOT, "docs")
 
+# Real measurement data (a sibling of the repository, never copied into it;
+# scripts skip what is absent with a note).
+SHARED_DATA = os.path.normpath(os.path.join(ROOT, "..", "shared", "data"))
+PTFE_CSV = os.path.join(SHARED_DATA, "ptfe-nist", "PTFE.data.csv")
+
 # Grazing incidence: theta_i > 7 pi / 18 (70 degrees), CONVENTIONS 4.
 GRAZING_THETA_I = 7 * math.pi / 18
 GRAZING_DEG = 70.0

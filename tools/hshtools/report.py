@@ -10,6 +10,11 @@ def fmt_pct(x, digits=3):
     return f"{100 * x:.{digits}g} %"
 
 
+def fmt_pct_fixed(x, decimals=2):
+    """x as a percentage with `decimals` digits after the point ("1.23 %")."""
+    return f"{100 * x:.{decimals}f} %"
+
+
 class Report:
     """A Markdown page built line by line and written atomically (a failed
     run leaves the previous page in place)."""

@@ -3,7 +3,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "..", "tools"))
-from hshtools.report import Report, fmt_pct  # noqa: E402
+from hshtools.report import Report, fmt_pct, fmt_pct_fixed  # noqa: E402
 
 
 def test_fmt_pct():
@@ -22,3 +22,9 @@ def test_table_and_header(tmp_path):
     path = r.write(str(tmp_path / "page.md"))
     assert open(path).read() == text
     assert not os.path.exists(path + ".tmp")
+
+
+def test_fmt_pct_fixed():
+    assert fmt_pct_fixed(0.012345) == "1.23 %"
+    assert fmt_pct_fixed(1.5) == "150.00 %"
+    assert fmt_pct_fixed(0.5, 0) == "50 %"

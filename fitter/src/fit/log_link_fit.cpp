@@ -13,6 +13,7 @@
 #include "hshfit/model_evaluation.h"
 #include "hshfit/subset_basis.h"
 #include "internal/symmetric_eigen.h"
+#include "internal/ceres_pieces.h"
 
 namespace hshfit::internal {
 namespace {
@@ -57,36 +58,6 @@ class LogLinkRow final : public ceres::CostFunction {
   int p_;
   double y_, w_;
 };
-
-// r_j = sqrt(penalty_j) c_j for the penalised coefficients.
-class PenaltyRows final : public ceres::CostFunction {
- public:
-  PenaltyRows(std::vector<int> idx, std::vector<double> w, int p) : idx_(std::move(idx)), w_(std::move(w)), p_(p) {
-    set_num_residuals(static_cast<int>(idx_.size()));
-    mutable_parameter_block_sizes()->push_back(p);
-  }
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    const double* c = parameters[0];
-    for (size_t k = 0; k < idx_.size(); ++k) residuals[k] = w_[k] * c[idx_[k]];
-    if (jacobians && jacobians[0]) {
-      std::fill(jacobians[0], jacobians[0] + idx_.size() * p_, 0.0);
-      for (size_t k = 0; k < idx_.size(); ++k) jacobians[0][k * p_ + idx_[k]] = w_[k];
-    }
-    return true;
-  }
-
- private:
-  std::vector<int> idx_;
-  std::vector<double> w_;
-  int p_;
-};
-
-double MedianAbs(Eigen::VectorXd r) {
-  r = r.cwiseAbs();
-  const Eigen::Index mid = r.size() / 2;
-  std::nth_element(r.data(), r.data() + mid, r.data() + r.size());
-  return r[mid];
-}
 
 // The start: weighted linear least squares of log(max(y, floor)) with rows
 // weighted by w_s max(y_s, floor), the penalty as given.
@@ -181,7 +152,7 @@ LogLinkSolution SolveLogLink(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
   so.logging_type = ceres::SILENT;
 
   double scale = options.loss_scale;
-  if (options.loss != Loss::kNone && scale <= 0) scale = std::max(1.4826 * MedianAbs(Residuals(A, c, y, w)), 1e-300);
+  if (options.loss != Loss::kNone && scale <= 0) scale = std::max(1.4826 * internal::MedianAbs(Residuals(A, c, y, w)), 1e-300);
   // With an automatic scale, alternate the robust fit with re-estimating
   // the scale from its residuals (1.4826 MAD), as the linear Ceres solvers do.
   const int rounds = (options.loss != Loss::kNone && options.loss_scale <= 0) ? 6 : 1;
@@ -196,7 +167,7 @@ LogLinkSolution SolveLogLink(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
       if (options.loss == Loss::kCauchy) loss = new ceres::CauchyLoss(scale);
       problem.AddResidualBlock(new LogLinkRow(rows.row(s).data(), P, y[s], w.size() ? w[s] : 1.0), loss, c.data());
     }
-    if (!pen_idx.empty()) problem.AddResidualBlock(new PenaltyRows(pen_idx, pen_w, P), nullptr, c.data());
+    if (!pen_idx.empty()) problem.AddResidualBlock(new internal::PenaltyBlock(pen_idx, pen_w, P), nullptr, c.data());
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
     if (!summary.IsSolutionUsable()) throw hsh::Error("log link: Ceres failed: " + summary.message);
@@ -204,7 +175,7 @@ LogLinkSolution SolveLogLink(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
     sol.converged = summary.termination_type == ceres::CONVERGENCE;
     sol.message = summary.BriefReport();
     if (rounds > 1) {
-      const double next = std::max(1.4826 * MedianAbs(Residuals(A, c, y, w)), 1e-300);
+      const double next = std::max(1.4826 * internal::MedianAbs(Residuals(A, c, y, w)), 1e-300);
       const bool settled = std::abs(next - scale) <= 0.02 * scale;
       scale = next;
       if (settled) break;

@@ -8,6 +8,7 @@
 
 #include "hsh/error.h"
 #include "internal/solver_internal.h"
+#include "internal/ceres_pieces.h"
 
 namespace hshfit::internal {
 namespace {
@@ -35,36 +36,6 @@ class LinearRow final : public ceres::CostFunction {
   int p_;
   double y_;
 };
-
-// r_j = sqrt(penalty_j) c_j for the penalised coefficients.
-class PenaltyBlock final : public ceres::CostFunction {
- public:
-  PenaltyBlock(std::vector<int> idx, std::vector<double> w, int p) : idx_(std::move(idx)), w_(std::move(w)), p_(p) {
-    set_num_residuals(static_cast<int>(idx_.size()));
-    mutable_parameter_block_sizes()->push_back(p);
-  }
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    const double* c = parameters[0];
-    for (size_t k = 0; k < idx_.size(); ++k) residuals[k] = w_[k] * c[idx_[k]];
-    if (jacobians && jacobians[0]) {
-      std::fill(jacobians[0], jacobians[0] + idx_.size() * p_, 0.0);
-      for (size_t k = 0; k < idx_.size(); ++k) jacobians[0][k * p_ + idx_[k]] = w_[k];
-    }
-    return true;
-  }
-
- private:
-  std::vector<int> idx_;
-  std::vector<double> w_;
-  int p_;
-};
-
-double MedianAbs(Eigen::VectorXd r) {
-  r = r.cwiseAbs();
-  const Eigen::Index mid = r.size() / 2;
-  std::nth_element(r.data(), r.data() + mid, r.data() + r.size());
-  return r[mid];
-}
 
 }  // namespace
 
@@ -117,7 +88,7 @@ Solution SolveWithCeres(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y,
       SolverOptions plain;
       plain.solver = Solver::kCod;
       x = SolveLeastSquares(A, Y.col(c), penalty, plain).coefficients;
-      if (scale <= 0) scale = std::max(1.4826 * MedianAbs(A * x - Y.col(c)), 1e-300);
+      if (scale <= 0) scale = std::max(1.4826 * internal::MedianAbs(A * x - Y.col(c)), 1e-300);
     }
     // With an automatic scale, alternate the robust fit with re-estimating
     // the scale from its residuals (1.4826 MAD): the least-squares start is
@@ -134,7 +105,7 @@ Solution SolveWithCeres(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y,
         if (options.loss == Loss::kCauchy) loss = new ceres::CauchyLoss(scale);
         problem.AddResidualBlock(new LinearRow(rows.row(s).data(), P, Y(s, c)), loss, x.data());
       }
-      if (!pen_idx.empty()) problem.AddResidualBlock(new PenaltyBlock(pen_idx, pen_w, P), nullptr, x.data());
+      if (!pen_idx.empty()) problem.AddResidualBlock(new internal::PenaltyBlock(pen_idx, pen_w, P), nullptr, x.data());
       ceres::Solver::Summary summary;
       ceres::Solve(so, &problem, &summary);
       if (!summary.IsSolutionUsable())
@@ -142,7 +113,7 @@ Solution SolveWithCeres(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y,
       sol.iterations += static_cast<int>(summary.iterations.size());
       sol.message = summary.BriefReport();
       if (rounds > 1) {
-        const double next = std::max(1.4826 * MedianAbs(A * x - Y.col(c)), 1e-300);
+        const double next = std::max(1.4826 * internal::MedianAbs(A * x - Y.col(c)), 1e-300);
         const bool settled = std::abs(next - scale) <= 0.02 * scale;
         scale = next;
         if (settled) break;

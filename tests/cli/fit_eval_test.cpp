@@ -145,8 +145,9 @@ TEST_F(FitEval, WarpAndLinkUsageErrors) {
       {{"--basis", "halfdiff-hsh", "--theta-h-warp", "0"}, 2, "(0, 1]"},
       {{"--basis", "halfdiff-hsh", "--theta-h-warp", "1.5"}, 2, "(0, 1]"},
       {{"--auto", "--link", "log"}, 2, "--auto"},
-      {{"--basis", "halfdiff-hsh", "--link", "logit"}, 1, "unknown link 'logit'"},
-      {{"--basis", "halfdiff-hsh", "--link", "log", "--lambda-rule", "gcv"}, 1, "fixed --lambda"},
+      // Option values and combinations the fit cannot take are usage errors (exit 2).
+      {{"--basis", "halfdiff-hsh", "--link", "logit"}, 2, "unknown link 'logit'"},
+      {{"--basis", "halfdiff-hsh", "--link", "log", "--lambda-rule", "gcv"}, 2, "fixed --lambda"},
   };
   for (const Bad& b : bad) {
     std::vector<std::string> args = {"fit", data_, "-o", model, "--order", "2"};

@@ -277,6 +277,9 @@ void WarnAboutConditioning(int P, FitReport* rep) {
 // or where the Gram eigenvalues no longer resolve sigma_min (~1e-8 sigma_max),
 // QR accuracy is needed. Without the samples (a fit from sums) the normal
 // equations are kept, with a warning, since a second pass is not possible.
+// Fewer samples than coefficients without a penalty is refused: no solver
+// can determine such a model from the data (an explicit cod or svd still
+// returns the minimum-norm one).
 Solver ChooseSolver(const FitSums& sums, const Eigen::VectorXd& ev, const Eigen::VectorXd& penalty,
                     const FitOptions& options, const SampleHooks& hooks, FitReport* rep) {
   const Solver asked = options.solver.solver;
@@ -288,6 +291,11 @@ Solver ChooseSolver(const FitSums& sums, const Eigen::VectorXd& ev, const Eigen:
   }
   HSH_CHECK(UsesNormalEquations(sums.solver), "auto solver: the sums must be normal equations");
   const bool penalised = penalty.size() && (penalty.array() > 0).any();
+  const Eigen::Index S = sums.ne.n_samples, P = sums.ne.G.rows();
+  if (S < P && !penalised)
+    throw hsh::Error(std::to_string(S) + " samples for " + std::to_string(P) +
+                     " coefficients: too few to determine the model; use a lower order, FitOptions::lambda > 0 "
+                     "or lambda_rule gcv or cv, or SolverOptions::solver cod for the minimum-norm solution");
   Eigen::VectorXd ev_own;
   if (penalised) {
     Eigen::MatrixXd N = sums.ne.G;

@@ -322,6 +322,27 @@ TEST(Fit, DefaultSolverSwitchesToTsqrWhenIllConditioned) {
   EXPECT_LT(RelativeDifference(def.model.coefficients, c), P * kEps * def.condition);
 }
 
+TEST(Fit, DefaultSolverRefusesFewerSamplesThanCoefficientsWithoutAPenalty) {
+  // 20 samples for 35 coefficients: no solver determines the model; the
+  // default says so, and an explicit cod still gives the minimum-norm fit.
+  const auto on = MakeAnalyticBrdf("oren-nayar", {{"sigma", 0.3}, {"rho", 0.5}});
+  const Measurements m = Synthetic(*on, testing::UniformPairs(20, 41), 0, 0);
+  FitOptions o = Options(hsh::Family::kIsotropicHsh, 4, Solver::kAuto);
+  try {
+    (void)Fit(m, o);
+    ADD_FAILURE() << "auto fitted 20 samples with 35 coefficients";
+  } catch (const hsh::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("20 samples for 35 coefficients"), std::string::npos) << e.what();
+  }
+  o.lambda = 1e-6;  // a penalty determines it: fitted
+  EXPECT_EQ(Fit(m, o).model.n_coefficients(), 35);
+  o.lambda = 0;
+  o.solver.solver = Solver::kCod;
+  const FitReport cod = Fit(m, o);
+  EXPECT_LE(cod.solver_rank, 20);
+  EXPECT_EQ(cod.status, FitStatus::kWarnings);
+}
+
 TEST(Fit, DefaultSolverSwitchesToCodWhenRankDeficient) {
   // The in-plane grid (phi_o in {0, pi}) cannot separate cos(m dphi) for
   // different m: isotropic-hsh order 4 has rank 25 of 35 there.

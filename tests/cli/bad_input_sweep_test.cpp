@@ -151,7 +151,8 @@ TEST_F(BadInputSweep, BadInputNeverDestroysAnInputOrReplacesANode) {
       {"convert -o a dangling symlink", [&](const std::string& c) { fs::create_symlink(c + "/nowhere", c + "/l.h5"); },
        {"convert", "@@in.csv", "-o", "@/l.h5"}, 1, {"@/l.h5", "does not exist"}, "", false},
   };
-  for (const auto& f : cases) RunFailure(f, s);
+  ASSERT_FALSE(cases.empty());
+  for (const auto& f : cases) ASSERT_NO_FATAL_FAILURE(RunFailure(f, s)) << f.name;
   // The FIFO is still a FIFO (a rename would have replaced the node).
   TempDir c("hshfit_case");
   ASSERT_EQ(::mkfifo((c / "fifo").c_str(), 0600), 0);
@@ -244,7 +245,8 @@ TEST_F(BadInputSweep, BadInputDataNamesFileAndPlace) {
        {"fit", "@/huge.csv", "-o", "@/o.h5", "--order", "1", "--no-checks", "--no-complement"}, 1,
        {"@/huge.csv", "not finite"}, "o.h5", true},
   };
-  for (const auto& f : cases) RunFailure(f, s);
+  ASSERT_FALSE(cases.empty());
+  for (const auto& f : cases) ASSERT_NO_FATAL_FAILURE(RunFailure(f, s)) << f.name;
 }
 
 // A model file like m.h5 with `change` applied (negative variance, huge
@@ -270,7 +272,8 @@ TEST_F(BadInputSweep, BadInputModelNumbersNeverReachTheOutput) {
        [&](const std::string& c) { variant(c, [](Model& m) { m.coefficients.setConstant(1e308); }); },
        {"eval", "@/v.h5", "@@d.h5", "--json"}, 1, {"@/v.h5: the prediction"}, "", false},
   };
-  for (const auto& f : cases) RunFailure(f, s);
+  ASSERT_FALSE(cases.empty());
+  for (const auto& f : cases) ASSERT_NO_FATAL_FAILURE(RunFailure(f, s)) << f.name;
 }
 
 // --- usage errors: exit 2 ---------------------------------------------------------
@@ -313,7 +316,9 @@ TEST_F(BadInputSweep, BadInputOptionValuesAreUsageErrors) {
   for (const auto& u : cases) {
     std::string name;
     for (const auto& a : u.args) name += a + " ";
-    RunFailure({name.c_str(), nullptr, u.args, 2, {"hshfit: usage error: ", u.message}, "o.h5", true}, s);
+    ASSERT_NO_FATAL_FAILURE(
+        RunFailure({name.c_str(), nullptr, u.args, 2, {"hshfit: usage error: ", u.message}, "o.h5", true}, s))
+        << name;
   }
 }
 

@@ -206,11 +206,11 @@ TEST(ExportMerl, OneChannelModelFillsRgbAtCellStartAngles) {
   // Order 4 with these coefficients goes negative in places (clamping checked).
   Model m = ChosenModel(hsh::Family::kIsotropicHsh, 4, 1, 21);
   m.coefficients(0, 0) = 0.3;
-  CheckMerl(m, 29);
+  ASSERT_NO_FATAL_FAILURE(CheckMerl(m, 29));
 }
 
 TEST(ExportMerl, ThreeChannelHalfDiffModelMapsChannelsInOrder) {
-  CheckMerl(ChosenModel(hsh::Family::kHalfDiffHsh, 3, 3, 22), 31);
+  ASSERT_NO_FATAL_FAILURE(CheckMerl(ChosenModel(hsh::Family::kHalfDiffHsh, 3, 3, 22), 31));
 }
 
 TEST(ExportMerl, ClampsNegativeValuesAndCountsThem) {

@@ -102,7 +102,8 @@ class ExportSourceFamily : public ::testing::TestWithParam<FamilyCase> {};
 
 TEST_P(ExportSourceFamily, CompiledCMatchesPredictBrdf) {
   const auto [family, order] = GetParam();
-  ExpectCMatches(ChosenModel(family, order, 2, 5), hsh::ToString(family) + " order " + std::to_string(order));
+  ASSERT_NO_FATAL_FAILURE(
+      ExpectCMatches(ChosenModel(family, order, 2, 5), hsh::ToString(family) + " order " + std::to_string(order)));
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -120,7 +121,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(ExportSource, CoscosTargetAndPrunedModelMatch) {
   Model coscos = ChosenModel(hsh::Family::kIsotropicHsh, 4, 1, 8, Target::kBrdfCosCos);
-  ExpectCMatches(coscos, "brdf-coscos");
+  ASSERT_NO_FATAL_FAILURE(ExpectCMatches(coscos, "brdf-coscos"));
   // A pruned model: every third function, in basis order.
   Model pruned = ChosenModel(hsh::Family::kHalfDiffHsh, 4, 3, 9);
   std::vector<hsh::BasisIndex> index;
@@ -133,11 +134,12 @@ TEST(ExportSource, CoscosTargetAndPrunedModelMatch) {
   for (size_t k = 0; k < rows.size(); ++k) c.row(static_cast<Eigen::Index>(k)) = pruned.coefficients.row(rows[k]);
   pruned.index = index;
   pruned.coefficients = c;
-  ExpectCMatches(pruned, "pruned halfdiff-hsh");
+  ASSERT_NO_FATAL_FAILURE(ExpectCMatches(pruned, "pruned halfdiff-hsh"));
 }
 
 TEST(ExportSource, RefusesModelsItCannotExport) {
   Model m = ChosenModel(hsh::Family::kIsotropicHsh, 2, 1, 3);
+  EXPECT_NE(ModelSourceC(m).find("#include <math.h>"), std::string::npos);  // the valid model exports
   m.coefficients(1, 0) = std::nan("");
   testing::ExpectError([&] { ModelSourceC(m); }, {"non-finite"});
   Model bad = ChosenModel(hsh::Family::kIsotropicHsh, 2, 1, 3);

@@ -111,6 +111,7 @@ TEST(TexelFit, BadRangeOrOptionsAreOneErrorNotFailedTexels) {
   Eigen::MatrixXd truth;
   const std::string path = WriteSet(dir, 3, 200, -1, &truth);
   const TexelLayout layout = ReadTexelLayout(path);
+  EXPECT_EQ(FitTexels(path, layout, 0, 3, Options()).n_failed(), 0);  // the valid call fits every texel
   ExpectError([&] { FitTexels(path, layout, 2, 1, Options()); }, {"FitTexels: texel range [2, 1)", path}, "range");
   ExpectError([&] { FitTexels(path, layout, 0, 4, Options()); }, {"not inside [0, 3]"}, "end");
   FitOptions bad = Options();

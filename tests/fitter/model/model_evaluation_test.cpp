@@ -36,6 +36,7 @@ TEST(ModelEvaluation, PredictEqualsTheBasisCombination) {
 
 TEST(ModelEvaluation, BadModelsAndDirectionsAreDataErrors) {
   const hsh::DirectionPairs x = testing::UniformPairs(50, 3);
+  EXPECT_EQ(PredictBrdf(Linear(), x).rows(), x.size());  // the valid model predicts
   Model m = Linear();
   m.coefficients.conservativeResize(3, 1);
   testing::ExpectError([&] { PredictBrdf(m, x); }, {"PredictBrdf", "Model::coefficients is 3 x 1", "expected 10"},

@@ -131,13 +131,6 @@ LogLinkSolution SolveLogLink(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
     }
   }
   const RowMajor rows = A;
-  std::vector<int> pen_idx;
-  std::vector<double> pen_w;
-  for (int j = 0; j < P; ++j)
-    if (penalty[j] > 0) {
-      pen_idx.push_back(j);
-      pen_w.push_back(std::sqrt(penalty[j]));
-    }
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;  // J is as ill-conditioned as A: no normal equations
@@ -167,7 +160,7 @@ LogLinkSolution SolveLogLink(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
       if (options.loss == Loss::kCauchy) loss = new ceres::CauchyLoss(scale);
       problem.AddResidualBlock(new LogLinkRow(rows.row(s).data(), P, y[s], w.size() ? w[s] : 1.0), loss, c.data());
     }
-    if (!pen_idx.empty()) problem.AddResidualBlock(new internal::PenaltyBlock(pen_idx, pen_w, P), nullptr, c.data());
+    if (auto* pb = internal::MakePenaltyBlock(penalty)) problem.AddResidualBlock(pb, nullptr, c.data());
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
     if (!summary.IsSolutionUsable()) throw hsh::Error("log link: Ceres failed: " + summary.message);

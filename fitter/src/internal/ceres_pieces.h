@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace hshfit::internal {
@@ -35,6 +36,19 @@ class PenaltyBlock final : public ceres::CostFunction {
   std::vector<double> w_;
   int p_;
 };
+
+// The penalty block of diag(penalty) (its positive entries), or nullptr
+// when nothing is penalised; the Ceres problem that adds it owns it.
+inline PenaltyBlock* MakePenaltyBlock(const Eigen::VectorXd& penalty) {
+  std::vector<int> idx;
+  std::vector<double> w;
+  for (Eigen::Index j = 0; j < penalty.size(); ++j)
+    if (penalty[j] > 0) {
+      idx.push_back(static_cast<int>(j));
+      w.push_back(std::sqrt(penalty[j]));
+    }
+  return idx.empty() ? nullptr : new PenaltyBlock(std::move(idx), std::move(w), static_cast<int>(penalty.size()));
+}
 
 // median |r_s| (the robust scale is 1.4826 times it).
 inline double MedianAbs(Eigen::VectorXd r) {

@@ -44,13 +44,6 @@ Solution SolveWithCeres(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y,
   const int P = static_cast<int>(A.cols());
   const Eigen::Index S = A.rows();
   const RowMajor rows = A;
-  std::vector<int> pen_idx;
-  std::vector<double> pen_w;
-  for (int j = 0; j < P; ++j)
-    if (penalty[j] > 0) {
-      pen_idx.push_back(j);
-      pen_w.push_back(std::sqrt(penalty[j]));
-    }
 
   ceres::Solver::Options so;
   switch (options.solver) {
@@ -105,7 +98,7 @@ Solution SolveWithCeres(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y,
         if (options.loss == Loss::kCauchy) loss = new ceres::CauchyLoss(scale);
         problem.AddResidualBlock(new LinearRow(rows.row(s).data(), P, Y(s, c)), loss, x.data());
       }
-      if (!pen_idx.empty()) problem.AddResidualBlock(new internal::PenaltyBlock(pen_idx, pen_w, P), nullptr, x.data());
+      if (auto* pb = internal::MakePenaltyBlock(penalty)) problem.AddResidualBlock(pb, nullptr, x.data());
       ceres::Solver::Summary summary;
       ceres::Solve(so, &problem, &summary);
       if (!summary.IsSolutionUsable())

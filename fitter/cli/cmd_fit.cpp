@@ -49,6 +49,7 @@ struct FitCliOptions {
     seed = f.seed;
     theta_h_warp = f.theta_h_warp;
     link = ToString(f.link);
+    max_albedo = f.max_albedo;
     const AutoOptions a;
     max_order = a.max_order;
     max_coefficients = a.max_coefficients;
@@ -58,10 +59,10 @@ struct FitCliOptions {
   std::string input, output, basis, solver, lambda_rule, regulariser, fold_kind, target, loss, link, channel;
   ImportFlags import;
   int order = 0, folds = 0;
-  double lambda = 0, loss_scale = 0, rcond = 0, theta_h_warp = 0;
+  double lambda = 0, loss_scale = 0, rcond = 0, theta_h_warp = 0, max_albedo = 0;
   std::uint64_t seed = 0;
   bool no_sigma = false, no_checks = false, no_prune = false, no_complement = false, no_covariance = false,
-       quiet = false, json = false, validate = false, autoselect = false;
+       quiet = false, json = false, validate = false, autoselect = false, plausible = false, no_plausible = false;
   std::vector<std::string> families;
   int max_order = 0, max_coefficients = 0;
   double score_max_theta_deg = 0, prune_tolerance_se = 0;
@@ -89,6 +90,8 @@ FitOptions ToFitOptions(const FitCliOptions& o) {
   f.nonreciprocal_check = !o.no_complement;
   f.covariance = !o.no_covariance;
   f.validate = o.validate;
+  f.plausible = o.plausible;
+  f.max_albedo = o.max_albedo;
   // Options that do not go together (e.g. --loss huber with --solver qr) are usage errors.
   if (const std::string why = f.Invalid(); !why.empty()) throw CLI::ValidationError(why);
   return f;
@@ -105,6 +108,7 @@ AutoOptions ToAutoOptions(const FitCliOptions& o) {
   a.prune = !o.no_prune;
   a.pruning.tolerance_se = o.prune_tolerance_se;
   a.check_stability = !o.no_checks;
+  a.plausible = !o.no_plausible;
   return a;
 }
 
@@ -154,6 +158,8 @@ int RunFit(const FitCliOptions& o) {
   RefuseOverwritingInput(o.output, {o.input});
   // Usage errors (exit 2): --auto does not choose the warp or the link yet
   // (issue 17, item 3), and only the half/difference families have a theta_h.
+  if (o.no_plausible && !o.autoselect) throw CLI::ValidationError("--no-plausible", "only with --auto (a fit without --plausible is unconstrained)");
+  if (o.plausible && o.no_plausible) throw CLI::ValidationError("--plausible", "excludes --no-plausible");
   if (o.autoselect && (o.theta_h_warp != 1.0 || o.link != "identity"))
     throw CLI::ValidationError("--auto", "does not choose --theta-h-warp or --link yet: give them with --basis and --order");
   if (const std::string why = ThetaHWarpProblem(hsh::FamilyFromString(o.basis), o.theta_h_warp); !why.empty())
@@ -238,6 +244,14 @@ void RegisterFit(CLI::App& app, Runner* run) {
                 "skip the non-reciprocal energy check (a joint fit with the complement basis: its Gram costs "
                 "(P + Pc)^2 / P^2, about 3x the fit's at isotropic order 12)");
   sub->add_flag("--no-covariance", o->no_covariance, "do not store the coefficient covariance in the model file");
+  sub->add_flag("--plausible", o->plausible,
+                "fit under f >= 0 on a dense set of direction pairs (grazing included) and albedo <= --max-albedo "
+                "(the default of --auto)");
+  sub->add_flag("--no-plausible", o->no_plausible, "--auto: fit without the plausibility constraints");
+  sub->add_option("--max-albedo", o->max_albedo,
+                  "largest directional albedo a plausible fit allows (--auto: at least the data's own level)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   sub->add_flag("--validate", o->validate, "report held-out errors over --folds / --fold-kind folds");
   sub->add_flag("--auto", o->autoselect,
                 "choose family, fitted quantity, order and lambda by cross-validation (one-SE rule), test for "

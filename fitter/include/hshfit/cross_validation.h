@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <functional>
 #include <vector>
 
 #include "hsh/basis.h"
@@ -50,10 +51,15 @@ CvCurve CrossValidate(const hsh::Basis& basis, const hsh::DirectionPairs& x, con
                       const Eigen::VectorXd& R, const std::vector<double>& lambdas);
 
 // Held-out predictions at one lambda: sample s predicted by the fit on all
-// folds but its own (target units, unweighted). S x C.
+// folds but its own (target units, unweighted). S x C. `adjust`, when
+// given, replaces each fold's coefficients c (one column per channel) from
+// that fold's training Gram G and penalty diag(lambda R): e.g. by the
+// constrained solution of a plausible fit (plausible_fit.h).
+using FoldCoefficientAdjust =
+    std::function<void(const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty, Eigen::MatrixXd* c)>;
 Eigen::MatrixXd CrossValidatedPredictions(const hsh::Basis& basis, const hsh::DirectionPairs& x,
                                           const Eigen::MatrixXd& Y, const Eigen::VectorXd& row_weight,
                                           const std::vector<int>& fold, int n_folds, const Eigen::VectorXd& R,
-                                          double lambda);
+                                          double lambda, const FoldCoefficientAdjust& adjust = {});
 
 }  // namespace hshfit

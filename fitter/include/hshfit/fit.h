@@ -19,6 +19,7 @@
 #include "hshfit/measurements.h"
 #include "hshfit/model.h"
 #include "hshfit/physical_checks.h"
+#include "hshfit/plausible_fit.h"
 #include "hshfit/regularisation.h"
 #include "hshfit/solver.h"
 #include "hshfit/tsqr.h"
@@ -51,6 +52,12 @@ struct FitOptions {
   bool covariance = true;         // compute the coefficient covariance (K <= 3000)
   bool physical_checks = true;
   bool nonreciprocal_check = true;  // also fit the complement to measure removed energy
+  // Physically plausible fit (plausible_fit.h): the least-squares minimum
+  // under f >= 0 on a dense set of pairs (grazing included) and directional
+  // albedo <= max_albedo; identity link only (the log link is positive by
+  // construction).
+  bool plausible = false;
+  double max_albedo = 1.0;
   // Held-out validation at the chosen lambda (folds as fold_kind / folds):
   // every sample predicted by the fit without its fold.
   bool validate = false;
@@ -102,6 +109,7 @@ struct FitReport {
   double nonreciprocal_energy_fraction = -1;  // energy the complement would add, / ||y||^2 (-1: not computed)
   PhysicalCheck physics;
   bool physics_checked = false;
+  PlausibleFit plausible;  // the constraints of FitOptions::plausible (applied = false without them)
   std::vector<ErrorMeasures> validation;  // per channel, BRDF units (empty unless validate)
   std::string validation_folds;           // e.g. "6 incidence folds"
   std::vector<std::string> warnings;

@@ -91,6 +91,10 @@ struct AutoOptions {
   double max_far_ratio = 10.0;   // max |f| far from every sample / max |f_measured|
   bool prune = true;
   PruningOptions pruning;        // use_sigma and score_max_theta are taken from here
+  // The chosen model is fitted under the plausibility constraints
+  // (FitOptions::plausible), with albedo <= max(1, the data's own albedo
+  // level); pruning is then judged by constrained fits.
+  bool plausible = true;
 
   // Empty if valid, else why not (naming the field).
   std::string Invalid() const;
@@ -141,7 +145,10 @@ struct AutoReport {
   Stability stability;
   bool pruned = false;                   // pruning ran (it may keep everything)
   Pruning pruning;                       // pruning.kept: the final model's functions
+  std::string pruning_verdict;           // the pruned model's physical checks, when judged
   std::vector<int> fold;                 // fold of each sample
+  bool plausible = false;                // the final fit is constrained (AutoOptions::plausible)
+  double max_albedo = 1.0;               // its albedo bound
   double time_s = 0;
 
   // One sentence when no candidate predicts held-out data to better than

@@ -120,7 +120,7 @@ NormalEquations Sum(const std::vector<NormalEquations>& per) {
 Eigen::MatrixXd CrossValidatedPredictions(const hsh::Basis& basis, const hsh::DirectionPairs& x,
                                           const Eigen::MatrixXd& Y, const Eigen::VectorXd& row_weight,
                                           const std::vector<int>& fold, int n_folds, const Eigen::VectorXd& R,
-                                          double lambda) {
+                                          double lambda, const FoldCoefficientAdjust& adjust) {
   HSH_CHECK(static_cast<Eigen::Index>(fold.size()) == x.size(), "one fold per sample");
   std::vector<FoldRows> rows;
   std::vector<NormalEquations> per;
@@ -133,7 +133,9 @@ Eigen::MatrixXd CrossValidatedPredictions(const hsh::Basis& basis, const hsh::Di
   for (int f = 0; f < n_folds; ++f) {
     const RegularisationPath path(total.G - per[f].G, total.B - per[f].B, total.yy - per[f].yy, R,
                                   total.n_samples - per[f].n_samples);
-    const Eigen::MatrixXd p = basis.Evaluate(rows[f].x) * path.Solve(lambda);
+    Eigen::MatrixXd c = path.Solve(lambda);
+    if (adjust) adjust(total.G - per[f].G, lambda * R, &c);
+    const Eigen::MatrixXd p = basis.Evaluate(rows[f].x) * c;
     for (size_t k = 0; k < rows[f].rows.size(); ++k) pred.row(rows[f].rows[k]) = p.row(k);
   }
   return pred;

@@ -13,6 +13,7 @@
 #include "hshfit/subset_basis.h"
 #include "hshfit/tsqr.h"
 #include "internal/log_link_fit.h"
+#include "internal/plausible_fit.h"
 #include "internal/symmetric_eigen.h"
 #include "internal/text_format.h"
 
@@ -63,6 +64,9 @@ std::string FitOptions::Invalid() const {
   if (!(lambda >= 0) || !std::isfinite(lambda)) return "lambda must be finite and >= 0";
   if (lambda_rule == LambdaRule::kCv && folds < 2) return "cross-validation needs at least 2 folds";
   if (!(solver.rcond > 0 && solver.rcond < 1)) return "rcond must be in (0, 1)";
+  if (plausible && link == Link::kLog)
+    return "the plausible constraints are for the identity link (the log link is positive by construction)";
+  if (!(max_albedo > 0) || !std::isfinite(max_albedo)) return "max_albedo must be finite and > 0";
   if (solver.loss != Loss::kNone && link == Link::kIdentity && solver.solver != Solver::kCeresDenseQr &&
       solver.solver != Solver::kCeresSparseNormalCholesky && solver.solver != Solver::kCeresCgnr)
     return "a robust loss needs a Ceres solver (ceres-dense-qr, ceres-sparse-normal-cholesky, ceres-cgnr) or the log link";
@@ -495,6 +499,14 @@ FitReport Solve(const FitSums& sums, const FitOptions& options, const std::vecto
   Solution sol = SolveCoefficients(runs != sums.solver ? qr_sums : sums, ne, P, penalty, runs, options, hooks, &rep);
   rep.time_solve_s += time_stream_qr;  // the second pass over the samples is part of this solver's solve
   progress("solving", 1.0);
+  if (options.plausible) {
+    progress("plausible constraints", 0.0);
+    const auto tp = Clock::now();
+    rep.plausible = internal::ConstrainToPlausible(ne.G, penalty, *basis, options.target, options.max_albedo,
+                                                   ne.yy.sum(), &sol.coefficients);
+    rep.time_solve_s += Seconds(tp);
+    progress("plausible constraints", 1.0);
+  }
 
   ComputeCoefficientStatistics(ne, eigG, penalty, options.covariance && P <= kMaxCovarianceSize, &rep);
   const ResidualSums res = residuals(sol.coefficients);
@@ -607,6 +619,19 @@ void FinishFitReport(FitReport* report, const FitOptions& options, const Physica
     m.numbers["check_albedo_max"] = rep.physics.albedo_max;
     m.numbers["check_far_fraction"] = rep.physics.far_fraction;
   }
+  if (rep.plausible.applied) {
+    const PlausibleFit& q = rep.plausible;
+    m.strings["constraints"] = "plausible: f >= 0 at " + std::to_string(q.n_pairs) + " pairs, albedo <= " +
+                               Format(q.max_albedo) + " at " + std::to_string(q.n_incidences) + " incidences";
+    m.numbers["constraints_active_nonnegative"] = q.active_nonnegative;
+    m.numbers["constraints_active_albedo"] = q.active_albedo;
+    m.numbers["unconstrained_min_value"] = q.unconstrained_min;
+    m.numbers["unconstrained_albedo_max"] = q.unconstrained_albedo_max;
+    m.numbers["constraints_objective_increase"] = q.objective_increase;
+    if (q.ridge > 0)
+      rep.warnings.push_back("plausible fit: the normal matrix is singular; a ridge of " + Format(q.ridge) +
+                             " decided the undetermined directions");
+  }
   m.strings["regulariser"] = ToString(options.regulariser);
   m.strings["lambda_rule"] = rep.lambda_rule;
   if (!rep.solver_reason.empty()) m.strings["solver_reason"] = rep.solver_reason;
@@ -692,8 +717,14 @@ void ValidateHeldOut(const FitProblem& p, const hsh::Basis& basis, FitReport* re
     n_folds = *std::max_element(fold.begin(), fold.end()) + 1;
   }
   const Eigen::VectorXd R = PenaltyWeights(basis.index(), options.regulariser);
-  Eigen::MatrixXd held =
-      CrossValidatedPredictions(basis, p.data.x, p.Y, p.w, fold, n_folds, R, rep->lambda * double(p.data.size()));
+  // A plausible fit is validated as it was fitted: each fold's fit constrained.
+  FoldCoefficientAdjust constrain;
+  if (options.plausible)
+    constrain = [&](const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty, Eigen::MatrixXd* c) {
+      internal::ConstrainToPlausible(G, penalty, basis, options.target, options.max_albedo, 1.0, c);
+    };
+  Eigen::MatrixXd held = CrossValidatedPredictions(basis, p.data.x, p.Y, p.w, fold, n_folds, R,
+                                                   rep->lambda * double(p.data.size()), constrain);
   if (options.target == Target::kBrdfCosCos) held = CosCos(p.data.x).cwiseInverse().asDiagonal() * held;
   const int C = static_cast<int>(p.f.cols());
   for (int c = 0; c < C; ++c) rep->validation.push_back(MeasureErrors(held.col(c), p.f.col(c)));

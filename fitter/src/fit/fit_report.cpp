@@ -82,6 +82,17 @@ std::string FitReport::FullReport() const {
   if (nonreciprocal_energy_fraction >= 0)
     h << ", of which non-reciprocal (removed by the projection) " << 100 * nonreciprocal_energy_fraction << " %";
   h << "\n";
+  if (plausible.applied) {
+    h << "  plausible: f >= 0 at " << plausible.n_pairs << " pairs (up to the horizon), albedo <= "
+      << plausible.max_albedo << " at " << plausible.n_incidences << " incidences; ";
+    if (plausible.active())
+      h << plausible.active_nonnegative << " f >= 0 and " << plausible.active_albedo
+        << " albedo constraints active (unconstrained: min f " << plausible.unconstrained_min << ", albedo max "
+        << plausible.unconstrained_albedo_max << "), training objective +" << 100 * plausible.objective_increase
+        << " % of ||y||^2\n";
+    else
+      h << "none active (the unconstrained fit is plausible)\n";
+  }
   if (physics_checked)
     h << "  checks: min f " << physics.min_value << ", albedo max " << physics.albedo_max << ", "
       << 100 * physics.far_fraction << " % of the domain farther than " << physics.far_angle

@@ -12,6 +12,7 @@
 
 #include "hsh/quadrature.h"
 #include "hshfit/model_evaluation.h"
+#include "internal/plausibility_set.h"
 
 namespace hshfit {
 namespace {
@@ -103,9 +104,7 @@ void Remember(std::shared_ptr<const CheckOperators> ops) {
 
 // The model's design at x with its target factor: f = D c (BRDF units).
 Eigen::MatrixXd BrdfDesign(const Model& model, const hsh::DirectionPairs& x) {
-  Eigen::MatrixXd d = ModelDesignMatrix(model, x);
-  if (model.target == Target::kBrdfCosCos) d = CosCos(x).cwiseInverse().asDiagonal() * d;
-  return d;
+  return internal::BrdfRows([&](const hsh::DirectionPairs& y) { return ModelDesignMatrix(model, y); }, model.target, x);
 }
 
 }  // namespace
@@ -132,27 +131,9 @@ PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& covera
   r.far_angle = far_angle_deg;
   const bool iso = hsh::IsIsotropic(model.family);
   const double deg = hsh::kPi / 180;
-  // Dense grid: theta in [0, 89] degrees; isotropic: dphi in [0, pi];
-  // anisotropic: phi_i and phi_o over [0, 2 pi).
-  hsh::DirectionPairs grid;
-  {
-    const int nt = iso ? 24 : 12;
-    std::vector<double> th(nt);
-    for (int k = 0; k < nt; ++k) th[k] = 89.0 * deg * k / (nt - 1);
-    std::vector<std::pair<hsh::Direction, hsh::Direction>> g;
-    if (iso) {
-      for (double ti : th)
-        for (double to : th)
-          for (int k = 0; k <= 24; ++k) g.push_back({{ti, 0.0}, {to, hsh::kPi * k / 24}});
-    } else {
-      for (double ti : th)
-        for (int a = 0; a < 8; ++a)
-          for (double to : th)
-            for (int b = 0; b < 16; ++b) g.push_back({{ti, 2 * hsh::kPi * a / 8}, {to, 2 * hsh::kPi * b / 16}});
-    }
-    grid.resize(static_cast<Eigen::Index>(g.size()));
-    for (size_t k = 0; k < g.size(); ++k) grid.set(k, g[k].first, g[k].second);
-  }
+  // The dense set of pairs where a plausible fit enforces f >= 0
+  // (plausibility_set.h: theta up to 89.9 degrees here, grazing included).
+  const hsh::DirectionPairs grid = internal::PlausibilityPairs(iso, internal::kCheckTopDeg);
   // The log link is not linear in the coefficients: evaluated directly.
   const bool linear = model.link == Link::kIdentity;
   std::shared_ptr<const CheckOperators> ops = linear ? CachedOperators(model) : nullptr;
@@ -182,33 +163,22 @@ PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& covera
   r.min_dphi = grid.phi_o[arg_r] - grid.phi_i[arg_r];
   r.negative_fraction = double((f.array() < 0).count()) / double(f.size());
 
-  // Albedo by quadrature over u_o (Gauss-Legendre 32 x 64), for theta_i up
-  // to 85 degrees (and 8 azimuths when anisotropic).
-  const auto q = hsh::MakeHemisphereQuadrature(32, 64);
-  const int n_in = 18, n_az = iso ? 1 : 8;
-  hsh::DirectionPairs ap(static_cast<Eigen::Index>(n_in) * n_az * q.directions.size());
-  Eigen::Index k = 0;
-  for (int t = 0; t < n_in; ++t)
-    for (int a = 0; a < n_az; ++a)
-      for (const auto& d : q.directions) ap.set(k++, {85.0 * deg * t / (n_in - 1), 2 * hsh::kPi * a / n_az}, d);
-  const Eigen::Index nq = static_cast<Eigen::Index>(q.directions.size());
-  Eigen::VectorXd wcos(nq);
-  for (Eigen::Index j = 0; j < nq; ++j) wcos[j] = q.weights[j] * std::cos(q.directions[j].theta);
-  // Albedo operator, row b = incidence b: sum_q wcos_q D(u_i^b, u_o^q), one
-  // incidence's nq x K design at a time.
+  // Albedo by quadrature over u_o (plausibility_set.h: Gauss-Legendre
+  // 32 x 64) at the incidences where a plausible fit enforces it (theta_i up
+  // to 89 degrees; 12 azimuths when anisotropic).
+  const std::vector<hsh::Direction> incidences = internal::AlbedoIncidences(iso);
+  const internal::DesignRows design = [&](const hsh::DirectionPairs& x) { return ModelDesignMatrix(model, x); };
   Eigen::MatrixXd albedo;  // incidences x C
   if (!linear) {
-    const Eigen::MatrixXd fa = PredictBrdf(model, ap);
-    albedo.resize(Eigen::Index(n_in) * n_az, fa.cols());
-    for (Eigen::Index b = 0; b < albedo.rows(); ++b) albedo.row(b) = wcos.transpose() * fa.middleRows(b * nq, nq);
+    // f itself (not linear in the coefficients): the operator of a one-column "design" f.
+    const internal::DesignRows values = [&](const hsh::DirectionPairs& x) {
+      Eigen::MatrixXd v = PredictBrdf(model, x);
+      if (model.target == Target::kBrdfCosCos) v = CosCos(x).asDiagonal() * v;  // BrdfRows divides it again
+      return v;
+    };
+    albedo = internal::AlbedoOperator(values, model.target, incidences);
   } else if (!cached) {
-    const Eigen::Index nb = Eigen::Index(n_in) * n_az;
-    made->albedo.resize(nb, model.n_coefficients());
-    for (Eigen::Index b = 0; b < nb; ++b) {
-      hsh::DirectionPairs block(nq);
-      for (Eigen::Index j = 0; j < nq; ++j) block.set(j, ap.in(b * nq + j), ap.out(b * nq + j));
-      made->albedo.row(b) = wcos.transpose() * BrdfDesign(model, block);
-    }
+    made->albedo = internal::AlbedoOperator(design, model.target, incidences);
     ops = made;
     Remember(made);
   }
@@ -219,7 +189,7 @@ PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& covera
       const double a = albedo(b, c);
       if (a > r.albedo_max) {
         r.albedo_max = a;
-        r.albedo_max_theta_i = ap.theta_i[b * nq];
+        r.albedo_max_theta_i = incidences[static_cast<size_t>(b)].theta;
       }
     }
   }

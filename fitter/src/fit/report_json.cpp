@@ -55,6 +55,19 @@ nlohmann::json FitReportJson(const FitReport& r) {
                    {"far_max_ratio", r.physics.far_max_ratio},
                    {"far_angle_deg", r.physics.far_angle}};
   }
+  if (r.plausible.applied) {
+    const PlausibleFit& q = r.plausible;
+    j["plausible"] = {{"max_albedo", q.max_albedo},
+                      {"n_pairs", q.n_pairs},
+                      {"n_incidences", q.n_incidences},
+                      {"active_nonnegative", q.active_nonnegative},
+                      {"active_albedo", q.active_albedo},
+                      {"rounds", q.rounds},
+                      {"unconstrained_min_value", q.unconstrained_min},
+                      {"unconstrained_albedo_max", q.unconstrained_albedo_max},
+                      {"objective_increase", q.objective_increase},
+                      {"ridge", q.ridge}};
+  }
   j["warnings"] = r.warnings;
   j["time_s"] = r.time_total_s;
   j["time_build_s"] = r.time_build_s;
@@ -102,6 +115,8 @@ nlohmann::json AutoReportJson(const AutoReport& ar) {
                       {"n_dropped", p.n_before - p.n_after}, {"cv_rel_rms_before", p.score_before},
                       {"cv_rel_rms_se_before", p.score_se_before}, {"cv_rel_rms_after", p.score_after},
                       {"cv_rel_rms_se_after", p.score_se_after}};
+  jauto["pruning"]["verdict"] = ar.pruning_verdict;
+  jauto["plausible"] = {{"constrained", ar.plausible}, {"max_albedo", ar.max_albedo}};
   jauto["pruning"]["path"] = nlohmann::json::array();
   for (const auto& s : p.path)
     jauto["pruning"]["path"].push_back(

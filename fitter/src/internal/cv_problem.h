@@ -17,6 +17,8 @@
 #include <memory>
 #include <vector>
 
+#include "hshfit/cross_validation.h"
+
 #include "hsh/basis.h"
 #include "hshfit/measurements.h"
 #include "hshfit/model.h"
@@ -63,7 +65,10 @@ class CvProblem {
   std::vector<std::vector<double>> PrefixFoldErrors(int n, const std::vector<double>& lambdas) const;
   // Per-fold errors of the fits of the columns `cols` (indices into the
   // basis) at one lambda.
-  std::vector<double> FoldErrors(const std::vector<int>& cols, double lambda) const;
+  // `adjust`, when given, replaces each fold's coefficients (e.g. by the
+  // plausible fit's constrained ones; cross_validation.h).
+  std::vector<double> FoldErrors(const std::vector<int>& cols, double lambda,
+                                 const FoldCoefficientAdjust& adjust = {}) const;
   // The fit of the columns `cols` on all samples (|cols| x C coefficients)
   // and, when `se` is not null, sqrt of the diagonal of the unscaled
   // covariance N^-1 G N^-1 (N = G + lambda S R) times the residual

@@ -1,4 +1,5 @@
 // AutoReport's summaries and the fit options of its choice (model_selection.h).
+#include <algorithm>
 #include <sstream>
 
 #include "hsh/family.h"
@@ -38,6 +39,10 @@ std::string AutoReport::FullReport() const {
     h << "  pruning: kept " << p.n_after << " of " << p.n_before << " functions (dropped " << p.n_before - p.n_after
       << "), CV rel_rms " << p.score_before << " +- " << p.score_se_before << " -> " << p.score_after << " +- "
       << p.score_se_after << "\n";
+  if (!pruning_verdict.empty()) h << "  pruning verdict: " << pruning_verdict << "\n";
+  if (plausible)
+    h << "  plausible: the final fit is constrained (f >= 0 up to the horizon, albedo <= " << max_albedo
+      << "); the order was judged unconstrained, the pruning under the constraints\n";
   h << "  runner-ups:\n";
   for (size_t k = 0; k < candidates.size() && k < 8; ++k) {
     const auto& c = candidates[k];
@@ -70,6 +75,8 @@ FitOptions ChosenFitOptions(const AutoReport& r, FitOptions base) {
   base.validate = true;
   base.validation_fold = r.fold;  // held-out errors over the selection's own folds
   if (r.pruning.n_after < r.pruning.n_before) base.columns = r.pruning.kept;
+  base.plausible = r.plausible;
+  if (r.plausible) base.max_albedo = std::max(base.max_albedo, r.max_albedo);
   return base;
 }
 

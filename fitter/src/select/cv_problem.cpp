@@ -172,7 +172,8 @@ std::vector<std::vector<double>> CvProblem::PrefixFoldErrors(int n, const std::v
   return err;
 }
 
-std::vector<double> CvProblem::FoldErrors(const std::vector<int>& cols, double lambda) const {
+std::vector<double> CvProblem::FoldErrors(const std::vector<int>& cols, double lambda,
+                                          const FoldCoefficientAdjust& adjust) const {
   const int K = setup_.n_folds;
   std::vector<double> err(K);
   Eigen::VectorXd R(cols.size());
@@ -180,8 +181,11 @@ std::vector<double> CvProblem::FoldErrors(const std::vector<int>& cols, double l
   const Eigen::MatrixXd Gs = Sub(G_, cols), Bs = Rows(B_, cols);
   for (int k = 0; k < K; ++k) {
     const Eigen::Index n_train = S_ - static_cast<Eigen::Index>(setup_.rows[k].size());
-    err[k] = HeldOutError(k, cols, SolvePenalised(Gs - Sub(Gk_[k], cols), (lambda * double(n_train)) * R,
-                                                  Bs - Rows(Bk_[k], cols)));
+    const Eigen::MatrixXd Gt = Gs - Sub(Gk_[k], cols);
+    const Eigen::VectorXd penalty = (lambda * double(n_train)) * R;
+    Eigen::MatrixXd c = SolvePenalised(Gt, penalty, Bs - Rows(Bk_[k], cols));
+    if (adjust) adjust(Gt, penalty, &c);
+    err[k] = HeldOutError(k, cols, c);
   }
   return err;
 }

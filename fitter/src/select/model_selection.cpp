@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include "internal/cv_problem.h"
+#include "internal/plausible_fit.h"
+#include "hshfit/subset_basis.h"
 #include "hsh/basis.h"
 #include "hsh/error.h"
 #include "hshfit/regularisation.h"
@@ -40,18 +42,29 @@ std::string Name(const Candidate& c) {
          std::to_string(c.n_coefficients) + " coefficients)";
 }
 
-// The candidate fitted on all samples, as a model for the physical checks.
-Model FitCandidate(const Measurements& data, const internal::ScoreSetup& setup, const Candidate& c, bool use_sigma) {
+// The candidate fitted on all samples, as a model for the physical checks:
+// all functions of its order, or those of `keep`; under the plausibility
+// constraints (albedo <= max_albedo) when `plausible`, as the final fit
+// will be.
+Model FitCandidate(const Measurements& data, const internal::ScoreSetup& setup, const Candidate& c, bool use_sigma,
+                   bool plausible = false, double max_albedo = 1.0, const std::vector<hsh::BasisIndex>& keep = {}) {
   const auto basis = hsh::MakeBasis(c.family, c.order);
   const internal::CvProblem cv(data, *basis, c.target, setup, use_sigma);
+  const std::vector<int> cols = keep.empty() ? internal::FirstColumns(basis->size()) : cv.ColumnsOf(keep);
   Model m;
   m.family = c.family;
   m.order = c.order;
   m.target = c.target;
-  m.index = basis->index();
+  m.index = keep.empty() ? basis->index() : MakeSubsetBasis(c.family, c.order, keep)->index();
   m.channels = data.channels;
   m.lambda = c.lambda;
-  m.coefficients = cv.FitAll(internal::FirstColumns(basis->size()), c.lambda);
+  m.coefficients = cv.FitAll(cols, c.lambda);
+  if (plausible) {
+    const auto used = keep.empty() ? hsh::MakeBasis(c.family, c.order) : MakeSubsetBasis(c.family, c.order, keep);
+    Eigen::VectorXd pen(cols.size());
+    for (size_t j = 0; j < cols.size(); ++j) pen[j] = c.lambda * double(data.size()) * cv.penalty_weights()[cols[j]];
+    internal::ConstrainToPlausible(cv.Gram(cols), pen, *used, c.target, max_albedo, 1.0, &m.coefficients);
+  }
   return m;
 }
 
@@ -183,13 +196,16 @@ Candidate OneStandardErrorChoice(const std::vector<Candidate>& by_size, const Ca
 // What the stability checks judge a candidate by (model_selection.h).
 class PhysicsJudge {
  public:
+  // `fit_albedo` > 0: the models are fitted under the plausibility
+  // constraints with that albedo bound, as a plausible final fit is;
+  // 0: unconstrained.
   PhysicsJudge(const Measurements& data, const internal::ScoreSetup& setup, const AutoOptions& options,
-               double albedo_limit)
+               double albedo_limit, double fit_albedo = 0)
       : data_(data), setup_(setup), options_(options), fmax_(setup.f.cwiseAbs().maxCoeff()),
-        albedo_limit_(albedo_limit) {}
-  // The checks of c fitted on all samples.
-  PhysicalCheck Check(const Candidate& c) const {
-    return CheckPhysics(FitCandidate(data_, setup_, c, options_.use_sigma), data_);
+        albedo_limit_(albedo_limit), fit_albedo_(fit_albedo) {}
+  // The checks of c (its functions `keep`, empty: all) fitted on all samples.
+  PhysicalCheck Check(const Candidate& c, const std::vector<hsh::BasisIndex>& keep = {}) const {
+    return CheckPhysics(FitCandidate(data_, setup_, c, options_.use_sigma, fit_albedo_ > 0, fit_albedo_, keep), data_);
   }
   bool Passes(const PhysicalCheck& p) const {
     return p.min_value >= -options_.max_negative * fmax_ && p.albedo_max <= albedo_limit_ &&
@@ -214,7 +230,7 @@ class PhysicsJudge {
   const Measurements& data_;
   const internal::ScoreSetup& setup_;
   const AutoOptions& options_;
-  double fmax_, albedo_limit_;
+  double fmax_, albedo_limit_, fit_albedo_;
 };
 
 std::string PhysicsText(const PhysicalCheck& p) {
@@ -224,6 +240,10 @@ std::string PhysicsText(const PhysicalCheck& p) {
      << p.far_max_ratio << " x the largest measured value";
   return os.str();
 }
+
+// The albedo bound of a plausible fit: 1, or the data's own level when it
+// is higher (uncalibrated or retro-reflective data are not forced below it).
+double PlausibleAlbedo(const Stability& st) { return std::max(1.0, st.data_albedo); }
 
 // Stability (model_selection.h): is anything supported, and is the choice
 // physically plausible? Returns the verdict and sets *chosen to the choice
@@ -245,6 +265,11 @@ Stability CheckStability(const Measurements& data, const internal::ScoreSetup& s
   const Candidate c0{hsh::Family::kIsotropicHsh, Target::kBrdf, 0, 1, 0, 0, 0};
   st.data_albedo = CheckPhysics(FitCandidate(data, setup, c0, options.use_sigma), data).albedo_max;
   st.albedo_limit = std::max(options.max_albedo, options.max_albedo * st.data_albedo);
+  // The order is judged unconstrained, also for a plausible fit: a model
+  // that is plausible only when constrained has too few functions for the
+  // data (the constraints bend it where the data say otherwise, and its
+  // held-out error shows it); the constraints then fix what is left in the
+  // final fit and in pruning.
   const PhysicsJudge judge(data, setup, options, st.albedo_limit);
   const double threshold = rep.best.score + rep.best.score_se;
 
@@ -292,8 +317,37 @@ Stability CheckStability(const Measurements& data, const internal::ScoreSetup& s
   return st;
 }
 
+// The CV score (selection folds) of candidate c's functions `keep` fitted
+// under the plausibility constraints in every fold, as the final fit is.
+internal::CvScore PlausibleScore(const Measurements& data, const internal::ScoreSetup& setup, const Candidate& c,
+                                 const std::vector<hsh::BasisIndex>& keep, bool use_sigma, double max_albedo) {
+  const auto full = hsh::MakeBasis(c.family, c.order);
+  const internal::CvProblem cv(data, *full, c.target, setup, use_sigma);
+  const auto used = MakeSubsetBasis(c.family, c.order, keep);
+  const FoldCoefficientAdjust constrain = [&](const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty,
+                                              Eigen::MatrixXd* coef) {
+    internal::ConstrainToPlausible(G, penalty, *used, c.target, max_albedo, 1.0, coef);
+  };
+  return internal::ScoreOf(setup, data.n_channels(), cv.FoldErrors(cv.ColumnsOf(keep), c.lambda, constrain));
+}
+
+// Undoes a pruning: every function of c.
+void KeepAll(const Candidate& c, Pruning* p) {
+  p->kept = hsh::MakeBasis(c.family, c.order)->index();
+  p->n_after = p->n_before;
+  p->score_after = p->score_before;
+  p->score_se_after = p->score_se_before;
+}
+
 // Pruning of the chosen order (or, without pruning, every function of it).
-void PruneChoice(const Measurements& data, const AutoOptions& options, AutoReport* rep) {
+// The pruned model is judged as it will be fitted: a pruned model that fails
+// the physical checks where the whole order passed them is not taken, nor,
+// for a plausible fit, one whose constrained CV score is worse than the
+// whole order's constrained score (by more than the pruning tolerance):
+// pruning decides by unconstrained scores, and the constraints can cost a
+// pruned model more. The verdict says which was kept and why.
+void PruneChoice(const Measurements& data, const internal::ScoreSetup& setup, const AutoOptions& options,
+                 AutoReport* rep) {
   const Candidate& c = rep->chosen;
   if (options.prune && c.n_coefficients > 1) {
     PruningOptions po = options.pruning;
@@ -301,6 +355,38 @@ void PruneChoice(const Measurements& data, const AutoOptions& options, AutoRepor
     po.score_max_theta = options.score_max_theta;
     rep->pruning = PruneCoefficients(data, c.family, c.order, c.target, c.lambda, rep->fold, rep->n_folds, po);
     rep->pruned = true;
+    const Stability& st = rep->stability;
+    Pruning& p = rep->pruning;
+    if (p.n_after == p.n_before) return;
+    if (rep->plausible) {
+      const internal::CvScore all = PlausibleScore(data, setup, c, hsh::MakeBasis(c.family, c.order)->index(),
+                                                   options.use_sigma, rep->max_albedo);
+      const internal::CvScore pruned = PlausibleScore(data, setup, c, p.kept, options.use_sigma, rep->max_albedo);
+      const std::string scores = "constrained CV rel_rms " + internal::Percent(pruned.score) + " +- " +
+                                 internal::Percent(pruned.se) + " with " + std::to_string(p.n_after) +
+                                 " functions, " + internal::Percent(all.score) + " +- " + internal::Percent(all.se) +
+                                 " with all " + std::to_string(p.n_before);
+      if (pruned.score > all.score + po.tolerance_se * all.se) {
+        rep->pruning_verdict = "the pruned model predicts worse under the plausibility constraints (" + scores +
+                               "): kept all " + std::to_string(p.n_before) + " functions of " + Name(c);
+        KeepAll(c, &p);
+        return;
+      }
+      rep->pruning_verdict = "pruned under the plausibility constraints too (" + scores + ")";
+    }
+    if (st.physics_checked && st.physics_pass) {
+      const PhysicsJudge judge(data, setup, options, st.albedo_limit, rep->plausible ? rep->max_albedo : 0.0);
+      const PhysicalCheck pc = judge.Check(c, p.kept);
+      const std::string sep = rep->pruning_verdict.empty() ? "" : "; ";
+      if (judge.Passes(pc)) {
+        rep->pruning_verdict += sep + "the pruned model passes the physical checks (" + PhysicsText(pc) + ")";
+      } else {
+        rep->pruning_verdict += sep + "the pruned model (" + std::to_string(p.n_after) +
+                                " functions) fails the physical checks (" + PhysicsText(pc) + "): kept all " +
+                                std::to_string(p.n_before) + " functions of " + Name(c);
+        KeepAll(c, &p);
+      }
+    }
     return;
   }
   const auto basis = hsh::MakeBasis(c.family, c.order);
@@ -344,8 +430,12 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
   rep.best = rep.candidates.front();
   const std::vector<Candidate> by_size = BySize(rep.candidates);
   rep.chosen = OneStandardErrorChoice(by_size, rep.best);
-  if (options.check_stability) rep.stability = CheckStability(data, setup, by_size, rep, options, &rep.chosen);
-  PruneChoice(data, options, &rep);
+  rep.plausible = options.plausible;
+  if (options.check_stability) {
+    rep.stability = CheckStability(data, setup, by_size, rep, options, &rep.chosen);
+    rep.max_albedo = PlausibleAlbedo(rep.stability);
+  }
+  PruneChoice(data, setup, options, &rep);
   rep.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;
 }

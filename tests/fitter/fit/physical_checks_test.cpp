@@ -1,5 +1,6 @@
-// Physical checks: exact values for a Lambertian model, and the reuse of
-// the per-basis operators (grid design, albedo operator) across models.
+// Physical checks: exact values for a Lambertian model, the coverage and
+// albedo against brute force on the check set, and the reuse of the
+// per-basis operators (grid design, albedo operator) across models.
 #include "hshfit/physical_checks.h"
 
 #include <gtest/gtest.h>
@@ -7,6 +8,7 @@
 #include "fit_test_util.h"
 #include "hsh/quadrature.h"
 #include "hshfit/model_evaluation.h"
+#include "internal/plausibility_set.h"
 
 namespace hshfit {
 namespace {
@@ -48,10 +50,10 @@ TEST(PhysicalChecks, LambertianAlbedoIsItsReflectance) {
   EXPECT_EQ(r.negative_fraction, 0.0);
 }
 
-// Coverage by brute force on the isotropic check grid (theta_i, theta_o =
-// 89 deg k / 23, dphi = pi k / 24): a grid point is far when no sample, nor
-// its Helmholtz swap, is within 15 degrees in both directions (chord
-// distance in the 6-D embedding, azimuths rotated to phi_i = 0, |dphi|).
+// Coverage by brute force on the isotropic check set (plausibility_set.h,
+// theta up to 89.9 degrees): a point is far when no sample, nor its
+// Helmholtz swap, is within 15 degrees in both directions (chord distance
+// in the 6-D embedding, azimuths rotated to phi_i = 0, |dphi|).
 double BruteForceFarFraction(const hsh::DirectionPairs& samples) {
   auto embed = [](hsh::Direction in, hsh::Direction out) {
     out.phi = std::abs(std::remainder(out.phi - in.phi, 2 * hsh::kPi));
@@ -66,15 +68,14 @@ double BruteForceFarFraction(const hsh::DirectionPairs& samples) {
     cloud.push_back(embed(samples.out(s), samples.in(s)));
   }
   const double deg = hsh::kPi / 180, chord = 2 * std::sin(7.5 * deg);
+  const hsh::DirectionPairs grid = internal::PlausibilityPairs(true, internal::kCheckTopDeg);
   int far = 0, total = 0;
-  for (int a = 0; a < 24; ++a)
-    for (int b = 0; b < 24; ++b)
-      for (int k = 0; k <= 24; ++k, ++total) {
-        const auto p = embed({89.0 * deg * a / 23, 0.0}, {89.0 * deg * b / 23, hsh::kPi * k / 24});
-        double best = 1e300;
-        for (const auto& c : cloud) best = std::min(best, (p - c).squaredNorm());
-        far += best > chord * chord;
-      }
+  for (Eigen::Index g = 0; g < grid.size(); ++g, ++total) {
+    const auto p = embed(grid.in(g), grid.out(g));
+    double best = 1e300;
+    for (const auto& c : cloud) best = std::min(best, (p - c).squaredNorm());
+    far += best > chord * chord;
+  }
   return double(far) / total;
 }
 
@@ -112,27 +113,24 @@ void ExpectSame(const PhysicalCheck& a, const PhysicalCheck& b, const std::strin
   EXPECT_NEAR(a.far_max_ratio, b.far_max_ratio, 1e-13 * (1 + a.far_max_ratio)) << what;
 }
 
-// The largest albedo over the incidences the checks use (theta_i = 85 deg
-// t / 17, t = 0..17; 8 azimuths for anisotropic families), computed from
-// PredictBrdf on the same quadrature: an independent path to the value.
+// The largest albedo over the incidences the checks use
+// (AlbedoIncidences), computed from PredictBrdf on the same 32 x 64
+// quadrature: an independent path to the value.
 double ReferenceAlbedoMax(const Model& m) {
   const auto q = hsh::MakeHemisphereQuadrature(32, 64);
-  const int n_az = hsh::IsIsotropic(m.family) ? 1 : 8;
   const Eigen::Index nq = static_cast<Eigen::Index>(q.directions.size());
   double best = -1e300;
-  for (int t = 0; t < 18; ++t)
-    for (int a = 0; a < n_az; ++a) {
-      hsh::DirectionPairs x(nq);
+  for (const hsh::Direction& in : internal::AlbedoIncidences(hsh::IsIsotropic(m.family))) {
+    hsh::DirectionPairs x(nq);
+    for (Eigen::Index j = 0; j < nq; ++j) x.set(j, in, q.directions[static_cast<size_t>(j)]);
+    const Eigen::MatrixXd f = PredictBrdf(m, x);
+    for (Eigen::Index c = 0; c < f.cols(); ++c) {
+      double sum = 0;
       for (Eigen::Index j = 0; j < nq; ++j)
-        x.set(j, {85.0 * hsh::kPi / 180 * t / 17, 2 * hsh::kPi * a / n_az}, q.directions[static_cast<size_t>(j)]);
-      const Eigen::MatrixXd f = PredictBrdf(m, x);
-      for (Eigen::Index c = 0; c < f.cols(); ++c) {
-        double sum = 0;
-        for (Eigen::Index j = 0; j < nq; ++j)
-          sum += q.weights[j] * std::cos(q.directions[static_cast<size_t>(j)].theta) * f(j, c);
-        best = std::max(best, sum);
-      }
+        sum += q.weights[j] * std::cos(q.directions[static_cast<size_t>(j)].theta) * f(j, c);
+      best = std::max(best, sum);
     }
+  }
   return best;
 }
 

@@ -1,0 +1,152 @@
+// The plausible fit (FitOptions::plausible, plausible_fit.h): checked on an
+// independent dense set of direction pairs (grazing included) and by an
+// independent albedo quadrature, against the unconstrained fit of the same
+// data (which must violate, or the test could not fail).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "fit_test_util.h"
+#include "hsh/angles.h"
+#include "hsh/quadrature.h"
+#include "hshfit/analytic_brdf.h"
+#include "hshfit/fit.h"
+#include "hshfit/model_evaluation.h"
+
+namespace hshfit {
+namespace {
+
+// Independent of the constraint set: 1e5 random pairs, theta uniform in
+// [0, 90) degrees (11 % within 10 degrees of the horizon) plus 2e4 more
+// with both directions within 10 degrees of it; azimuths uniform.
+hsh::DirectionPairs IndependentPairs(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> t(0.0, 90.0 * hsh::kDegree), g(80.0 * hsh::kDegree, 90.0 * hsh::kDegree),
+      p(0.0, 2 * hsh::kPi);
+  const Eigen::Index n = 100000, n_grazing = 20000;
+  hsh::DirectionPairs x(n + n_grazing);
+  for (Eigen::Index s = 0; s < n; ++s) x.set(s, {t(rng), p(rng)}, {t(rng), p(rng)});
+  for (Eigen::Index s = n; s < n + n_grazing; ++s) x.set(s, {g(rng), p(rng)}, {g(rng), p(rng)});
+  return x;
+}
+
+// Largest albedo at 60 incidences (theta_i up to 89.5 degrees), by a 48 x 96
+// product Gauss rule (not the fit's 32 x 64 at 46 incidences).
+double AlbedoMax(const Model& m) {
+  const auto q = hsh::MakeHemisphereQuadrature(48, 96);
+  const Eigen::Index nq = static_cast<Eigen::Index>(q.directions.size());
+  double best = -1e300;
+  for (int t = 0; t < 60; ++t) {
+    hsh::DirectionPairs x(nq);
+    for (Eigen::Index j = 0; j < nq; ++j) x.set(j, {89.5 * hsh::kDegree * t / 59, 0.0}, q.directions[size_t(j)]);
+    const Eigen::MatrixXd f = PredictBrdf(m, x);
+    for (Eigen::Index c = 0; c < f.cols(); ++c) {
+      double a = 0;
+      for (Eigen::Index j = 0; j < nq; ++j) a += q.weights[j] * std::cos(q.directions[size_t(j)].theta) * f(j, c);
+      best = std::max(best, a);
+    }
+  }
+  return best;
+}
+
+// Cook-Torrance samples with 1 % relative noise, uniform in solid angle.
+Measurements CookTorrance(double rho_s, double m, Eigen::Index n, std::uint64_t seed) {
+  const auto brdf = MakeAnalyticBrdf(BrdfModel::kCookTorrance, {{"rho_s", rho_s}, {"m", m}});
+  Measurements d;
+  d.x = testing::UniformPairs(n, seed);
+  d.value = brdf->Evaluate(d.x);
+  std::mt19937_64 rng(seed + 1);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (Eigen::Index s = 0; s < n; ++s) d.value(s, 0) *= 1 + noise(rng);
+  d.channels = {"value"};
+  return d;
+}
+
+struct Extremes {
+  double min = 0, max = 0;
+};
+Extremes OnIndependentPairs(const Model& m) {
+  static const hsh::DirectionPairs x = IndependentPairs(99);
+  const Eigen::MatrixXd f = PredictBrdf(m, x);
+  return {f.minCoeff(), f.maxCoeff()};
+}
+
+// (isotropic-hsh order 8 brdf-coscos is not among them: there min f reaches
+// -2.2e-4 of max f on these pairs, at the horizon, where g = f cos cos dips
+// that the fit's 1e-6 dip tolerance admits are divided by cos theta -> 0;
+// docs/FITTER.md, "Plausible fits", says so.)
+class PlausibleFitOf : public ::testing::TestWithParam<std::tuple<hsh::Family, int, Target>> {};
+
+TEST_P(PlausibleFitOf, ASharpLobeIsNonNegativeAndPassiveOffTheConstraintSet) {
+  const auto [family, order, target] = GetParam();
+  const Measurements data = CookTorrance(0.458, 0.125, 6000, 3);
+  FitOptions o;
+  o.family = family;
+  o.order = order;
+  o.target = target;
+  o.regulariser = Regulariser::kSmoothness;
+  o.lambda = 1e-6;
+  o.nonreciprocal_check = false;
+  const FitReport free = Fit(data, o);
+  o.plausible = true;
+  const FitReport plausible = Fit(data, o);
+  const Extremes ef = OnIndependentPairs(free.model), ep = OnIndependentPairs(plausible.model);
+  // The unconstrained fit of a sharp lobe goes negative (else this test
+  // could not fail) ...
+  ASSERT_LT(ef.min, -1e-2 * ef.max);
+  EXPECT_TRUE(plausible.plausible.applied);
+  EXPECT_GT(plausible.plausible.active_nonnegative, 0);
+  // ... the constrained one stays above -1e-4 of its maximum on pairs it
+  // never saw (issue 16's target), and passive at incidences it never saw.
+  // Off the constraint set a polynomial can dip only between the set's
+  // nodes (~3 degrees apart): second order in that spacing.
+  EXPECT_GE(ep.min, -1e-4 * ep.max);
+  EXPECT_LE(AlbedoMax(plausible.model), 1.001);  // 1e-3: the two quadratures of a smooth polynomial
+  // The constraints cost training error (the unconstrained fit is the
+  // least-squares minimum), and reported what they cost.
+  EXPECT_GE(plausible.residual_energy_fraction, free.residual_energy_fraction);
+  // The reported increase is J(c) - J(c_u) over ||W y||^2, here with the
+  // penalty small: close to the residual-energy difference (to the penalty's share).
+  EXPECT_NEAR(plausible.plausible.objective_increase,
+              plausible.residual_energy_fraction - free.residual_energy_fraction,
+              0.05 * plausible.plausible.objective_increase + 1e-12);
+}
+
+INSTANTIATE_TEST_SUITE_P(Families, PlausibleFitOf,
+                         ::testing::Values(std::make_tuple(hsh::Family::kIsotropicHsh, 8, Target::kBrdf),
+                                           std::make_tuple(hsh::Family::kHalfDiffHsh, 6, Target::kBrdf),
+                                           std::make_tuple(hsh::Family::kHalfDiffHsh, 6, Target::kBrdfCosCos),
+                                           std::make_tuple(hsh::Family::kZernikeIso, 10, Target::kBrdf)));
+
+TEST(PlausibleFit, InactiveConstraintsLeaveTheFitUnchanged) {
+  // Oren-Nayar is smooth and positive: its fit needs no constraint.
+  const auto brdf = MakeAnalyticBrdf(BrdfModel::kOrenNayar);
+  Measurements data;
+  data.x = testing::UniformPairs(3000, 11);
+  data.value = brdf->Evaluate(data.x);
+  data.channels = {"value"};
+  FitOptions o;
+  o.order = 4;
+  const FitReport free = Fit(data, o);
+  o.plausible = true;
+  const FitReport plausible = Fit(data, o);
+  ASSERT_GT(free.physics.min_value, 0);
+  EXPECT_FALSE(plausible.plausible.active());
+  EXPECT_EQ(plausible.plausible.rounds, 0);
+  // Not one constraint added: the coefficients are the solver's, bit for bit.
+  EXPECT_EQ((plausible.model.coefficients - free.model.coefficients).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(PlausibleFit, TheLogLinkIsRefusedWithAReason) {
+  FitOptions o;
+  o.plausible = true;
+  o.link = Link::kLog;
+  EXPECT_NE(o.Invalid().find("log link"), std::string::npos);
+  o.link = Link::kIdentity;
+  EXPECT_EQ(o.Invalid(), "");
+  o.max_albedo = 0;
+  EXPECT_NE(o.Invalid().find("max_albedo"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hshfit

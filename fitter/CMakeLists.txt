@@ -5,6 +5,9 @@ find_package(Ceres REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 CONFIG QUIET)
+# Boost.Math (header-only, Debian libboost-math-dev): the Student t quantile of
+# prediction intervals; private include only, nothing exported.
+find_package(Boost 1.74 REQUIRED)
 # OpenBLAS (Debian libopenblas-dev) for the Gram/TSQR kernels: cblas_dsyrk,
 # cblas_dgemm, LAPACK dtpqrt/dsyevd (OpenBLAS bundles LAPACK).
 find_package(PkgConfig REQUIRED)
@@ -26,7 +29,7 @@ add_library(hshfit_core ${HSHFIT_CORE_SOURCES})
 add_library(hshfit::fitter ALIAS hshfit_core)
 target_include_directories(hshfit_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE src)
+  PRIVATE src ${Boost_INCLUDE_DIRS})
 target_link_libraries(hshfit_core
   PUBLIC hshfit::hsh Threads::Threads nlohmann_json::nlohmann_json
   PRIVATE Ceres::ceres PkgConfig::OPENBLAS)

@@ -98,18 +98,38 @@ struct PyModel {
   nlohmann::json report;
 };
 
+// f; (f, se) with return_se; (f, lo, hi) or (f, se, lo, hi) with a level
+// (eval's <ch>_pred, _se, _lo, _hi).
 py::object PyPredict(const PyModel& self, const InArray& ti, const InArray& pi, const InArray& to,
-                    const InArray& po, bool return_se) {
+                    const InArray& po, bool return_se, const py::object& level) {
   const hsh::DirectionPairs x = Pairs(ti, pi, to, po);
-  Eigen::MatrixXd f, se;
+  const bool interval = !level.is_none();
+  const double L = interval ? level.cast<double>() : 0.0;
+  if (interval && !(L > 0 && L < 1)) throw py::value_error("level must be in (0, 1), got " + std::to_string(L));
+  if (interval) {
+    if (const std::string why = PredictionIntervalUnavailable(self.model); !why.empty())
+      throw py::value_error("no prediction interval: " + why);
+  }
+  Eigen::MatrixXd f, se, lo, hi;
   {
     py::gil_scoped_release release;
-    f = PredictBrdf(self.model, x);
-    if (return_se) se = PredictionStandardError(self.model, x);
+    if (interval) {
+      PredictionInterval iv = PredictInterval(self.model, x, L);
+      f = std::move(iv.prediction);
+      se = std::move(iv.standard_error);
+      lo = std::move(iv.lo);
+      hi = std::move(iv.hi);
+    } else {
+      f = PredictBrdf(self.model, x);
+      if (return_se) se = PredictionStandardError(self.model, x);
+    }
   }
-  if (!return_se) return ToNumpy(std::move(f), true);
-  if (se.size() == 0) throw py::value_error("the model has no covariance (fitted with no_covariance=True?)");
-  return py::make_tuple(ToNumpy(std::move(f), true), ToNumpy(std::move(se), true));
+  if (!return_se && !interval) return ToNumpy(std::move(f), true);
+  if (return_se && se.size() == 0) throw py::value_error("the model has no covariance (fitted with no_covariance=True?)");
+  if (!interval) return py::make_tuple(ToNumpy(std::move(f), true), ToNumpy(std::move(se), true));
+  if (!return_se) return py::make_tuple(ToNumpy(std::move(f), true), ToNumpy(std::move(lo), true), ToNumpy(std::move(hi), true));
+  return py::make_tuple(ToNumpy(std::move(f), true), ToNumpy(std::move(se), true), ToNumpy(std::move(lo), true),
+                        ToNumpy(std::move(hi), true));
 }
 
 PyModel PyFit(const InArray& ti, const InArray& pi, const InArray& to, const InArray& po, const InArray& values,
@@ -207,9 +227,11 @@ PYBIND11_MODULE(hshfit, mod) {
                              },
                              "the JSON object of `hshfit fit --json` as a dict (empty for a loaded model)")
       .def("predict", &PyPredict, py::arg("theta_i"), py::arg("phi_i"), py::arg("theta_o"), py::arg("phi_o"),
-           py::arg("return_se") = false,
+           py::arg("return_se") = false, py::arg("level") = py::none(),
            "BRDF values ([S] for one channel, else [S, C]); with return_se=True also the standard error "
-           "of the prediction (as `eval`'s <ch>_se)")
+           "of the prediction (as `eval`'s <ch>_se); with level=L (in (0, 1), as `eval --level`) also the "
+           "prediction interval lo, hi of a new measurement (as `eval`'s <ch>_lo, <ch>_hi): returns f, "
+           "(f, se), (f, lo, hi) or (f, se, lo, hi)")
       .def("save", [](const PyModel& m, const std::string& path) { WriteModel(path, m.model); }, py::arg("path"))
       .def("export",
            [](const PyModel& m, const std::string& path, const std::string& format, int grid_theta, int grid_phi) {

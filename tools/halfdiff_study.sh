@@ -55,12 +55,14 @@ ANISOTROPIC_SWEEP="halfdiff-hsh-aniso=2,3,4,5 helmholtz-hsh=2,3,4,5 zernike-anis
 pct() { awk -v x="$1" 'BEGIN { printf "%.3g %%", 100 * x }'; }
 
 # score MODEL TEST: "all non_grazing grazing" rel_rms of f over the samples
-# with theta_i, theta_o <= 80 degrees (columns of eval's CSV: theta_i, ...,
-# value_pred (5), value_se, value_measured (7)).
+# with theta_i, theta_o <= 80 degrees (eval's CSV columns theta_i (1),
+# value_pred and value_measured, found by name: _se, _lo, _hi come between
+# them when the model has a covariance).
 score() {
   "$HSHFIT" eval "$1" "$2" --max-theta-deg 80 -o "$work/pred.csv" >/dev/null
-  awk -F, 'NR > 1 && $7 > 0 {
-      r = ($5 - $7) / $7; a += r * r; na++
+  awk -F, 'NR == 1 { for (k = 1; k <= NF; ++k) { if ($k == "value_pred") p = k; if ($k == "value_measured") v = k } next }
+    $v > 0 {
+      r = ($p - $v) / $v; a += r * r; na++
       if ($1 > 7 * 3.14159265358979 / 18) { g += r * r; ng++ } else { n += r * r; nn++ }
     } END { printf "%.6g %.6g %.6g %d\n", sqrt(a / na), sqrt(n / nn), sqrt(g / ng), na }' "$work/pred.csv"
 }

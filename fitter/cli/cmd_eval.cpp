@@ -2,14 +2,17 @@
 // hshfit eval MODEL.h5 --grid N -o PRED.csv   (isotropic: theta_i x theta_o x dphi grid)
 // hshfit eval MODELS.h5 SET.h5 --texel T ...   (texel T of a texel-models file, at
 //   texel T's samples of a texel set; either may be an ordinary file)
-// Predictions (always BRDF values) with standard errors where the model has
-// a covariance, and the CONVENTIONS 5 errors per channel (and their mean).
+// Predictions (always BRDF values) with standard errors and prediction
+// intervals (--level, default 0.95; PredictInterval, model_evaluation.h) where
+// the model has a covariance, and the CONVENTIONS 5 errors per channel (and
+// their mean), with the intervals' coverage of the measured values.
 #include <cmath>
 #include <iostream>
 #include <sstream>
 
 #include "cli.h"
 #include "cli_data.h"
+#include "validators.h"
 #include "hsh/error.h"
 #include "hshfit/csv_table.h"
 #include "hshfit/error_measures.h"
@@ -29,6 +32,7 @@ struct EvalOptions {
   int grid = 0;
   long long texel = -1;  // texel of a texel-models file / texel set (-1: none)
   double max_theta_deg = 90;
+  double level = 0.95;  // of the prediction interval
   bool json = false;
 };
 
@@ -130,6 +134,7 @@ int RunEval(const EvalOptions& o) {
     model.coefficients = Eigen::MatrixXd(model.coefficients.col(c));
     model.channels = {o.channel};
     if (model.sigma2.size()) model.sigma2 = Eigen::VectorXd::Constant(1, model.sigma2[c]);
+    if (model.noise.size()) model.noise = Eigen::MatrixXd(model.noise.row(c));
   }
   const int C = model.n_channels();
   Measurements data;
@@ -141,7 +146,7 @@ int RunEval(const EvalOptions& o) {
     // the output table, as doubles, plus ~25 bytes of CSV text per field.
     const bool iso = hsh::IsIsotropic(model.family);
     const double pairs = double(o.grid) * o.grid * (iso ? o.grid + 1 : 4 * o.grid);
-    const double fields = 4 + 3.0 * C;
+    const double fields = 4 + 5.0 * C;
     CheckMemory(o.output, "eval --grid " + std::to_string(o.grid) + " (" + std::to_string(static_cast<long long>(pairs)) +
                               " direction pairs x " + std::to_string(C) + " channels)",
                 pairs * (64 + 16 * fields + (EndsWith(o.output, ".csv") ? 25 * fields : 0)));
@@ -159,10 +164,26 @@ int RunEval(const EvalOptions& o) {
       data = data.Rows(keep);
     }
   }
-  const Eigen::MatrixXd pred = PredictBrdf(model, data.x);
-  const Eigen::MatrixXd se = PredictionStandardError(model, data.x);
+  // Intervals wherever the model allows them (a covariance; a noise model, or
+  // the constant-noise fallback of an older unweighted model, with a note).
+  Eigen::MatrixXd pred, se, lo, hi;
+  const std::string no_interval = PredictionIntervalUnavailable(model);
+  if (no_interval.empty()) {
+    PredictionInterval iv = PredictInterval(model, data.x, o.level);
+    pred = std::move(iv.prediction);
+    se = std::move(iv.standard_error);
+    lo = std::move(iv.lo);
+    hi = std::move(iv.hi);
+    if (!iv.note.empty()) std::cerr << "hshfit: note: " << o.model << ": " << iv.note << "\n";
+  } else {
+    pred = PredictBrdf(model, data.x);
+    se = PredictionStandardError(model, data.x);
+    if (se.size()) std::cerr << "hshfit: note: " << o.model << ": no prediction intervals: " << no_interval << "\n";
+  }
   CheckFinite(pred, "the prediction", o.model, "coefficients too large for double arithmetic?");
   CheckFinite(se, "the standard error", o.model, "a covariance that is not positive semi-definite?");
+  CheckFinite(lo, "the prediction interval", o.model, "a noise model too large for double arithmetic?");
+  CheckFinite(hi, "the prediction interval", o.model, "a noise model too large for double arithmetic?");
 
   // Model channel c is compared with the data channel of the same name (or
   // the only one).
@@ -187,12 +208,14 @@ int RunEval(const EvalOptions& o) {
 
   nlohmann::json j;
   j["n_samples"] = data.size();
+  if (lo.size()) j["level"] = o.level;
   std::ostringstream h;
   h.precision(4);
   h << "model " << o.model << " (" << ToString(model.family) << " order " << model.order << ") at "
     << data.size() << " samples\n";
   if (!on_grid) {
     ErrorMeasures mean;
+    double mean_coverage = 0;
     for (int c = 0; c < C; ++c) {
       const ErrorMeasures e = MeasureErrors(pred.col(c), truth.col(data_col[c]));
       if (!std::isfinite(e.rms) || !std::isfinite(e.nrmse) || !std::isfinite(e.rel_rms) || !std::isfinite(e.max_rel))
@@ -201,6 +224,15 @@ int RunEval(const EvalOptions& o) {
       j["channels"][model.channels[c]] = {{"n_samples", e.n}, {"rms", e.rms}, {"nrmse", e.nrmse},
                                           {"rel_rms", e.rel_rms}, {"max_rel", e.max_rel}};
       if (se.size()) j["channels"][model.channels[c]]["mean_standard_error"] = se.col(c).mean();
+      double coverage = -1;
+      if (lo.size()) {
+        // Fraction of the measured values inside the interval (CONVENTIONS 5).
+        const Eigen::VectorXd y = truth.col(data_col[c]);
+        coverage = double(((y.array() >= lo.col(c).array()) && (y.array() <= hi.col(c).array())).count()) /
+                   double(y.size());
+        j["channels"][model.channels[c]]["coverage"] = coverage;
+        mean_coverage += coverage / C;
+      }
       mean.rms += e.rms / C;
       mean.nrmse += e.nrmse / C;
       mean.rel_rms += e.rel_rms / C;
@@ -208,12 +240,14 @@ int RunEval(const EvalOptions& o) {
       h << "  " << model.channels[c] << ": rms " << e.rms << ", nrmse " << e.nrmse << ", rel_rms " << e.rel_rms
         << ", max_rel " << e.max_rel;
       if (se.size()) h << ", mean prediction s.e. " << se.col(c).mean();
+      if (lo.size()) h << ", " << 100 * o.level << " % interval covers " << 100 * coverage << " %";
       h << "\n";
     }
     j["rms"] = mean.rms;
     j["nrmse"] = mean.nrmse;
     j["rel_rms"] = mean.rel_rms;
     j["max_rel"] = mean.max_rel;
+    if (lo.size()) j["coverage"] = mean_coverage;
   }
 
   if (!o.output.empty()) {
@@ -224,11 +258,16 @@ int RunEval(const EvalOptions& o) {
       out.channels = model.channels;
       if (se.size() && (se.array() > 0).all()) out.sigma = se;
       out.source = "hshfit eval of " + o.model;
-      WriteMeasurements(o.output, out);
+      std::vector<ExtraSampleDataset> extra;
+      if (lo.size()) {
+        extra.push_back({"lo", lo, {{"level", o.level}}});
+        extra.push_back({"hi", hi, {{"level", o.level}}});
+      }
+      WriteMeasurements(o.output, out, extra);
     } else {
       std::vector<std::string> header = {"theta_i", "phi_i", "theta_o", "phi_o"};
       const Eigen::Index S = data.size();
-      const int per = 1 + (se.size() ? 1 : 0) + (on_grid ? 0 : 1);
+      const int per = 1 + (se.size() ? 1 : 0) + (lo.size() ? 2 : 0) + (on_grid ? 0 : 1);
       Eigen::MatrixXd table(S, 4 + per * C);
       table.col(0) = data.x.theta_i;
       table.col(1) = data.x.phi_i;
@@ -241,6 +280,12 @@ int RunEval(const EvalOptions& o) {
         if (se.size()) {
           header.push_back(model.channels[c] + "_se");
           table.col(col++) = se.col(c);
+        }
+        if (lo.size()) {
+          header.push_back(model.channels[c] + "_lo");
+          table.col(col++) = lo.col(c);
+          header.push_back(model.channels[c] + "_hi");
+          table.col(col++) = hi.col(c);
         }
         if (!on_grid) {
           header.push_back(model.channels[c] + "_measured");
@@ -273,6 +318,10 @@ void RegisterEval(CLI::App& app, Runner* run) {
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--max-theta-deg", o->max_theta_deg, "use only samples with theta_i, theta_o <= this (degrees)")
       ->check(CLI::Range(0.0, 90.0));
+  sub->add_option("--level", o->level,
+                  "level of the prediction interval <ch>_lo, <ch>_hi (a new measurement at x; docs/INTERVALS.md)")
+      ->capture_default_str()
+      ->check(FiniteBetween(0.0, 1.0));
   AddJsonFlag(sub, &o->json);
   sub->callback([o, run] { *run = [o] { return RunEval(*o); }; });
 }

@@ -35,6 +35,17 @@ CLI::Validator FiniteIn(double lo, double hi) {
       "FINITE in " + range);
 }
 
+CLI::Validator FiniteBetween(double lo, double hi) {
+  const std::string range = "(" + Number(lo) + ", " + Number(hi) + ")";
+  return CLI::Validator(
+      [lo, hi, range](std::string& s) -> std::string {
+        const double v = Parse(s);
+        if (std::isfinite(v) && v > lo && v < hi) return "";
+        return "'" + s + "' is not a finite number in " + range;
+      },
+      "FINITE in " + range);
+}
+
 CLI::Validator FiniteAbove(double lo, double hi) {
   const std::string range = "(" + Number(lo) + ", " + Number(hi) + "]";
   return CLI::Validator(

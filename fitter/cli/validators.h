@@ -11,6 +11,8 @@ namespace hshfit::cli {
 
 // A finite number in [lo, hi] (CLI::Range lets NaN through).
 CLI::Validator FiniteIn(double lo, double hi);
+// A finite number in the open interval (lo, hi).
+CLI::Validator FiniteBetween(double lo, double hi);
 // A finite number in (lo, hi].
 CLI::Validator FiniteAbove(double lo, double hi);
 // A whole number without a sign (CLI11 would wrap "-1" into an unsigned).

@@ -6,6 +6,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hshfit/csv_table.h"
+#include "hshfit/measurement_file.h"
+#include "hshfit/model_evaluation.h"
+#include "hshfit/model_file.h"
+#include "internal/hdf5_util.h"
 #include "run_hshfit.h"
 
 namespace hshfit {
@@ -54,7 +59,7 @@ TEST_F(FitEval, EvalWritesPredictionsWithStandardErrors) {
   const auto e = RunHshfit({"eval", model, fresh_, "-o", csv}, dir_);
   ASSERT_EQ(e.status, 0) << e.err;
   const std::string text = test::Slurp(csv);
-  EXPECT_EQ(text.substr(0, text.find('\n')), "theta_i,phi_i,theta_o,phi_o,value_pred,value_se,value_measured");
+  EXPECT_EQ(text.substr(0, text.find('\n')), "theta_i,phi_i,theta_o,phi_o,value_pred,value_se,value_lo,value_hi,value_measured");
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 3001);  // header + 3000 rows
 }
 
@@ -98,6 +103,51 @@ TEST_F(FitEval, FailuresLeaveNoOutputAndKeepExistingFiles) {
     EXPECT_EQ(f.path().string().find(".tmp"), std::string::npos) << f.path();
   // eval refuses to overwrite its inputs.
   EXPECT_EQ(RunHshfit({"eval", model, data_, "-o", data_}, dir_).status, 1);
+}
+
+// Issue 16 item 4: eval's prediction interval columns <ch>_lo, <ch>_hi at
+// --level (and /samples/lo, /samples/hi in HDF5 output) are the library's
+// PredictInterval; the JSON reports their coverage; a level outside (0, 1)
+// is a usage error that writes nothing.
+TEST_F(FitEval, EvalWritesPredictionIntervalsAtTheLevel) {
+  const std::string model = dir_ / "m.h5", csv = dir_ / "pred.csv", h5 = dir_ / "pred.h5";
+  ASSERT_EQ(RunHshfit({"fit", data_, "-o", model, "--order", "4", "-q"}, dir_).status, 0);
+  const auto e = RunHshfit({"eval", model, data_, "-o", csv, "--level", "0.9", "--json"}, dir_);
+  ASSERT_EQ(e.status, 0) << e.err;
+  const auto j = nlohmann::json::parse(e.out);
+  EXPECT_EQ(j["level"], 0.9);
+  // At the training samples a 90 % interval covers about 90 % (model bias of
+  // order 4 on Cook-Torrance is in the residual noise model): a loose 80-99 %
+  // only checks that it is an interval of the right kind, not calibration.
+  EXPECT_GT(j["channels"]["value"]["coverage"].get<double>(), 0.8);
+  EXPECT_LT(j["channels"]["value"]["coverage"].get<double>(), 0.99);
+  const CsvTable t = ReadCsvTable(csv);
+  const Model m = ReadModel(model);
+  const Measurements x = ReadMeasurements(data_);
+  const PredictionInterval iv = PredictInterval(m, x.x, 0.9);
+  const Eigen::VectorXd lo = t.data.col(t.Column("value_lo")), hi = t.data.col(t.Column("value_hi"));
+  // CSV text holds 17 significant digits: equal to the library to ~1e-16 relative.
+  const double scale = iv.hi.cwiseAbs().maxCoeff();
+  EXPECT_LT((lo - iv.lo.col(0)).cwiseAbs().maxCoeff(), 1e-13 * scale);
+  EXPECT_LT((hi - iv.hi.col(0)).cwiseAbs().maxCoeff(), 1e-13 * scale);
+  // HDF5 output: the same intervals as datasets with their level.
+  ASSERT_EQ(RunHshfit({"eval", model, data_, "-o", h5, "--level", "0.9"}, dir_).status, 0);
+  const h5::File f = h5::File::OpenRead(h5);
+  EXPECT_EQ(f.ReadDoubles("/samples/lo"), iv.lo);
+  EXPECT_EQ(f.ReadDoubles("/samples/hi"), iv.hi);
+  EXPECT_EQ(f.ReadDouble("/samples/lo", "level"), 0.9);
+  // Bad levels: exit 2, one line naming --level, no output, the old file kept.
+  const std::string before = test::Slurp(csv), fresh_csv = dir_ / "new.csv";
+  for (const char* bad : {"0", "1", "-0.5", "1.5", "nan", "inf", "x"}) {
+    for (const std::string& out : {csv, fresh_csv}) {
+      const auto r = RunHshfit({"eval", model, data_, "-o", out, "--level", bad}, dir_);
+      EXPECT_EQ(r.status, 2) << bad;
+      EXPECT_NE(r.err.find("--level"), std::string::npos) << r.err;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    }
+  }
+  EXPECT_EQ(test::Slurp(csv), before);
+  EXPECT_FALSE(std::filesystem::exists(fresh_csv));
 }
 
 // Issue 17: --theta-h-warp and --link log through fit, info and eval; the

@@ -83,6 +83,30 @@ def test_save_load_and_standard_errors(data):
     assert np.abs(se - pred["value_se"][:50]).max() <= TOL * np.abs(pred["value_se"]).max()
 
 
+def test_predict_with_level_returns_the_cli_intervals(data):
+    d, path = data
+    m = hshfit.load_measurements(str(path))
+    model = hshfit.fit(m["theta_i"], m["phi_i"], m["theta_o"], m["phi_o"], m["values"], order=3)
+    model.save(str(d / "iv.h5"))
+    run_cli("eval", d / "iv.h5", path, "-o", d / "iv.csv", "--level", "0.9")
+    pred = read_csv(d / "iv.csv")
+    args = (pred["theta_i"], pred["phi_i"], pred["theta_o"], pred["phi_o"])
+    f, lo, hi = model.predict(*args, level=0.9)
+    scale = np.abs(pred["value_hi"]).max()
+    assert np.abs(lo - pred["value_lo"]).max() <= TOL * scale
+    assert np.abs(hi - pred["value_hi"]).max() <= TOL * scale
+    assert np.all(lo < f) and np.all(f < hi)
+    f2, se, lo2, hi2 = model.predict(*args, return_se=True, level=0.9)
+    assert np.array_equal(lo, lo2) and np.array_equal(hi, hi2)
+    assert np.abs(se - pred["value_se"]).max() <= TOL * np.abs(pred["value_se"]).max()
+    # A loaded model gives the same intervals; bad levels are refused.
+    back = hshfit.load_model(str(d / "iv.h5"))
+    assert np.array_equal(back.predict(*args, level=0.9)[1], lo)
+    for bad in (0.0, 1.0, -1.0, 2.0, float("nan")):
+        with pytest.raises(ValueError):
+            model.predict(*args, level=bad)
+
+
 def test_several_channels_float32_and_sigma():
     rng = np.random.default_rng(3)
     s = 600

@@ -6,6 +6,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "hshfit/measurements.h"
 
@@ -28,6 +30,16 @@ Eigen::Index CountMeasurements(const std::string& path);
 // Validates, writes to a temporary file beside `path` and renames it over
 // `path` only on success: on any error nothing at `path` changes.
 void WriteMeasurements(const std::string& path, const Measurements& m);
+
+// A further dataset /samples/<name> [S, C] beside a measurement file's own
+// (eval's prediction interval: lo, hi), with numeric attributes (level).
+struct ExtraSampleDataset {
+  std::string name;
+  Eigen::MatrixXd values;  // S x C
+  std::vector<std::pair<std::string, double>> attributes;
+};
+// WriteMeasurements, and the extra datasets in the same atomic write.
+void WriteMeasurements(const std::string& path, const Measurements& m, const std::vector<ExtraSampleDataset>& extra);
 
 // True if `path` is an HDF5 file (by its signature).
 bool IsHdf5File(const std::string& path);

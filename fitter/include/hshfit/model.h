@@ -52,6 +52,14 @@ struct Model {
   // when there are several) and sigma2 the variance of y - y_hat.
   Eigen::MatrixXd covariance;
   Eigen::VectorXd sigma2;
+  // Optional: the measurement noise of one new measurement of f at x, for
+  // prediction intervals (fitter/src/internal/noise_model.h), C x 2, row c =
+  // (a_c, b_c) of  var_noise,c(x) = a_c + b_c y_hat_c(x)^2  in the units of
+  // the fitted target y (f, or f cos theta_i cos theta_o: divide by
+  // (cos cos)^2 for f), whatever the link. Empty when not fitted (older model
+  // files, fits from sums); strings["noise_model"] says which model was
+  // chosen per channel and from what.
+  Eigen::MatrixXd noise;
   // Further attributes written to / read from the model file root: fit
   // statistics, condition estimate, rank, timing, provenance.
   std::map<std::string, double> numbers;

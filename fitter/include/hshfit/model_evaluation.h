@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 
 #include "hsh/direction.h"
 #include "hshfit/model.h"
@@ -18,6 +19,35 @@ Eigen::MatrixXd PredictBrdf(const Model& model, const hsh::DirectionPairs& x);
 // Cov_c = model.covariance * model.sigma2[c] (log link: y_hat sqrt(a^T Cov_c a),
 // the first-order error of exp). Empty if the model has no covariance.
 Eigen::MatrixXd PredictionStandardError(const Model& model, const hsh::DirectionPairs& x);
+
+// A prediction interval at `level` for ONE NEW MEASUREMENT of f at each x
+// (CONVENTIONS 5), per sample and channel, in BRDF units (sr^-1):
+//   lo, hi = f_hat_c(x) -+ t_{(1+level)/2, nu} sqrt(se_c(x)^2 + var_noise,c(x))
+// with se the standard error of the mean prediction (PredictionStandardError),
+// var_noise,c(x) = (a_c + b_c y_hat_c(x)^2) / k(x)^2 the model's noise model
+// (Model::noise, fitted by Fit, in the fitted target's units: y_hat = k f_hat,
+// k = cos theta_i cos theta_o for brdf-coscos, else 1), t the Student t quantile with nu = n_samples - dof of the fit
+// (the model's attributes; the normal quantile when they are absent). It
+// covers a new measurement under the fitted noise model, not the model's bias
+// (docs/INTERVALS.md). A model without Model::noise (files written before it)
+// falls back to constant noise sigma2[c] in the fitted target's units (divided
+// by (cos theta_i cos theta_o)^2 for brdf-coscos), and says so in `note`.
+struct PredictionInterval {
+  Eigen::MatrixXd prediction;      // S x C, PredictBrdf
+  Eigen::MatrixXd standard_error;  // S x C, PredictionStandardError
+  Eigen::MatrixXd lo, hi;          // S x C
+  double level = 0, quantile = 0;  // t_{(1+level)/2, nu}
+  double dof = 0;                  // nu (infinity: the normal quantile)
+  std::string note;                // non-empty for the constant-noise fallback
+};
+
+// Empty when PredictInterval can run on `model`, else why not (no covariance;
+// fitted with sigmas but no noise model recorded).
+std::string PredictionIntervalUnavailable(const Model& model);
+
+// Throws hsh::Error when level is not in (0, 1) (NaN included), when
+// PredictionIntervalUnavailable says why not, or for a malformed model.
+PredictionInterval PredictInterval(const Model& model, const hsh::DirectionPairs& x, double level);
 
 // The design matrix of the model's functions (its own index, which may be a
 // subset of the full basis) at x, without the target factor.

@@ -13,6 +13,7 @@
 #include "hshfit/subset_basis.h"
 #include "hshfit/tsqr.h"
 #include "internal/log_link_fit.h"
+#include "internal/noise_model.h"
 #include "internal/symmetric_eigen.h"
 #include "internal/text_format.h"
 
@@ -641,6 +642,10 @@ FitReport FitChannelsOneByOne(const Measurements& data, const FitOptions& option
     Eigen::VectorXd s2(merged.model.sigma2.size() + r.model.sigma2.size());
     s2 << merged.model.sigma2, r.model.sigma2;
     merged.model.sigma2 = s2;
+    Eigen::MatrixXd noise(merged.model.noise.rows() + r.model.noise.rows(), 2);
+    noise << merged.model.noise, r.model.noise;
+    merged.model.noise = noise;
+    merged.model.strings["noise_model"] += "; " + r.model.strings["noise_model"];
     for (const auto& w : r.warnings) merged.warnings.push_back(data.channels[c] + ": " + w);
   }
   merged.warnings.push_back("per-channel sigmas: channels fitted one by one (covariance is channel 0's)");
@@ -722,7 +727,11 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
   }
 
   // y = exp(B c): Levenberg-Marquardt, its own stages (log_link_fit.h).
-  if (options.link == Link::kLog) return internal::FitLogLink(data, options);
+  if (options.link == Link::kLog) {
+    FitReport rep = internal::FitLogLink(data, options);
+    internal::FitNoiseModel(data, options, &rep);
+    return rep;
+  }
 
   const FitProblem problem = PrepareFitProblem(data, options);
   const auto basis = FitBasis(options);
@@ -756,6 +765,7 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
   FitReport rep = Solve(design.sums, options, data.channels, problem.weighted(), residuals, hooks);
   rep.time_build_s = time_build;
   rep.design_zero_fraction = design.zero_fraction;
+  internal::FitNoiseModel(data, options, &rep);  // for prediction intervals (noise_model.h)
 
   if (options.validate) {
     progress("validating", 0.0);

@@ -119,9 +119,21 @@ void WriteMeasurementDatasets(h5::File& f, const Measurements& m) {
   if (m.sigma.size()) f.WriteDoubles(Samples("sigma"), m.sigma, m.sigma.cols() == 1 ? 1 : 2);
 }
 
-void WriteMeasurements(const std::string& path, const Measurements& m) {
+void WriteMeasurements(const std::string& path, const Measurements& m) { WriteMeasurements(path, m, {}); }
+
+void WriteMeasurements(const std::string& path, const Measurements& m, const std::vector<ExtraSampleDataset>& extra) {
   m.Validate(path);
-  h5::WriteAtomically(path, [&](h5::File& f) { WriteMeasurementDatasets(f, m); });
+  for (const auto& e : extra)
+    if (e.values.rows() != m.size() || e.values.cols() != m.n_channels() || e.name.empty() ||
+        e.name == "value" || e.name == "sigma" || e.name.find('/') != std::string::npos)
+      throw hsh::Error(path + ": extra dataset '" + e.name + "' must be named freely and be S x C");
+  h5::WriteAtomically(path, [&](h5::File& f) {
+    WriteMeasurementDatasets(f, m);
+    for (const auto& e : extra) {
+      f.WriteDoubles(Samples(e.name), e.values, 2);
+      for (const auto& [name, v] : e.attributes) f.WriteDouble(Samples(e.name), name, v);
+    }
+  });
 }
 
 bool IsHdf5File(const std::string& path) { return h5::HasHdf5Signature(path); }

@@ -63,6 +63,17 @@ void ReadCoefficients(const h5::File& f, Model* m) {
       f.Fail("/model/sigma2", "length " + std::to_string(m->sigma2.size()) + ", expected C = " +
                                   std::to_string(m->coefficients.cols()));
   }
+  // Optional (prediction intervals; absent in files written before it):
+  // row c = (a_c, b_c) of var_noise,c = a_c + b_c y_hat^2 (model.h).
+  if (f.HasObject("/model/noise")) {
+    if (f.Shape("/model/noise").size() != 2) f.Fail("/model/noise", "expected a 2-D dataset [C, 2]");
+    m->noise = f.ReadDoubles("/model/noise");
+    if (m->noise.rows() != m->coefficients.cols() || m->noise.cols() != 2)
+      f.Fail("/model/noise", "shape [" + std::to_string(m->noise.rows()) + ", " + std::to_string(m->noise.cols()) +
+                                 "], expected [C, 2] with C = " + std::to_string(m->coefficients.cols()));
+    if (!m->noise.allFinite() || (m->noise.array() < 0).any())
+      f.Fail("/model/noise", "entries must be finite and >= 0 (noise variances)");
+  }
 }
 
 }  // namespace
@@ -185,12 +196,15 @@ void WriteModel(const std::string& path, const Model& m) {
   if (static_cast<Eigen::Index>(m.channels.size()) != m.coefficients.cols())
     fail(std::to_string(m.channels.size()) + " channel names for " +
          std::to_string(m.coefficients.cols()) + " coefficient columns");
+  if (m.noise.size() && (m.noise.rows() != m.coefficients.cols() || m.noise.cols() != 2))
+    fail("noise model must be C x 2 (a, b per channel)");
   CheckModelAttributes(path, m);
   h5::WriteAtomically(path, [&](h5::File& f) {
     WriteModelAttributes(f, m, kFormat, kFormatVersion);
     f.WriteDoubles("/model/coefficients", m.coefficients, 2);
     if (m.covariance.size()) f.WriteDoubles("/model/covariance", m.covariance, 2);
     if (m.sigma2.size()) f.WriteDoubles("/model/sigma2", m.sigma2, 1);
+    if (m.noise.size()) f.WriteDoubles("/model/noise", m.noise, 2);
   });
 }
 

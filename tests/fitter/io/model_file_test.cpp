@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include "internal/hdf5_util.h"
 #include "hshfit/measurement_file.h"
 #include "io_test_util.h"
@@ -29,6 +31,7 @@ Model SmallModel() {
   m.solver = "qr";
   m.covariance = Eigen::MatrixXd::Random(k, k);
   m.sigma2 = Eigen::Vector2d(0.1, 1.0 / 7);
+  m.noise = (Eigen::MatrixXd(2, 2) << 1e-4, 0.0, 1.0 / 3, 2.5e-3).finished();
   m.numbers = {{"train_rms", 0.1 / 3}, {"rank", 19}, {"nan_stat", std::nan("")}};
   m.strings = {{"command_line", "hshfit fit x.h5 --order 3"}, {"input_sha256", "abc"}};
   return m;
@@ -47,6 +50,7 @@ TEST(ModelFile, RoundTripIsBitIdentical) {
   EXPECT_TRUE(testing::BitEqual(r.coefficients, m.coefficients));
   EXPECT_TRUE(testing::BitEqual(r.covariance, m.covariance));
   EXPECT_TRUE(testing::BitEqual(r.sigma2, m.sigma2));
+  EXPECT_TRUE(testing::BitEqual(r.noise, m.noise));
   EXPECT_EQ(r.channels, m.channels);
   EXPECT_EQ(std::memcmp(&r.lambda, &m.lambda, sizeof(double)), 0);
   EXPECT_EQ(r.solver, m.solver);
@@ -62,11 +66,13 @@ TEST(ModelFile, WithoutOptionalDatasets) {
   Model m = SmallModel();
   m.covariance.resize(0, 0);
   m.sigma2.resize(0);
+  m.noise.resize(0, 0);  // files written before prediction intervals
   m.numbers.clear();
   WriteModel(dir / "m.h5", m);
   const Model r = ReadModel(dir / "m.h5");
   EXPECT_EQ(r.covariance.size(), 0);
   EXPECT_EQ(r.sigma2.size(), 0);
+  EXPECT_EQ(r.noise.size(), 0);
   EXPECT_TRUE(r.numbers.empty());
 }
 
@@ -83,6 +89,9 @@ TEST(ModelFile, InvalidModelsAreNotWritten) {
   m = SmallModel();
   m.channels = {"R"};
   ExpectError([&] { WriteModel(path, m); }, {"1 channel names for 2"});
+  m = SmallModel();
+  m.noise = Eigen::MatrixXd::Ones(1, 2);  // one row for two channels
+  ExpectError([&] { WriteModel(path, m); }, {path, "noise model must be C x 2"});
   EXPECT_EQ(testing::ReadBytes(path), "old");
   EXPECT_EQ(dir.Entries(), 1);
 }
@@ -90,7 +99,8 @@ TEST(ModelFile, InvalidModelsAreNotWritten) {
 // A model file with one index row and the given coefficients, written
 // through the raw helpers (WriteModel would refuse the bad ones).
 void WriteRawModel(const std::string& path, const std::string& basis, int order,
-                   const Eigen::Vector4i& index, const Eigen::MatrixXd& coefficients) {
+                   const Eigen::Vector4i& index, const Eigen::MatrixXd& coefficients,
+                   const Eigen::MatrixXd& noise = {}) {
   h5::WriteAtomically(path, [&](h5::File& f) {
     h5::WriteFormat(f, "hsh-model", 1);
     f.WriteString("/", "basis", basis);
@@ -99,6 +109,7 @@ void WriteRawModel(const std::string& path, const std::string& basis, int order,
     f.CreateGroup("/model");
     f.WriteIntegers("/model/index", index.transpose());
     f.WriteDoubles("/model/coefficients", coefficients, 2);
+    if (noise.size()) f.WriteDoubles("/model/noise", noise, 2);
   });
 }
 
@@ -118,6 +129,12 @@ TEST(ModelFile, MalformedFilesAreReported) {
   ExpectError([&] { ReadModel(dir / "bad_basis.h5"); }, {"attribute basis", "unknown basis family"});
   WriteRawModel(dir / "rows.h5", "isotropic-hsh", 1, {0, 0, 0, 0}, Eigen::MatrixXd::Ones(2, 1));
   ExpectError([&] { ReadModel(dir / "rows.h5"); }, {"/model/coefficients", "2 rows", "K = 1"});
+  for (const auto& [name, noise, what] :
+       {std::tuple{"noise_shape.h5", Eigen::MatrixXd::Ones(1, 3).eval(), "expected [C, 2]"},
+        std::tuple{"noise_negative.h5", (Eigen::MatrixXd(1, 2) << 1.0, -1.0).finished(), "finite and >= 0"}}) {
+    WriteRawModel(dir / name, "isotropic-hsh", 1, {0, 0, 0, 0}, Eigen::MatrixXd::Ones(1, 1), noise);
+    ExpectError([&] { ReadModel(dir / name); }, {name, "/model/noise", what});
+  }
   const std::string bytes = testing::ReadBytes(dir / "meas.h5");
   testing::WriteBytes(dir / "trunc.h5", bytes.substr(0, bytes.size() / 2));
   ExpectError([&] { ReadModel(dir / "trunc.h5"); }, {"trunc.h5"});

@@ -1,0 +1,235 @@
+#!/usr/bin/env python3
+"""Coverage of eval's prediction intervals (issue 16 item 4): writes docs/INTERVALS.md.
+
+    python3 tools/interval_coverage.py [--build build] [--out docs/INTERVALS.md]
+
+Every number comes from the hshfit commands the page shows: `synth` with
+relative noise (training and fresh files from different seeds), `fit`, and
+`eval FRESH --json` (its `coverage`: the fraction of measured values inside
+the interval); and NIST PTFE leave-one-incidence-out (the CSV split by
+incidence, each part converted, fitted on five incidences and evaluated on the
+sixth; coverage pooled over the six by sample counts). PTFE is skipped with a
+note when ../shared/data is absent.
+"""
+import argparse
+import csv
+import os
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from hshtools.cli import Hshfit, ToolError, build_path  # noqa: E402
+from hshtools.constants import PTFE_CSV, SCORE_MAX_THETA_DEG  # noqa: E402
+from hshtools.report import Report, fmt_pct_fixed  # noqa: E402
+
+LEVEL = 0.95
+TRAIN_SAMPLES = 20000
+FRESH_SAMPLES = 20000
+
+# (label, synth args, fit args): smooth and specular analytic BRDFs with
+# relative noise (synth makes relative noise only; additive noise is covered by
+# tests/fitter/model/prediction_interval_test.cpp).
+SYNTH_CASES = [
+    ("Oren-Nayar, 1 % noise", ["--model", "oren-nayar", "--noise", "0.01"], ["--order", "8"]),
+    ("Oren-Nayar, 5 % noise", ["--model", "oren-nayar", "--noise", "0.05"], ["--order", "8"]),
+    ("Oren-Nayar, 5 % noise, sigma given", ["--model", "oren-nayar", "--noise", "0.05", "--with-sigma"],
+     ["--order", "8"]),
+    ("Cook-Torrance, 5 % noise", ["--model", "cook-torrance", "--noise", "0.05"], ["--order", "8"]),
+    ("Cook-Torrance, 5 % noise, log link", ["--model", "cook-torrance", "--noise", "0.05"],
+     ["--order", "8", "--link", "log"]),
+]
+
+# PTFE fits of docs/FITTER.md's table (full rank on the six incidences).
+PTFE_FITS = [
+    ("zernike-iso", 6, []),
+    ("zernike-iso", 4, []),
+    ("isotropic-hsh", 4, ["--regulariser", "smoothness", "--lambda-rule", "cv", "--fold-kind", "incidence"]),
+]
+
+
+def incidence_of(row):
+    """The incidence (degrees, multiple of 15) of a PTFE CSV row: |thetai| rounded."""
+    return int(round(abs(float(row["thetai"])) / 15.0)) * 15
+
+
+def split_by_incidence(path, out_dir):
+    """Writes, for each incidence k of the PTFE CSV at `path`, out_dir/train_k.csv
+    (every other incidence) and out_dir/test_k.csv (k only); returns the sorted
+    incidences and the sample count of each test file (rows per wavelength)."""
+    with open(path, newline="") as fh:
+        reader = csv.DictReader(fh)
+        header = reader.fieldnames
+        rows = list(reader)
+    incidences = sorted({incidence_of(r) for r in rows})
+    counts = {}
+    for k in incidences:
+        for name, keep in (("train", lambda r: incidence_of(r) != k), ("test", lambda r: incidence_of(r) == k)):
+            with open(os.path.join(out_dir, f"{name}_{k}.csv"), "w", newline="") as fh:
+                w = csv.DictWriter(fh, fieldnames=header)
+                w.writeheader()
+                part = [r for r in rows if keep(r)]
+                w.writerows(part)
+            if name == "test":
+                counts[k] = len({(r["thetai"], r["phi"], r["thetar"], r["phir"]) for r in part})
+    return incidences, counts
+
+
+def pooled(coverages, counts):
+    """Coverage over all withheld samples: per-part coverages weighted by their sample counts."""
+    total = sum(counts[k] for k in coverages)
+    return sum(coverages[k] * counts[k] for k in coverages) / total
+
+
+def synth_rows(h, work):
+    rows = []
+    for label, synth, fit in SYNTH_CASES:
+        train, fresh, model = (os.path.join(work, n) for n in ("train.h5", "fresh.h5", "m.h5"))
+        h.run("synth", "-o", train, "--samples", TRAIN_SAMPLES, "--seed", 1, *synth)
+        fresh_args = [a for a in synth if a != "--with-sigma"]
+        h.run("synth", "-o", fresh, "--samples", FRESH_SAMPLES, "--seed", 2, *fresh_args)
+        fj = h.json("fit", train, "-o", model, *fit, "--no-complement")
+        noise = h.json("info", model).get("strings", {}).get("noise_model", "")
+        e_all = h.json("eval", model, fresh, "--level", LEVEL)
+        e_80 = h.json("eval", model, fresh, "--level", LEVEL, "--max-theta-deg", SCORE_MAX_THETA_DEG)
+        rows.append([label, " ".join(fit), fj["n_coefficients"], fmt_pct_fixed(e_all["coverage"], 1),
+                     fmt_pct_fixed(e_80["coverage"], 1), f"{e_80['rel_rms']:.3g}", noise or "(see info)"])
+    return rows
+
+
+def ptfe_rows(h, work):
+    incidences, counts = split_by_incidence(PTFE_CSV, work)
+    for k in incidences:
+        for name in ("train", "test"):
+            h.run("convert", os.path.join(work, f"{name}_{k}.csv"), "-o", os.path.join(work, f"{name}_{k}.h5"))
+    rows, per_incidence = [], []
+    for basis, order, extra in PTFE_FITS:
+        by_channel = {}
+        for k in incidences:
+            model = os.path.join(work, f"m_{k}.h5")
+            h.run("fit", os.path.join(work, f"train_{k}.h5"), "-o", model, "--basis", basis, "--order", order,
+                  "--no-complement", "-q", *extra)
+            e = h.json("eval", model, os.path.join(work, f"test_{k}.h5"), "--level", LEVEL)
+            for ch, v in e["channels"].items():
+                by_channel.setdefault(ch, {})[k] = v["coverage"]
+        fit = f"{basis} {order}" + (" " + " ".join(extra) if extra else "")
+        for ch, cov in by_channel.items():
+            rows.append([fit, ch, fmt_pct_fixed(pooled(cov, counts), 1),
+                         fmt_pct_fixed(min(cov.values()), 1), fmt_pct_fixed(max(cov.values()), 1)])
+            if basis == PTFE_FITS[0][0] and order == PTFE_FITS[0][1] and ch == "532nm":
+                per_incidence = [[f"{k}", fmt_pct_fixed(cov[k], 1)] for k in incidences]
+    return rows, per_incidence
+
+
+EXPLANATION = """\
+`hshfit eval MODEL DATA -o pred.csv [--level L]` writes, per channel, `<ch>_pred`, `<ch>_se` (standard error
+of the mean prediction), `<ch>_lo`, `<ch>_hi` (the prediction interval at level L, default 0.95) and
+`<ch>_measured` (CONVENTIONS 7); HDF5 output carries `/samples/lo` and `/samples/hi` [S, C] (attribute
+`level`) beside `/samples/value` (the prediction) and `/samples/sigma` (the standard error). With a measurement
+file `eval --json` reports `level` and, per channel and on average, `coverage`: the fraction of the measured
+values inside their interval. Python: `model.predict(ti, pi, to, po, level=0.95)` returns `(f, lo, hi)`
+(`return_se=True` as well: `(f, se, lo, hi)`); C++: `PredictInterval(model, x, level)` in
+`hshfit/model_evaluation.h`.
+
+## What the interval is
+
+An interval for **one new measurement** of f at direction pair x (not for the mean f):
+
+    lo, hi = f_hat(x) -+ t_{(1+L)/2, nu} sqrt(se(x)^2 + var_noise(x)),   nu = S - dof
+
+- `se(x)` is the coefficient uncertainty, as before: sqrt(a(x)^T Cov a(x)), Cov = covariance * sigma2 (log
+  link: the Jacobian covariance, times f_hat; brdf-coscos: divided by cos theta_i cos theta_o).
+- `var_noise(x) = (a + b y_hat(x)^2) / k(x)^2` is the fit's noise model, in the units of the fitted target
+  y = k f (k = cos theta_i cos theta_o for `--target brdf-coscos`, else 1), so divided by k^2 for BRDF
+  units. It is fitted once after the coefficients (`fitter/src/fit/noise_model.cpp`, for every solver,
+  held, streamed, tsqr or cod, and the log link; one prediction pass over the samples) and stored in the
+  model file as `/model/noise` [C, 2] (a, b per channel) with the attribute `noise_model` saying what was
+  chosen and from what (`hshfit info MODEL`). In the target's units because there the residuals are noise:
+  in BRDF units a brdf-coscos fit's residuals near grazing are dominated by the mean's estimation error
+  divided by k, which `se` already counts.
+  - **sigma given** (a weighted fit): a + b y_hat^2 fitted to the sigmas (in the target's units, as the fit
+    weights them) by least squares relative to the variance, so that a new x gets the noise its y_hat
+    calls for;
+  - **otherwise, from the training residuals** r = y - y_hat: the constant model (b = 0) and the affine one
+    (maximum likelihood, a, b >= 0; a = 0 is relative noise, sd proportional to f) are compared by their
+    Gaussian log-likelihoods on the residuals; the affine one is kept when 2 (LL_affine - LL_constant) >
+    log S (BIC for one extra parameter). Residual variances are scaled by S / (S - dof) (training residuals
+    are smaller than new ones by the fit's leverage).
+- t is Student's t with nu = n_samples - dof of the fit (the model's attributes; the normal quantile when
+  absent).
+
+**What it covers:** a new measurement at x under the fitted noise model, given that the model's mean is right.
+It does not cover model bias (an order too low for a sharp lobe, extrapolation far from the samples) beyond
+what the residual noise model absorbs: residuals include the bias at the training samples, so a biased fit
+gets wider intervals there, but not where there were no samples.
+
+**Older model files** (no `/model/noise`) still load and evaluate: an unweighted fit falls back to constant
+noise, the residual variance sigma2 of the fitted target (divided by (cos theta_i cos theta_o)^2 for
+brdf-coscos), with a note on stderr; a fit weighted by sigmas written before noise models gets no interval
+columns (note on stderr: refit it). Models without a covariance (`--no-covariance`, or more than 3000
+coefficients) have neither `_se` nor interval columns. Texel-model files store no covariance, so texel
+evaluations have no intervals. A fit from sums (`hshfit-mpi`) has no samples to fit a noise model: its
+model uses the constant fallback.
+"""
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--build", default=os.environ.get("BUILD_DIR", "build"))
+    ap.add_argument("--out", default="docs/INTERVALS.md")
+    ap.add_argument("--skip-synth", action="store_true", help="only the PTFE table (for a quick check)")
+    args = ap.parse_args(argv)
+    try:
+        h = Hshfit(build_path(args.build, "fitter", "hshfit"))
+        h.check_executable()
+        r = Report()
+        r.header("Prediction intervals: how they are computed and how often they cover",
+                 "python3 tools/interval_coverage.py")
+        r.w(EXPLANATION)
+        with tempfile.TemporaryDirectory(prefix="hshfit-intervals-") as work:
+            if not args.skip_synth:
+                r.w("## Synthetic data with known noise\n")
+                r.w("```")
+                r.w(f"hshfit synth -o train.h5 --samples {TRAIN_SAMPLES} --seed 1 SYNTH_ARGS")
+                r.w(f"hshfit synth -o fresh.h5 --samples {FRESH_SAMPLES} --seed 2 SYNTH_ARGS (without --with-sigma)")
+                r.w("hshfit fit train.h5 -o m.h5 --basis isotropic-hsh FIT_ARGS --no-complement")
+                r.w(f"hshfit eval m.h5 fresh.h5 --level {LEVEL} --json [--max-theta-deg {SCORE_MAX_THETA_DEG:g}]")
+                r.w("```\n")
+                r.w(f"Coverage of the {FRESH_SAMPLES} fresh samples (new seed, same noise) by the {LEVEL:g} "
+                    "intervals; target 93-97 %. `rel_rms` is the fresh error at <= 80 degrees (noise plus bias).\n")
+                r.table(["data", "fit", "coefficients", "coverage (all)", "coverage (<= 80 deg)",
+                         "fresh rel_rms (<= 80 deg)", "noise model"], synth_rows(h, work))
+                r.w("")
+                r.w("Additive (constant) noise, which synth cannot make, and the solvers qr, tsqr, cod, llt, the "
+                    "brdf-coscos target, the log link and given sigmas are checked on bias-free data (built from "
+                    "chosen coefficients) by `tests/fitter/model/prediction_interval_test.cpp` (Calibration.*): "
+                    "each must cover 93.8-96.2 % of 20 000 fresh samples (+-4 sd of the binomial and of the "
+                    "noise estimate).\n")
+            r.w("## NIST PTFE, leave one incidence out\n")
+            if not os.path.exists(PTFE_CSV):
+                r.w(f"Skipped: {PTFE_CSV} is absent.\n")
+            else:
+                r.w("```")
+                r.w("# PTFE.data.csv split by |thetai| into train_K.csv (five incidences) and test_K.csv (incidence K)")
+                r.w("hshfit convert train_K.csv -o train_K.h5; hshfit convert test_K.csv -o test_K.h5")
+                r.w("hshfit fit train_K.h5 -o m_K.h5 --basis B --order N --no-complement [FIT_ARGS]")
+                r.w(f"hshfit eval m_K.h5 test_K.h5 --level {LEVEL} --json")
+                r.w("```\n")
+                rows, per_incidence = ptfe_rows(h, work)
+                r.w("Coverage pooled over the six withheld incidences (by sample counts), and the range over the "
+                    "six; target 90-99 %.\n")
+                r.table(["fit", "channel", "coverage (pooled)", "lowest incidence", "highest incidence"], rows)
+                r.w("")
+                if per_incidence:
+                    r.w(f"{PTFE_FITS[0][0]} {PTFE_FITS[0][1]}, 532 nm, per withheld incidence:\n")
+                    r.table(["withheld theta_i (deg)", "coverage"], per_incidence)
+                    r.w("")
+        print(r.write(args.out))
+        return 0
+    except (ToolError, OSError) as e:
+        print(f"interval_coverage: {e}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

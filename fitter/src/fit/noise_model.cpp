@@ -16,6 +16,8 @@ namespace {
 // log-likelihood is then flat to far below the BIC margin log S).
 constexpr int kMaxRounds = 100;
 constexpr double kTolerance = 1e-10;
+// Relative size below which one term of (1) is dropped as rounding.
+constexpr double kNegligible = 1e-9;
 // Step halvings of one round before the round counts as converged.
 constexpr int kMaxHalvings = 40;
 // Variances are floored at this fraction of mean(z) inside the weights and
@@ -106,6 +108,11 @@ ChannelNoise FitChannelNoise(const Eigen::VectorXd& z, const Eigen::VectorXd& g,
     chosen.a *= scale;
     chosen.b *= scale;
   }
+  // A term below 1e-9 of the other over the samples' range is rounding (exact
+  // constant or relative sigmas): dropped, so the kind says what the data are.
+  const double gmax = g.maxCoeff();
+  if (chosen.b * gmax < kNegligible * chosen.a) chosen.b = 0;
+  if (chosen.a < kNegligible * chosen.b * gmax) chosen.a = 0;
   out.a = chosen.a;
   out.b = chosen.b;
   out.kind = KindOf(chosen);

@@ -204,7 +204,16 @@ def main(argv=None):
                     "brdf-coscos target, the log link and given sigmas are checked on bias-free data (built from "
                     "chosen coefficients) by `tests/fitter/model/prediction_interval_test.cpp` (Calibration.*): "
                     "each must cover 93.8-96.2 % of 20 000 fresh samples (+-4 sd of the binomial and of the "
-                    "noise estimate).\n")
+                    "noise estimate; the unweighted brdf-coscos case, whose residuals are heteroscedastic in "
+                    "the fitted target, 93-97 %); `fitter_tests --gtest_filter='*Calibration*'` prints each "
+                    "coverage.\n")
+                r.w("Reading the table: on analytic BRDFs an order-8 fit is biased near grazing (CONVENTIONS 5), "
+                    "and a noise model fitted to the residuals takes that bias for noise. Its variance grows with "
+                    "f_hat only, not with the angle, so the intervals are too wide away from grazing (coverage "
+                    "at <= 80 degrees near 100 %) and overall coverage is at or above nominal: conservative, "
+                    "not calibrated, for a biased fit. With the true sigma given, the "
+                    "noise model is the true one: coverage is nominal where the fit is unbiased (<= 80 "
+                    "degrees) and below it where the bias near grazing exceeds the noise (all).\n")
             r.w("## NIST PTFE, leave one incidence out\n")
             if not os.path.exists(PTFE_CSV):
                 r.w(f"Skipped: {PTFE_CSV} is absent.\n")
@@ -220,6 +229,13 @@ def main(argv=None):
                     "six; target 90-99 %.\n")
                 r.table(["fit", "channel", "coverage (pooled)", "lowest incidence", "highest incidence"], rows)
                 r.w("")
+                r.w("Withholding 0 or 75 degrees extrapolates beyond the fitted incidences. The lowest "
+                    "coverage is at 75 degrees, where the fits' error exceeds noise plus coefficient "
+                    "uncertainty, which is model error the interval does not claim to cover; at 351 nm it drags "
+                    "the pooled coverage below the 90 % target. Withheld between two fitted incidences (15-60 "
+                    "degrees) every channel is covered 90-99 % (`fitter_tests --gtest_filter="
+                    "'PredictionInterval.Ptfe*'` asserts it, and the pooled 90-99 % for 532, 633 and 1064 "
+                    "nm).\n")
                 if per_incidence:
                     r.w(f"{PTFE_FITS[0][0]} {PTFE_FITS[0][1]}, 532 nm, per withheld incidence:\n")
                     r.table(["withheld theta_i (deg)", "coverage"], per_incidence)

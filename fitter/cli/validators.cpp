@@ -24,38 +24,26 @@ double Parse(const std::string& s) {
 
 }  // namespace
 
-CLI::Validator FiniteIn(double lo, double hi) {
-  const std::string range = "[" + Number(lo) + ", " + Number(hi) + "]";
+namespace {
+
+// A finite number between lo and hi, each end included or not.
+CLI::Validator FiniteRange(double lo, double hi, bool lo_closed, bool hi_closed) {
+  const std::string range =
+      std::string(lo_closed ? "[" : "(") + Number(lo) + ", " + Number(hi) + (hi_closed ? "]" : ")");
   return CLI::Validator(
-      [lo, hi, range](std::string& s) -> std::string {
+      [=](std::string& s) -> std::string {
         const double v = Parse(s);
-        if (std::isfinite(v) && v >= lo && v <= hi) return "";
+        if (std::isfinite(v) && (lo_closed ? v >= lo : v > lo) && (hi_closed ? v <= hi : v < hi)) return "";
         return "'" + s + "' is not a finite number in " + range;
       },
       "FINITE in " + range);
 }
 
-CLI::Validator FiniteBetween(double lo, double hi) {
-  const std::string range = "(" + Number(lo) + ", " + Number(hi) + ")";
-  return CLI::Validator(
-      [lo, hi, range](std::string& s) -> std::string {
-        const double v = Parse(s);
-        if (std::isfinite(v) && v > lo && v < hi) return "";
-        return "'" + s + "' is not a finite number in " + range;
-      },
-      "FINITE in " + range);
-}
+}  // namespace
 
-CLI::Validator FiniteAbove(double lo, double hi) {
-  const std::string range = "(" + Number(lo) + ", " + Number(hi) + "]";
-  return CLI::Validator(
-      [lo, hi, range](std::string& s) -> std::string {
-        const double v = Parse(s);
-        if (std::isfinite(v) && v > lo && v <= hi) return "";
-        return "'" + s + "' is not a finite number in " + range;
-      },
-      "FINITE in " + range);
-}
+CLI::Validator FiniteIn(double lo, double hi) { return FiniteRange(lo, hi, true, true); }
+CLI::Validator FiniteBetween(double lo, double hi) { return FiniteRange(lo, hi, false, false); }
+CLI::Validator FiniteAbove(double lo, double hi) { return FiniteRange(lo, hi, false, true); }
 
 CLI::Validator Unsigned() {
   return CLI::Validator(

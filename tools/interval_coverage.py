@@ -169,7 +169,7 @@ brdf-coscos), with a note on stderr; a fit weighted by sigmas written before noi
 columns (note on stderr: refit it). Models without a covariance (`--no-covariance`, or more than 3000
 coefficients) have neither `_se` nor interval columns. Texel-model files store no covariance, so texel
 evaluations have no intervals. A fit from sums (`hshfit-mpi`) has no samples to fit a noise model: its
-model uses the constant fallback.
+model uses the constant fallback (weighted by sigmas: no intervals).
 """
 
 

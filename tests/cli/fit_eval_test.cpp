@@ -148,6 +148,20 @@ TEST_F(FitEval, EvalWritesPredictionIntervalsAtTheLevel) {
   }
   EXPECT_EQ(test::Slurp(csv), before);
   EXPECT_FALSE(std::filesystem::exists(fresh_csv));
+  // A model file written before noise models (no /model/noise) evaluates with
+  // the constant-noise fallback and says so in one stderr note.
+  Model old = m;
+  old.noise.resize(0, 0);
+  const std::string old_path = dir_ / "old.h5", old_csv = dir_ / "old.csv";
+  WriteModel(old_path, old);
+  const auto o = RunHshfit({"eval", old_path, data_, "-o", old_csv, "--level", "0.9"}, dir_);
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(o.err.find("note"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("constant"), std::string::npos) << o.err;
+  EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+  const CsvTable ot = ReadCsvTable(old_csv);
+  const PredictionInterval oiv = PredictInterval(old, x.x, 0.9);
+  EXPECT_LT((ot.data.col(ot.Column("value_hi")) - oiv.hi.col(0)).cwiseAbs().maxCoeff(), 1e-13 * scale);
 }
 
 // Issue 17: --theta-h-warp and --link log through fit, info and eval; the

@@ -91,6 +91,7 @@ struct AutoOptions {
   double max_far_ratio = 10.0;   // max |f| far from every sample / max |f_measured|
   bool prune = true;
   PruningOptions pruning;        // use_sigma and score_max_theta are taken from here
+  int threads = 0;               // families scored at once (0: WorkerThreads()); same result for any
 
   // Empty if valid, else why not (naming the field).
   std::string Invalid() const;

@@ -2,8 +2,9 @@
 // fitted quantity (model_selection.h states the score), shared by the order
 // scan, the coefficient pruning and the stability checks.
 //
-// Holds the weighted design A (S x P, rows 1/sigma in target units when
-// weighted), the per-fold normal equations G_k = A_k^T A_k, B_k = A_k^T Y_k
+// Holds the design rows A_k of each fold (unweighted, fold_systems.h), the
+// per-fold weighted normal equations G_k = A_k^T W_k^2 A_k,
+// B_k = A_k^T W_k^2 Y_k (W = diag(1/sigma) in target units when weighted)
 // and their totals. The fit of fold k uses the other folds:
 //   c_k = argmin (1/n_k) ||Y_-k - A_-k c||^2 + lambda sum_j R_j c_j^2
 // (n_k training samples, R the smoothness weights), and its held-out error
@@ -20,6 +21,7 @@
 #include "hsh/basis.h"
 #include "hshfit/measurements.h"
 #include "hshfit/model.h"
+#include "internal/fold_systems.h"
 
 namespace hshfit::internal {
 
@@ -50,6 +52,13 @@ class CvProblem {
   // `setup` must outlive the problem.
   CvProblem(const Measurements& data, const hsh::Basis& basis, Target target, const ScoreSetup& setup,
             bool use_sigma);
+  // The problems of several fitted quantities of one basis (one per target,
+  // in order): the basis is evaluated at the samples once and the fold
+  // designs are shared, and so are the Grams when no target has row weights
+  // (then every target's G is the same).
+  static std::vector<CvProblem> ForTargets(const Measurements& data, const hsh::Basis& basis,
+                                           const std::vector<Target>& targets, const ScoreSetup& setup,
+                                           bool use_sigma);
 
   int size() const { return static_cast<int>(R_.size()); }
   const Eigen::VectorXd& penalty_weights() const { return R_; }
@@ -58,8 +67,9 @@ class CvProblem {
   double LambdaScale(int n) const;
 
   // Per-fold errors e_k of the fits of the first n columns at each lambda
-  // (one generalised eigendecomposition per fold, RegularisationPath):
-  // result[l][k].
+  // (one generalised eigendecomposition per fold for the whole sweep,
+  // RegularisationPath, and one product of the held-out rows with every
+  // lambda's coefficients): result[l][k].
   std::vector<std::vector<double>> PrefixFoldErrors(int n, const std::vector<double>& lambdas) const;
   // Per-fold errors of the fits of the columns `cols` (indices into the
   // basis) at one lambda.
@@ -76,28 +86,33 @@ class CvProblem {
   // The weighted normal equations of the columns `cols` over all samples.
   Eigen::MatrixXd Gram(const std::vector<int>& cols) const;
   Eigen::MatrixXd Rhs(const std::vector<int>& cols) const;
-  const Eigen::VectorXd& yy() const { return yy_; }
+  const Eigen::VectorXd& yy() const { return rhs_.yy_total; }
   bool weighted() const { return weighted_; }
   const std::vector<hsh::BasisIndex>& index() const { return index_; }
   // Column of each function of `keep` (throws hsh::Error for one not in the basis).
   std::vector<int> ColumnsOf(const std::vector<hsh::BasisIndex>& keep) const;
 
  private:
-  // A prediction of sample s in weighted target units, in BRDF units.
+  CvProblem(const Measurements& data, const hsh::Basis& basis, Target target, const ScoreSetup& setup,
+            bool use_sigma, std::shared_ptr<const std::vector<Eigen::MatrixXd>> designs,
+            std::shared_ptr<const FoldGrams> grams);
+  const Eigen::MatrixXd& G() const { return grams_->total; }
+  // A prediction of sample s in target units, in BRDF units.
   double ToBrdf(double v, Eigen::Index s) const;
-  double HeldOutError(int k, const std::vector<int>& cols, const Eigen::MatrixXd& c) const;
+  // e_k of the held-out predictions `pred` (fold k's rows x C, target units).
+  double HeldOutError(int k, const Eigen::MatrixXd& pred) const;
+  // Fold k's design rows of the columns `cols`.
+  Eigen::MatrixXd HeldOutRows(int k, const std::vector<int>& cols) const;
 
-  const ScoreSetup& setup_;
+  const ScoreSetup* setup_;
   Target target_;
   bool weighted_ = false;
-  Eigen::VectorXd w_;   // row weights 1/sigma in target units (empty: none)
   Eigen::VectorXd cc_;  // cos theta_i cos theta_o (clamped)
   Eigen::VectorXd R_;   // smoothness weights of every column
   std::vector<hsh::BasisIndex> index_;
-  Eigen::MatrixXd G_, B_;
-  Eigen::VectorXd yy_;
-  std::vector<Eigen::MatrixXd> Gk_, Bk_, Ak_;  // per fold (Ak_: held-out weighted design rows)
-  std::vector<Eigen::VectorXd> yyk_;
+  std::shared_ptr<const std::vector<Eigen::MatrixXd>> A_;  // unweighted design rows of each fold
+  std::shared_ptr<const FoldGrams> grams_;                 // G_k (weighted) and G
+  FoldRhs rhs_;                                            // B_k, yy_k (weighted) and totals
   Eigen::Index S_ = 0;
 };
 

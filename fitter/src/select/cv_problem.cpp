@@ -104,54 +104,66 @@ CvScore ScoreOf(const ScoreSetup& setup, int n_channels, const std::vector<doubl
 
 CvProblem::CvProblem(const Measurements& data, const hsh::Basis& basis, Target target, const ScoreSetup& setup,
                      bool use_sigma)
-    : setup_(setup), target_(target), S_(data.size()) {
-  const int C = data.n_channels();
+    : CvProblem(std::move(ForTargets(data, basis, {target}, setup, use_sigma).front())) {}
+
+std::vector<CvProblem> CvProblem::ForTargets(const Measurements& data, const hsh::Basis& basis,
+                                             const std::vector<Target>& targets, const ScoreSetup& setup,
+                                             bool use_sigma) {
+  auto designs = std::make_shared<const std::vector<Eigen::MatrixXd>>(FoldDesigns(basis, data.x, setup.rows));
+  std::shared_ptr<const FoldGrams> unweighted;
+  std::vector<CvProblem> out;
+  out.reserve(targets.size());
+  for (Target t : targets) {
+    std::shared_ptr<const FoldGrams> grams;
+    if (TargetRowWeights(data, t, use_sigma).size() == 0) {
+      if (!unweighted) unweighted = std::make_shared<const FoldGrams>(MakeFoldGrams(*designs, {}, setup.rows));
+      grams = unweighted;
+    }
+    out.push_back(CvProblem(data, basis, t, setup, use_sigma, designs, std::move(grams)));
+  }
+  return out;
+}
+
+CvProblem::CvProblem(const Measurements& data, const hsh::Basis& basis, Target target, const ScoreSetup& setup,
+                     bool use_sigma, std::shared_ptr<const std::vector<Eigen::MatrixXd>> designs,
+                     std::shared_ptr<const FoldGrams> grams)
+    : setup_(&setup), target_(target), A_(std::move(designs)), grams_(std::move(grams)), S_(data.size()) {
   cc_ = CosCos(data.x);
-  const Eigen::MatrixXd Y = TargetValues(data, target);
-  w_ = TargetRowWeights(data, target, use_sigma);
-  weighted_ = w_.size() > 0;
-  const Eigen::MatrixXd A = BuildDesignMatrix(basis, data.x, w_);
-  const Eigen::MatrixXd Yw = weighted_ ? Eigen::MatrixXd(w_.asDiagonal() * Y) : Y;
-  const int P = basis.size();
+  const Eigen::VectorXd w = TargetRowWeights(data, target, use_sigma);
+  weighted_ = w.size() > 0;
   R_ = PenaltyWeights(basis.index(), Regulariser::kSmoothness);
   index_ = basis.index();
-  internal::FoldSystems folds = internal::SplitIntoFolds(A, Yw, setup.rows);
-  G_ = std::move(folds.G_total);
-  B_ = std::move(folds.B_total);
-  yy_ = std::move(folds.yy_total);
-  Gk_ = std::move(folds.G);
-  Bk_ = std::move(folds.B);
-  Ak_ = std::move(folds.A);
-  yyk_ = std::move(folds.yy);
+  if (!grams_) grams_ = std::make_shared<const FoldGrams>(MakeFoldGrams(*A_, w, setup.rows));
+  rhs_ = MakeFoldRhs(*A_, TargetValues(data, target), w, setup.rows);
 }
 
 double CvProblem::LambdaScale(int n) const {
   const double r = R_.head(n).sum();
-  return r > 0 ? G_.topLeftCorner(n, n).trace() / (double(S_) * r) : 1.0;
+  return r > 0 ? G().topLeftCorner(n, n).trace() / (double(S_) * r) : 1.0;
 }
 
 double CvProblem::ToBrdf(double v, Eigen::Index s) const {
-  if (weighted_) v /= w_[s];
   if (target_ == Target::kBrdfCosCos) v /= cc_[s];
   return v;
 }
 
-double CvProblem::HeldOutError(int k, const std::vector<int>& cols, const Eigen::MatrixXd& c) const {
-  const auto& rows = setup_.rows[k];
-  Eigen::MatrixXd a(rows.size(), cols.size());
+Eigen::MatrixXd CvProblem::HeldOutRows(int k, const std::vector<int>& cols) const {
+  const Eigen::MatrixXd& A = (*A_)[k];
   bool prefix = true;
   for (size_t j = 0; j < cols.size() && prefix; ++j) prefix = cols[j] == static_cast<int>(j);
-  if (prefix) {
-    a = Ak_[k].leftCols(cols.size());
-  } else {
-    for (size_t j = 0; j < cols.size(); ++j) a.col(j) = Ak_[k].col(cols[j]);
-  }
-  const Eigen::MatrixXd pred = a * c;  // weighted target units
+  if (prefix) return A.leftCols(cols.size());
+  Eigen::MatrixXd a(A.rows(), cols.size());
+  for (size_t j = 0; j < cols.size(); ++j) a.col(j) = A.col(cols[j]);
+  return a;
+}
+
+double CvProblem::HeldOutError(int k, const Eigen::MatrixXd& pred) const {
+  const auto& rows = setup_->rows[k];
   double e = 0;
   for (size_t r = 0; r < rows.size(); ++r) {
     const Eigen::Index s = rows[r];
     for (Eigen::Index ch = 0; ch < pred.cols(); ++ch) {
-      const double d = (ToBrdf(pred(r, ch), s) - setup_.f(s, ch)) * setup_.inv_d(s, ch);
+      const double d = (ToBrdf(pred(r, ch), s) - setup_->f(s, ch)) * setup_->inv_d(s, ch);
       e += d * d;
     }
   }
@@ -159,59 +171,58 @@ double CvProblem::HeldOutError(int k, const std::vector<int>& cols, const Eigen:
 }
 
 std::vector<std::vector<double>> CvProblem::PrefixFoldErrors(int n, const std::vector<double>& lambdas) const {
-  const int K = setup_.n_folds;
-  const std::vector<int> cols = FirstColumns(n);
+  const int K = setup_->n_folds;
   const Eigen::VectorXd R = R_.head(n);
+  const Eigen::Index C = rhs_.B_total.cols(), L = static_cast<Eigen::Index>(lambdas.size());
   std::vector<std::vector<double>> err(lambdas.size(), std::vector<double>(K, 0.0));
+  Eigen::MatrixXd coef(n, L * C);
   for (int k = 0; k < K; ++k) {
-    const Eigen::Index n_train = S_ - static_cast<Eigen::Index>(setup_.rows[k].size());
-    const RegularisationPath path(G_.topLeftCorner(n, n) - Gk_[k].topLeftCorner(n, n), B_.topRows(n) - Bk_[k].topRows(n),
-                                  yy_ - yyk_[k], R, n_train);
-    for (size_t l = 0; l < lambdas.size(); ++l) err[l][k] = HeldOutError(k, cols, path.Solve(lambdas[l] * double(n_train)));
+    const Eigen::Index n_train = S_ - static_cast<Eigen::Index>(setup_->rows[k].size());
+    const RegularisationPath path(G().topLeftCorner(n, n) - grams_->G[k].topLeftCorner(n, n),
+                                  rhs_.B_total.topRows(n) - rhs_.B[k].topRows(n), rhs_.yy_total - rhs_.yy[k], R,
+                                  n_train);
+    for (Eigen::Index l = 0; l < L; ++l) coef.middleCols(l * C, C) = path.Solve(lambdas[l] * double(n_train));
+    const Eigen::MatrixXd pred = (*A_)[k].leftCols(n) * coef;  // every lambda at once
+    for (Eigen::Index l = 0; l < L; ++l) err[l][k] = HeldOutError(k, pred.middleCols(l * C, C));
   }
   return err;
 }
 
 std::vector<double> CvProblem::FoldErrors(const std::vector<int>& cols, double lambda) const {
-  const int K = setup_.n_folds;
+  const int K = setup_->n_folds;
   std::vector<double> err(K);
   Eigen::VectorXd R(cols.size());
   for (size_t j = 0; j < cols.size(); ++j) R[j] = R_[cols[j]];
-  const Eigen::MatrixXd Gs = Sub(G_, cols), Bs = Rows(B_, cols);
+  const Eigen::MatrixXd Gs = Sub(G(), cols), Bs = Rows(rhs_.B_total, cols);
   for (int k = 0; k < K; ++k) {
-    const Eigen::Index n_train = S_ - static_cast<Eigen::Index>(setup_.rows[k].size());
-    err[k] = HeldOutError(k, cols, SolvePenalised(Gs - Sub(Gk_[k], cols), (lambda * double(n_train)) * R,
-                                                  Bs - Rows(Bk_[k], cols)));
+    const Eigen::Index n_train = S_ - static_cast<Eigen::Index>(setup_->rows[k].size());
+    const Eigen::MatrixXd c =
+        SolvePenalised(Gs - Sub(grams_->G[k], cols), (lambda * double(n_train)) * R, Bs - Rows(rhs_.B[k], cols));
+    err[k] = HeldOutError(k, HeldOutRows(k, cols) * c);
   }
   return err;
 }
 
 Eigen::MatrixXd CvProblem::HeldOutBrdf(const std::vector<int>& cols, double lambda) const {
-  Eigen::MatrixXd out(S_, B_.cols());
+  Eigen::MatrixXd out(S_, rhs_.B_total.cols());
   Eigen::VectorXd R(cols.size());
   for (size_t j = 0; j < cols.size(); ++j) R[j] = R_[cols[j]];
-  const Eigen::MatrixXd Gs = Sub(G_, cols), Bs = Rows(B_, cols);
-  for (int k = 0; k < setup_.n_folds; ++k) {
-    const auto& rows = setup_.rows[k];
+  const Eigen::MatrixXd Gs = Sub(G(), cols), Bs = Rows(rhs_.B_total, cols);
+  for (int k = 0; k < setup_->n_folds; ++k) {
+    const auto& rows = setup_->rows[k];
     const Eigen::Index n_train = S_ - static_cast<Eigen::Index>(rows.size());
     const Eigen::MatrixXd c =
-        SolvePenalised(Gs - Sub(Gk_[k], cols), (lambda * double(n_train)) * R, Bs - Rows(Bk_[k], cols));
-    Eigen::MatrixXd a(rows.size(), cols.size());
-    for (size_t j = 0; j < cols.size(); ++j) a.col(j) = Ak_[k].col(cols[j]);
-    const Eigen::MatrixXd pred = a * c;
-    for (size_t r = 0; r < rows.size(); ++r) {
-      const Eigen::Index s = rows[r];
-      for (Eigen::Index ch = 0; ch < pred.cols(); ++ch) {
-        out(s, ch) = ToBrdf(pred(r, ch), s);
-      }
-    }
+        SolvePenalised(Gs - Sub(grams_->G[k], cols), (lambda * double(n_train)) * R, Bs - Rows(rhs_.B[k], cols));
+    const Eigen::MatrixXd pred = HeldOutRows(k, cols) * c;
+    for (size_t r = 0; r < rows.size(); ++r)
+      for (Eigen::Index ch = 0; ch < pred.cols(); ++ch) out(rows[r], ch) = ToBrdf(pred(r, ch), rows[r]);
   }
   return out;
 }
 
-Eigen::MatrixXd CvProblem::Gram(const std::vector<int>& cols) const { return Sub(G_, cols); }
+Eigen::MatrixXd CvProblem::Gram(const std::vector<int>& cols) const { return Sub(G(), cols); }
 
-Eigen::MatrixXd CvProblem::Rhs(const std::vector<int>& cols) const { return Rows(B_, cols); }
+Eigen::MatrixXd CvProblem::Rhs(const std::vector<int>& cols) const { return Rows(rhs_.B_total, cols); }
 
 std::vector<int> CvProblem::ColumnsOf(const std::vector<hsh::BasisIndex>& keep) const {
   std::vector<int> cols;
@@ -226,7 +237,7 @@ std::vector<int> CvProblem::ColumnsOf(const std::vector<hsh::BasisIndex>& keep) 
 }
 
 Eigen::MatrixXd CvProblem::FitAll(const std::vector<int>& cols, double lambda, Eigen::MatrixXd* se) const {
-  const Eigen::MatrixXd G = Sub(G_, cols), B = Rows(B_, cols);
+  const Eigen::MatrixXd G = Sub(this->G(), cols), B = Rows(rhs_.B_total, cols);
   Eigen::VectorXd pen(cols.size());
   for (size_t j = 0; j < cols.size(); ++j) pen[j] = lambda * double(S_) * R_[cols[j]];
   Eigen::MatrixXd Ninv;
@@ -238,7 +249,7 @@ Eigen::MatrixXd CvProblem::FitAll(const std::vector<int>& cols, double lambda, E
     for (Eigen::Index ch = 0; ch < c.cols(); ++ch) {
       // RSS = yy - 2 c^T B + c^T G c (weighted).
       const Eigen::VectorXd cc = c.col(ch);
-      const double rss = std::max(0.0, yy_[ch] - 2 * cc.dot(B.col(ch)) + cc.dot(G * cc));
+      const double rss = std::max(0.0, rhs_.yy_total[ch] - 2 * cc.dot(B.col(ch)) + cc.dot(G * cc));
       se->col(ch) = (v * (rss / dfree)).cwiseSqrt();
     }
   }

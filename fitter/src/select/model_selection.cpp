@@ -1,16 +1,23 @@
 #include "hshfit/model_selection.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <numeric>
 #include <optional>
 #include <utility>
 #include <sstream>
+#include <thread>
 
+#include "internal/blas_threads.h"
 #include "internal/cv_problem.h"
 #include "hsh/basis.h"
 #include "hsh/error.h"
+#include "hshfit/design_matrix.h"
+#include "hshfit/fit_target.h"
 #include "hshfit/regularisation.h"
 #include "internal/text_format.h"
 
@@ -40,10 +47,16 @@ std::string Name(const Candidate& c) {
          std::to_string(c.n_coefficients) + " coefficients)";
 }
 
-// The candidate fitted on all samples, as a model for the physical checks.
-Model FitCandidate(const Measurements& data, const internal::ScoreSetup& setup, const Candidate& c, bool use_sigma) {
+// The candidate fitted on all samples, as a model for the physical checks:
+// the streamed normal equations (design_matrix.h, both cores, no S x P
+// design held) solved as CvProblem::FitAll solves them,
+// (G + lambda S R) c = B. The folds of `setup` play no part.
+Model FitCandidate(const Measurements& data, const internal::ScoreSetup& /*setup*/, const Candidate& c,
+                   bool use_sigma) {
   const auto basis = hsh::MakeBasis(c.family, c.order);
-  const internal::CvProblem cv(data, *basis, c.target, setup, use_sigma);
+  const NormalEquations ne = AccumulateNormalEquations(*basis, data.x, TargetValues(data, c.target),
+                                                       TargetRowWeights(data, c.target, use_sigma));
+  const Eigen::VectorXd R = PenaltyWeights(basis->index(), Regulariser::kSmoothness);
   Model m;
   m.family = c.family;
   m.order = c.order;
@@ -51,7 +64,7 @@ Model FitCandidate(const Measurements& data, const internal::ScoreSetup& setup, 
   m.index = basis->index();
   m.channels = data.channels;
   m.lambda = c.lambda;
-  m.coefficients = cv.FitAll(internal::FirstColumns(basis->size()), c.lambda);
+  m.coefficients = internal::SolvePenalised(ne.G, (c.lambda * double(data.size())) * R, ne.B);
   return m;
 }
 
@@ -130,37 +143,96 @@ Candidate BestLambda(const internal::CvProblem& cv, const internal::ScoreSetup& 
   return best;
 }
 
-// Every family x target x order up to the size cap, each at its best
-// lambda; a family's scan stops after kPatience orders that do not beat its
-// best score.
-std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vector<hsh::Family>& families,
-                                       const internal::ScoreSetup& setup, const AutoOptions& options, int cap) {
-  std::vector<Candidate> out;
+// One unit of the order scan, scored on one thread: a family's nested
+// orders for every target, sharing one evaluation of the largest basis at
+// the samples (CvProblem::ForTargets). A warp of theta_h (issue 17) would
+// be a field here and a parameter of the basis.
+struct ScoringUnit {
+  hsh::Family family;
+  int max_order = -1;  // the largest order within the size cap
+};
+
+// The units of `families`, in their order (families with no order within
+// the cap are left out).
+std::vector<ScoringUnit> ScoringUnits(const std::vector<hsh::Family>& families, const AutoOptions& options, int cap) {
+  std::vector<ScoringUnit> units;
   for (hsh::Family family : families) {
-    int n_max = -1;
+    ScoringUnit u{family, -1};
     for (int n = 0; n <= options.max_order; ++n) {
       if (hsh::BasisSize(family, n) > cap) break;
-      n_max = n;
+      u.max_order = n;
     }
-    if (n_max < 0) continue;
-    const auto basis = hsh::MakeBasis(family, n_max);
-    for (Target target : options.targets) {
-      const internal::CvProblem cv(data, *basis, target, setup, options.use_sigma);
-      double family_best = std::numeric_limits<double>::infinity();
-      int misses = 0;
-      for (int order = 0; order <= n_max && misses < kPatience; ++order) {
-        const Candidate best =
-            BestLambda(cv, setup, data.n_channels(), family, target, order, basis->size_at_order(order));
-        out.push_back(best);
-        if (best.score < family_best) {
-          family_best = best.score;
-          misses = 0;
-        } else {
-          ++misses;
-        }
+    if (u.max_order >= 0) units.push_back(u);
+  }
+  return units;
+}
+
+// A unit's candidates: every target x order, each at its best lambda; a
+// target's scan stops after kPatience orders that do not beat its best
+// score.
+std::vector<Candidate> ScoreUnit(const Measurements& data, const ScoringUnit& unit, const internal::ScoreSetup& setup,
+                                 const AutoOptions& options) {
+  std::vector<Candidate> out;
+  const auto basis = hsh::MakeBasis(unit.family, unit.max_order);
+  const std::vector<internal::CvProblem> problems =
+      internal::CvProblem::ForTargets(data, *basis, options.targets, setup, options.use_sigma);
+  for (size_t t = 0; t < options.targets.size(); ++t) {
+    double family_best = std::numeric_limits<double>::infinity();
+    int misses = 0;
+    for (int order = 0; order <= unit.max_order && misses < kPatience; ++order) {
+      const Candidate best = BestLambda(problems[t], setup, data.n_channels(), unit.family, options.targets[t], order,
+                                        basis->size_at_order(order));
+      out.push_back(best);
+      if (best.score < family_best) {
+        family_best = best.score;
+        misses = 0;
+      } else {
+        ++misses;
       }
     }
   }
+  return out;
+}
+
+// Every family x target x order up to the size cap (ScoreUnit), the units
+// spread over `options.threads` workers (largest first). BLAS runs
+// single-threaded inside, and each unit's result goes to its own slot,
+// joined in the units' order: the candidates are the same, bit for bit,
+// for any number of threads.
+std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vector<hsh::Family>& families,
+                                       const internal::ScoreSetup& setup, const AutoOptions& options, int cap) {
+  const std::vector<ScoringUnit> units = ScoringUnits(families, options, cap);
+  std::vector<size_t> by_cost(units.size());
+  std::iota(by_cost.begin(), by_cost.end(), size_t{0});
+  std::stable_sort(by_cost.begin(), by_cost.end(), [&](size_t a, size_t b) {
+    return hsh::BasisSize(units[a].family, units[a].max_order) > hsh::BasisSize(units[b].family, units[b].max_order);
+  });
+  std::vector<std::vector<Candidate>> per_unit(units.size());
+  std::vector<std::exception_ptr> errors(units.size());
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < by_cost.size();) {
+      const size_t u = by_cost[i];
+      try {
+        per_unit[u] = ScoreUnit(data, units[u], setup, options);
+      } catch (...) {
+        errors[u] = std::current_exception();
+      }
+    }
+  };
+  {
+    const internal::SingleThreadedBlas single;
+    const int threads =
+        std::max(1, std::min<int>(options.threads > 0 ? options.threads : WorkerThreads(), static_cast<int>(units.size())));
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+    for (auto& th : pool) th.join();
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  std::vector<Candidate> out;
+  for (auto& c : per_unit) out.insert(out.end(), c.begin(), c.end());
   return out;
 }
 
@@ -317,6 +389,7 @@ std::string AutoOptions::Invalid() const {
   if (max_order < 0 || max_order > hsh::kMaxOrder) return "max_order must be in [0, " + std::to_string(hsh::kMaxOrder) + "]";
   if (max_coefficients < 1) return "max_coefficients must be >= 1";
   if (max_folds < 2) return "max_folds must be >= 2";
+  if (threads < 0) return "threads must be >= 0";
   if (!(score_max_theta > 0 && score_max_theta <= 0.5 * hsh::kPi)) return "score_max_theta must be in (0, pi/2] radians";
   if (!(max_negative >= 0) || !(max_albedo > 0) || !(max_far_ratio > 0))
     return "max_negative must be >= 0, max_albedo and max_far_ratio > 0";

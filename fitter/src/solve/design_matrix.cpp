@@ -9,11 +9,7 @@
 #include <thread>
 
 #include "hsh/error.h"
-
-extern "C" {
-int openblas_get_num_threads(void);
-void openblas_set_num_threads(int);
-}
+#include "internal/blas_threads.h"
 
 namespace hshfit {
 namespace {
@@ -31,21 +27,7 @@ void EvaluateBlock(const std::vector<const hsh::Basis*>& bases, const hsh::Direc
   if (row_weight.size()) out = row_weight.segment(r, n).asDiagonal() * out;
 }
 
-// Keeps OpenBLAS single-threaded while our own workers call it.
-class SingleThreadedBlas {
- public:
-  SingleThreadedBlas() : saved_(openblas_get_num_threads()) {
-    if (saved_ != 1) openblas_set_num_threads(1);
-  }
-  ~SingleThreadedBlas() {
-    if (saved_ != 1) openblas_set_num_threads(saved_);
-  }
-  SingleThreadedBlas(const SingleThreadedBlas&) = delete;
-  SingleThreadedBlas& operator=(const SingleThreadedBlas&) = delete;
-
- private:
-  int saved_;
-};
+using internal::SingleThreadedBlas;
 
 // Lower triangle -> full symmetric.
 void Symmetrise(Eigen::MatrixXd& G) { G.triangularView<Eigen::StrictlyUpper>() = G.transpose(); }

@@ -7,6 +7,7 @@
 #include "internal/enum_names.h"
 #include "hsh/error.h"
 #include "internal/normal_matrix.h"
+#include "internal/symmetric_eigen.h"
 
 namespace hshfit {
 namespace {
@@ -60,10 +61,11 @@ RegularisationPath::RegularisationPath(const Eigen::MatrixXd& G, const Eigen::Ma
   Eigen::MatrixXd C = Lt.solve(G);
   C = Lt.solve(C.transpose()).eval();
   C = (0.5 * (C + C.transpose())).eval();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C);
-  if (eig.info() != Eigen::Success) throw hsh::Error("regularisation path: eigen-decomposition failed");
-  V_ = L.transpose().triangularView<Eigen::Upper>().solve(eig.eigenvectors());
-  mu_ = eig.eigenvalues().cwiseMax(0.0).cwiseMin(1.0);
+  // LAPACK dsyevd (divide and conquer): several times Eigen's QR iteration
+  // at P ~ 10^2..10^3, and model selection runs one per fold and order.
+  internal::SymmetricEigen eig = internal::EigenDecompose(C, true);
+  V_ = L.transpose().triangularView<Eigen::Upper>().solve(eig.vectors);
+  mu_ = eig.values.cwiseMax(0.0).cwiseMin(1.0);
   z_ = V_.transpose() * B;
 }
 

@@ -199,6 +199,36 @@ TEST(ModelSelection, AnisotropicDataGetsAnAnisotropicFamily) {
   for (const Candidate& c : r.candidates) EXPECT_FALSE(hsh::IsIsotropic(c.family)) << hsh::ToString(c.family);
 }
 
+TEST(ModelSelection, ScoringOnTwoThreadsGivesTheSerialCandidatesBitForBit) {
+  // Weighted data (sigma), so the two targets have their own Grams; every
+  // family, a cap that keeps the run short.
+  Measurements m = Synth("cook-torrance", {}, 1500, 6, 0.01);
+  m.sigma = 0.01 * m.value.cwiseAbs().cwiseMax(1e-3);
+  AutoOptions o;
+  o.max_coefficients = 90;
+  o.prune = false;
+  o.check_stability = false;
+  o.threads = 1;
+  const AutoReport serial = SelectModel(m, o);
+  o.threads = 2;
+  const AutoReport parallel = SelectModel(m, o);
+  ASSERT_GT(serial.candidates.size(), 20u);
+  ASSERT_EQ(parallel.candidates.size(), serial.candidates.size());
+  for (size_t i = 0; i < serial.candidates.size(); ++i) {
+    const Candidate &a = serial.candidates[i], &b = parallel.candidates[i];
+    EXPECT_EQ(a.family, b.family) << i;
+    EXPECT_EQ(a.target, b.target) << i;
+    EXPECT_EQ(a.order, b.order) << i;
+    EXPECT_EQ(a.lambda, b.lambda) << i;
+    EXPECT_EQ(a.score, b.score) << i;  // exact: no sum depends on the thread count
+    EXPECT_EQ(a.score_se, b.score_se) << i;
+  }
+  EXPECT_EQ(parallel.chosen.family, serial.chosen.family);
+  EXPECT_EQ(parallel.chosen.order, serial.chosen.order);
+  o.threads = -1;
+  EXPECT_THROW(SelectModel(m, o), hsh::Error);
+}
+
 TEST(ModelSelection, PruningShrinksTheModelWithinOneStandardError) {
   const Measurements m = Synth("cook-torrance", {}, 3000, 4, 0.01);
   int n_folds = 0;

@@ -101,8 +101,8 @@ class CvProblem {
   double ToBrdf(double v, Eigen::Index s) const;
   // e_k of the held-out predictions `pred` (fold k's rows x C, target units).
   double HeldOutError(int k, const Eigen::MatrixXd& pred) const;
-  // Fold k's design rows of the columns `cols`.
-  Eigen::MatrixXd HeldOutRows(int k, const std::vector<int>& cols) const;
+  // Fold k's rows of the design of the columns `cols` times c (|cols| x C).
+  Eigen::MatrixXd HeldOutPrediction(int k, const std::vector<int>& cols, const Eigen::MatrixXd& c) const;
 
   const ScoreSetup* setup_;
   Target target_;

@@ -18,6 +18,13 @@ struct RankRevealingFit {
 // Minimum-norm least squares min ||A c - Y|| by complete orthogonal
 // decomposition; pivots below rank_tolerance times the largest count as zero.
 RankRevealingFit SolveCod(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y, double rank_tolerance);
+// The same through the R factor of [A, Y] (TSQR, tsqr.h: row blocks on
+// every worker thread): with [A, Y] = Q [R11 z; 0 r], ||A c - Y||^2 =
+// ||R11 c - z||^2 + ||r||^2 and R11 has A's column norms, inner products
+// and singular values, so the COD of R11 has the same pivots, rank and
+// minimum-norm solution (to rounding) at a fraction of the cost when A is
+// tall (S >> P).
+RankRevealingFit SolveCodOfTall(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y, double rank_tolerance);
 
 // P(F(d1, d2) > f): 1 for f <= 0 (or NaN), 0 for f = inf and where it underflows.
 double FisherUpperTail(double f, double d1, double d2);

@@ -138,8 +138,8 @@ AnisotropyTest TestAnisotropy(const Measurements& data, const AnisotropyOptions&
     const Eigen::VectorXd yw = w.cwiseProduct(y.col(c));
     HeldOutErrors(w.asDiagonal() * I, yw, fold, n_folds, &e_i);
     HeldOutErrors(w.asDiagonal() * H, yw, fold, n_folds, &e_h);
-    const internal::RankRevealingFit ci = internal::SolveCod(w.asDiagonal() * I, yw, options.rank_tolerance);
-    const internal::RankRevealingFit ch = internal::SolveCod(w.asDiagonal() * H, yw, options.rank_tolerance);
+    const internal::RankRevealingFit ci = internal::SolveCodOfTall(w.asDiagonal() * I, yw, options.rank_tolerance);
+    const internal::RankRevealingFit ch = internal::SolveCodOfTall(w.asDiagonal() * H, yw, options.rank_tolerance);
     const Eigen::VectorXd fit_i = I * ci.coefficients, fit_h = H * ch.coefficients;
     t.rank_isotropic = std::max(t.rank_isotropic, ci.rank);
     t.rank_anisotropic = std::max(t.rank_anisotropic, ch.rank);

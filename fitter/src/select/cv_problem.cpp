@@ -147,14 +147,16 @@ double CvProblem::ToBrdf(double v, Eigen::Index s) const {
   return v;
 }
 
-Eigen::MatrixXd CvProblem::HeldOutRows(int k, const std::vector<int>& cols) const {
+Eigen::MatrixXd CvProblem::HeldOutPrediction(int k, const std::vector<int>& cols, const Eigen::MatrixXd& c) const {
   const Eigen::MatrixXd& A = (*A_)[k];
   bool prefix = true;
   for (size_t j = 0; j < cols.size() && prefix; ++j) prefix = cols[j] == static_cast<int>(j);
-  if (prefix) return A.leftCols(cols.size());
-  Eigen::MatrixXd a(A.rows(), cols.size());
-  for (size_t j = 0; j < cols.size(); ++j) a.col(j) = A.col(cols[j]);
-  return a;
+  if (prefix) return A.leftCols(cols.size()) * c;
+  // The coefficients scattered into every column (zeros elsewhere): no copy
+  // of the fold's rows, whose fresh pages cost more than the extra flops.
+  Eigen::MatrixXd full = Eigen::MatrixXd::Zero(A.cols(), c.cols());
+  for (size_t j = 0; j < cols.size(); ++j) full.row(cols[j]) = c.row(j);
+  return A * full;
 }
 
 double CvProblem::HeldOutError(int k, const Eigen::MatrixXd& pred) const {
@@ -198,7 +200,7 @@ std::vector<double> CvProblem::FoldErrors(const std::vector<int>& cols, double l
     const Eigen::Index n_train = S_ - static_cast<Eigen::Index>(setup_->rows[k].size());
     const Eigen::MatrixXd c =
         SolvePenalised(Gs - Sub(grams_->G[k], cols), (lambda * double(n_train)) * R, Bs - Rows(rhs_.B[k], cols));
-    err[k] = HeldOutError(k, HeldOutRows(k, cols) * c);
+    err[k] = HeldOutError(k, HeldOutPrediction(k, cols, c));
   }
   return err;
 }
@@ -213,7 +215,7 @@ Eigen::MatrixXd CvProblem::HeldOutBrdf(const std::vector<int>& cols, double lamb
     const Eigen::Index n_train = S_ - static_cast<Eigen::Index>(rows.size());
     const Eigen::MatrixXd c =
         SolvePenalised(Gs - Sub(grams_->G[k], cols), (lambda * double(n_train)) * R, Bs - Rows(rhs_.B[k], cols));
-    const Eigen::MatrixXd pred = HeldOutRows(k, cols) * c;
+    const Eigen::MatrixXd pred = HeldOutPrediction(k, cols, c);
     for (size_t r = 0; r < rows.size(); ++r)
       for (Eigen::Index ch = 0; ch < pred.cols(); ++ch) out(rows[r], ch) = ToBrdf(pred(r, ch), rows[r]);
   }

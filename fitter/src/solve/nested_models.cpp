@@ -4,6 +4,9 @@
 #include <boost/math/distributions/fisher_f.hpp>
 #include <cmath>
 
+#include "hsh/error.h"
+#include "hshfit/tsqr.h"
+
 namespace hshfit::internal {
 
 RankRevealingFit SolveCod(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y, double rank_tolerance) {
@@ -11,6 +14,15 @@ RankRevealingFit SolveCod(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y, do
   cod.setThreshold(rank_tolerance);
   cod.compute(A);
   return {static_cast<int>(cod.rank()), cod.solve(Y)};
+}
+
+RankRevealingFit SolveCodOfTall(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y, double rank_tolerance) {
+  HSH_CHECK(A.rows() == Y.rows(), "design and values must have the same rows");
+  const Eigen::Index P = A.cols(), C = Y.cols();
+  if (A.rows() <= P + C) return SolveCod(A, Y, rank_tolerance);
+  const TsqrFactor f = TsqrFactorise(A, Y);
+  const Eigen::MatrixXd R11 = f.R.topLeftCorner(P, P).triangularView<Eigen::Upper>();
+  return SolveCod(R11, f.R.topRightCorner(P, C), rank_tolerance);
 }
 
 double FisherUpperTail(double f, double d1, double d2) {

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <random>
+#include <unordered_map>
 
 #include "internal/enum_names.h"
 #include "hsh/error.h"
@@ -21,21 +23,50 @@ FoldKind FoldKindFromString(const std::string& name) { return internal::EnumFrom
 
 std::vector<int> IncidenceGroups(const hsh::DirectionPairs& x, bool isotropic, int* n_groups,
                                  double tolerance) {
+  // Each sample joins the first group (in order of creation) whose centre,
+  // the group's first sample, is within `tolerance`; else it starts one.
+  // The centres are hashed by cells of side `tolerance`, so only the 27
+  // cells around a sample are searched (O(S), not O(S x groups): uniform
+  // data have ~S groups); the lowest-numbered centre in range is the first
+  // the linear scan would have found.
   const Eigen::Index S = x.size();
   std::vector<Eigen::Vector3d> centres;
   std::vector<int> group(S);
+  const bool hashed = tolerance >= 1e-9;  // (cell coordinates of unit vectors stay small)
+  std::unordered_map<std::uint64_t, std::vector<int>> cells;
+  auto cell_of = [&](const Eigen::Vector3d& v, int i) { return static_cast<std::int64_t>(std::floor(v[i] / tolerance)); };
+  auto key = [](std::int64_t a, std::int64_t b, std::int64_t c) {
+    // A hash of the three cell coordinates; a collision costs one distance test.
+    std::uint64_t h = static_cast<std::uint64_t>(a) * 0x9E3779B97F4A7C15ull;
+    h ^= static_cast<std::uint64_t>(b) + 0x7F4A7C159E3779B9ull + (h << 6) + (h >> 2);
+    h ^= static_cast<std::uint64_t>(c) + 0x94D049BB133111EBull + (h << 6) + (h >> 2);
+    return h;
+  };
   for (Eigen::Index s = 0; s < S; ++s) {
     const hsh::Direction d = isotropic ? hsh::Direction{x.theta_i[s], 0.0} : x.in(s);
     const Eigen::Vector3d v = hsh::ToCartesian(d);
     int g = -1;
-    for (size_t k = 0; k < centres.size(); ++k)
-      if ((centres[k] - v).norm() <= tolerance) {
-        g = static_cast<int>(k);
-        break;
-      }
+    if (hashed) {
+      const std::int64_t c0 = cell_of(v, 0), c1 = cell_of(v, 1), c2 = cell_of(v, 2);
+      for (std::int64_t i = c0 - 1; i <= c0 + 1; ++i)
+        for (std::int64_t j = c1 - 1; j <= c1 + 1; ++j)
+          for (std::int64_t k = c2 - 1; k <= c2 + 1; ++k) {
+            const auto it = cells.find(key(i, j, k));
+            if (it == cells.end()) continue;
+            for (int c : it->second)  // distinct cells may share a key: the distance decides
+              if ((g < 0 || c < g) && (centres[c] - v).norm() <= tolerance) g = c;
+          }
+    } else {
+      for (size_t k = 0; k < centres.size(); ++k)
+        if ((centres[k] - v).norm() <= tolerance) {
+          g = static_cast<int>(k);
+          break;
+        }
+    }
     if (g < 0) {
       g = static_cast<int>(centres.size());
       centres.push_back(v);
+      if (hashed) cells[key(cell_of(v, 0), cell_of(v, 1), cell_of(v, 2))].push_back(g);
     }
     group[s] = g;
   }

@@ -54,6 +54,16 @@
 // order that do not pay for themselves are dropped by backward elimination
 // scored by the same CV (by default only while the CV error does not rise).
 //
+// Cost (internal/cv_problem.h): per family, the largest basis within the
+// cap is evaluated once per fold and shared by both targets (and so are
+// its Grams when the data carry no sigma); order n uses the leading n x n
+// blocks of the fold Grams G_k (order-n models are prefixes), fold k
+// trains on G - G_k, and the whole lambda grid of one fold and order costs
+// one generalised eigendecomposition plus one product with the held-out
+// rows. Families are scored on `threads` workers at once, with BLAS
+// single-threaded inside, and give the same candidates, bit for bit, on
+// any number of threads.
+//
 // The JSON of the report is in report_json.h.
 #pragma once
 

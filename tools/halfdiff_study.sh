@@ -221,7 +221,8 @@ The same set-up with `--noise 0.01` in the 30 000 training samples (scored
 against the exact values at the fresh pairs), halfdiff-hsh order 6 (112
 coefficients) with explicit options: the issue's targets are rel_rms
 <= 2 % (sharp lobe) and <= 0.4 % (skin means) for `fit --auto
---max-coefficients 120`, which does not choose the warp or the link yet.
+--max-coefficients 120`; what `--auto` chooses (warp and link included) and
+scores is in docs/HALFDIFF_AUTO.md (tools/halfdiff_auto_targets.sh).
 
 ### Sharp lobe (rho_s 0.458, m 0.125), 1 % noise
 

@@ -5,7 +5,8 @@
 //   [--theta-h-warp G] [--link identity|log]
 //   [--channel NAME] [--seed S] [--no-checks] [--no-complement] [--no-covariance]
 //   [--quiet] [--json]
-//   [--auto [--families F,...] [--max-order N] [--max-coefficients K] [--score-max-theta-deg T] [--no-prune]]
+//   [--auto [--families F,...] [--max-order N] [--max-coefficients K] [--score-max-theta-deg T] [--no-prune]
+//           [--warps G,...] [--links identity[,log]] [--log-link-candidates N]]
 // CONVENTIONS 7: JSON keys basis, order, n_coefficients, lambda, solver,
 // train.{rms,nrmse,rel_rms}, time_s (mean over channels) and per channel.
 #include <algorithm>
@@ -54,6 +55,9 @@ struct FitCliOptions {
     max_coefficients = a.max_coefficients;
     score_max_theta_deg = a.score_max_theta * 180 / hsh::kPi;
     prune_tolerance_se = a.pruning.tolerance_se;
+    warps = a.theta_h_warps;
+    for (Link l : a.links) links.push_back(ToString(l));
+    log_link_candidates = a.log_link_candidates;
   }
   std::string input, output, basis, solver, lambda_rule, regulariser, fold_kind, target, loss, link, channel;
   ImportFlags import;
@@ -62,8 +66,9 @@ struct FitCliOptions {
   std::uint64_t seed = 0;
   bool no_sigma = false, no_checks = false, no_prune = false, no_complement = false, no_covariance = false,
        quiet = false, json = false, validate = false, autoselect = false;
-  std::vector<std::string> families;
-  int max_order = 0, max_coefficients = 0;
+  std::vector<std::string> families, links;
+  std::vector<double> warps;
+  int max_order = 0, max_coefficients = 0, log_link_candidates = 0;
   double score_max_theta_deg = 0, prune_tolerance_se = 0;
 };
 
@@ -105,6 +110,11 @@ AutoOptions ToAutoOptions(const FitCliOptions& o) {
   a.prune = !o.no_prune;
   a.pruning.tolerance_se = o.prune_tolerance_se;
   a.check_stability = !o.no_checks;
+  a.theta_h_warps = o.warps;
+  a.links.clear();
+  for (const auto& name : o.links) a.links.push_back(LinkFromString(name));
+  a.log_link_candidates = o.log_link_candidates;
+  if (const std::string why = a.Invalid(); !why.empty()) throw CLI::ValidationError("--auto", why);
   return a;
 }
 
@@ -152,10 +162,12 @@ void CheckFiniteResults(const FitReport& r, const std::string& input) {
 int RunFit(const FitCliOptions& o) {
   if (o.output.empty()) throw CLI::RequiredError("-o MODEL.h5");
   RefuseOverwritingInput(o.output, {o.input});
-  // Usage errors (exit 2): --auto does not choose the warp or the link yet
-  // (issue 17, item 3), and only the half/difference families have a theta_h.
+  // Usage errors (exit 2): --auto chooses the warp and the link itself
+  // (restricted by --warps and --links), and only the half/difference
+  // families have a theta_h.
   if (o.autoselect && (o.theta_h_warp != 1.0 || o.link != "identity"))
-    throw CLI::ValidationError("--auto", "does not choose --theta-h-warp or --link yet: give them with --basis and --order");
+    throw CLI::ValidationError("--auto", "chooses the warp and the link: restrict them with --warps and --links, "
+                                         "not --theta-h-warp or --link");
   if (const std::string why = ThetaHWarpProblem(hsh::FamilyFromString(o.basis), o.theta_h_warp); !why.empty())
     throw CLI::ValidationError("--theta-h-warp", why);
   FitOptions f = ToFitOptions(o);
@@ -180,6 +192,7 @@ int RunFit(const FitCliOptions& o) {
   m.strings["command_line"] = CommandLine();
   m.strings["input_file"] = o.input;
   m.strings["input_sha256"] = Sha256File(o.input);
+  if (o.autoselect) m.strings["auto_choice"] = AutoChoiceText(selection);
   WriteModel(o.output, m);
 
   nlohmann::json j = FitReportJson(r);
@@ -258,6 +271,20 @@ void RegisterFit(CLI::App& app, Runner* run) {
                   "--auto: score held-out samples with theta_i, theta_o <= this (degrees)")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 90.0));
+  sub->add_option("--warps", o->warps,
+                  "--auto: theta_h warp exponents scored for the half/difference families (each in (0, 1])")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(CLI::Range(1e-6, 1.0));
+  sub->add_option("--links", o->links, "--auto: links to score (identity must be among them; log: Levenberg-Marquardt "
+                                       "for the --log-link-candidates best candidates)")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(NameOf(LinkFromString));
+  sub->add_option("--log-link-candidates", o->log_link_candidates,
+                  "--auto: how many of the best identity candidates are also scored with the log link")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   sub->add_flag("-q,--quiet", o->quiet, "no progress bar or warnings");
   AddJsonFlag(sub, &o->json);
   sub->callback([o, run] { *run = [o] { return RunFit(*o); }; });

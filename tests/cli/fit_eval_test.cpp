@@ -133,6 +133,35 @@ TEST_F(FitEval, WarpedLogLinkedFitThroughTheCommandLine) {
   EXPECT_NE(nlohmann::json::parse(p.out)["train"]["rms"], j["train"]["rms"]);
 }
 
+// Issue 17 item 3: --auto scores the warps and the log link; the choice
+// reaches the fit, the JSON `auto` section and the model attribute auto_choice.
+TEST_F(FitEval, AutoChoosesTheWarpAndTheLinkAndRecordsThem) {
+  const std::string model = dir_ / "auto.h5";
+  const auto r = RunHshfit({"fit", data_, "-o", model, "--auto", "--families", "halfdiff-hsh", "--max-coefficients",
+                            "45", "--warps", "1,0.5", "--json", "-q"},
+                           dir_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& chosen = j["auto"]["chosen"];
+  EXPECT_EQ(j["auto"]["theta_h_warps"], nlohmann::json::array({1.0, 0.5}));
+  EXPECT_EQ(j["auto"]["log_link"]["n_scored"], 1);  // the default: the best candidate only
+  EXPECT_EQ(j["theta_h_warp"], chosen["theta_h_warp"]);
+  EXPECT_EQ(j["link"], chosen["link"]);
+  int n_warped = 0, n_log = 0;
+  for (const auto& c : j["auto"]["candidates"]) {
+    n_warped += c["theta_h_warp"] == 0.5;
+    n_log += c["link"] == "log";
+  }
+  EXPECT_GT(n_warped, 0);
+  EXPECT_EQ(n_log, 1);
+  const auto i = RunHshfit({"info", model, "--json"}, dir_);
+  ASSERT_EQ(i.status, 0) << i.err;
+  const std::string choice = nlohmann::json::parse(i.out)["strings"]["auto_choice"];
+  EXPECT_NE(choice.find("halfdiff-hsh order " + std::to_string(chosen["order"].get<int>())), std::string::npos)
+      << choice;
+  EXPECT_NE(choice.find("CV rel_rms"), std::string::npos) << choice;
+}
+
 TEST_F(FitEval, WarpAndLinkUsageErrors) {
   const std::string model = dir_ / "m.h5";
   struct Bad {
@@ -144,7 +173,10 @@ TEST_F(FitEval, WarpAndLinkUsageErrors) {
       {{"--basis", "isotropic-hsh", "--theta-h-warp", "0.5"}, 2, "half/difference"},
       {{"--basis", "halfdiff-hsh", "--theta-h-warp", "0"}, 2, "(0, 1]"},
       {{"--basis", "halfdiff-hsh", "--theta-h-warp", "1.5"}, 2, "(0, 1]"},
-      {{"--auto", "--link", "log"}, 2, "--auto"},
+      {{"--auto", "--link", "log"}, 2, "restrict them with --warps and --links"},
+      {{"--auto", "--links", "log"}, 2, "links must include identity"},
+      {{"--auto", "--warps", "1,0"}, 2, "--warps"},
+      {{"--auto", "--links", "identity,logit"}, 2, "unknown link 'logit'"},
       // Option values and combinations the fit cannot take are usage errors (exit 2).
       {{"--basis", "halfdiff-hsh", "--link", "logit"}, 2, "unknown link 'logit'"},
       {{"--basis", "halfdiff-hsh", "--link", "log", "--lambda-rule", "gcv"}, 2, "fixed --lambda"},

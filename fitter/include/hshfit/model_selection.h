@@ -50,6 +50,26 @@
 //   (A lower order "not significantly worse than a high one" is the one-SE
 //   rule itself.)
 //
+// Basis variants (issue 17): the half/difference families are scored at
+// every theta_h warp exponent gamma of AutoOptions::theta_h_warps (basis.h;
+// default {1, 0.5, 0.35}: 1 the unwarped family, 0.5 MERL's own theta_h
+// spacing, 0.35 the best measured with the log link on a sharp lobe; below
+// ~0.3 a lobe of m >= 0.1 gains nothing and the broad part loses
+// resolution, docs/HALFDIFF.md), each warp one more variant of the family
+// with its own order scan; other families have gamma = 1 only. Equal size
+// and equal score: the larger gamma (the less warped) first.
+//
+// The link: with Link::kLog among AutoOptions::links, the
+// log_link_candidates best identity candidates (by score; default 1) are
+// also scored with the log link y = exp(B c) (log_link_fit.h) on the same
+// folds, each fold's fit by Levenberg-Marquardt from its own log-space
+// start, at lambda 0 (the identity candidates' lambda is in units of y, not
+// of log y); they join the candidates and the one-SE rule as any other.
+// Only the best is scored by default because each costs K nonlinear fits:
+// at 30 000 samples and 112 coefficients one log-linked candidate costs
+// about 8 times the whole identity selection (docs/HALFDIFF_AUTO.md). A
+// log-linked choice is not pruned.
+//
 // Pruning (coefficient_pruning.h): finally the functions of the chosen
 // order that do not pay for themselves are dropped by backward elimination
 // scored by the same CV (by default only while the CV error does not rise).
@@ -91,6 +111,13 @@ struct AutoOptions {
   double max_far_ratio = 10.0;   // max |f| far from every sample / max |f_measured|
   bool prune = true;
   PruningOptions pruning;        // use_sigma and score_max_theta are taken from here
+  // theta_h warp exponents of the half/difference families (header comment);
+  // each in (0, 1].
+  std::vector<double> theta_h_warps = {1.0, 0.5, 0.35};
+  // Links to score; kLog scores the log_link_candidates best identity
+  // candidates with the log link too (header comment).
+  std::vector<Link> links = {Link::kIdentity, Link::kLog};
+  int log_link_candidates = 1;
 
   // Empty if valid, else why not (naming the field).
   std::string Invalid() const;
@@ -104,6 +131,8 @@ struct Candidate {
   double lambda = 0;   // best lambda for this candidate
   double score = 0;    // CV rel_rms
   double score_se = 0;
+  double theta_h_warp = 1.0;     // gamma of the half/difference families (basis.h)
+  Link link = Link::kIdentity;
 };
 
 struct RejectedFamily {
@@ -142,6 +171,9 @@ struct AutoReport {
   bool pruned = false;                   // pruning ran (it may keep everything)
   Pruning pruning;                       // pruning.kept: the final model's functions
   std::vector<int> fold;                 // fold of each sample
+  std::vector<double> theta_h_warps;     // warps the half/difference families were scored at
+  int n_log_link_scored = 0;             // log-linked candidates scored
+  double log_link_time_s = 0;            // their cost
   double time_s = 0;
 
   // One sentence when no candidate predicts held-out data to better than
@@ -153,8 +185,17 @@ struct AutoReport {
 
 AutoReport SelectModel(const Measurements& data, const AutoOptions& options);
 
+// " warp G" and " link log" where c has them ("" for an unwarped,
+// identity-linked candidate): the words the reports add to its name.
+std::string VariantText(const Candidate& c);
+// One line: the chosen candidate (family, order, variant, target,
+// coefficients kept) and its CV score, with the unwarped identity-linked
+// score of the same order beside it when the choice is a variant; `hshfit
+// fit --auto` stores it as the model attribute auto_choice.
+std::string AutoChoiceText(const AutoReport& report);
+
 // The options of a fit of candidate `c`: `base` (solver, sigma, checks, ...)
-// with c's family, order, target and smoothness lambda; the default qr
+// with c's family, order, theta_h warp, link, target and smoothness lambda; the default qr
 // becomes the rank-revealing cod for more than one coefficient.
 FitOptions CandidateFitOptions(const Candidate& c, FitOptions base);
 // The options of the final fit of a selection: its chosen candidate as

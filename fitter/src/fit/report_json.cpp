@@ -67,7 +67,8 @@ nlohmann::json AutoReportJson(const AutoReport& ar) {
   auto cand = [](const Candidate& c) {
     return nlohmann::json{{"basis", hsh::ToString(c.family)}, {"target", ToString(c.target)}, {"order", c.order},
                           {"n_coefficients", c.n_coefficients}, {"lambda", c.lambda}, {"cv_rel_rms", c.score},
-                          {"cv_rel_rms_se", c.score_se}};
+                          {"cv_rel_rms_se", c.score_se}, {"theta_h_warp", c.theta_h_warp},
+                          {"link", ToString(c.link)}};
   };
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   jauto["chosen"] = cand(ar.chosen);
@@ -78,6 +79,8 @@ nlohmann::json AutoReportJson(const AutoReport& ar) {
   jauto["time_s"] = ar.time_s;
   for (const auto& c : ar.candidates) jauto["candidates"].push_back(cand(c));
   jauto["n_scored"] = ar.n_scored;
+  jauto["theta_h_warps"] = ar.theta_h_warps;
+  jauto["log_link"] = {{"n_scored", ar.n_log_link_scored}, {"time_s", ar.log_link_time_s}};
   const AnisotropyTest& t = ar.anisotropy;
   jauto["anisotropy"] = {{"tested", ar.anisotropy_tested}};
   if (ar.anisotropy_tested) {

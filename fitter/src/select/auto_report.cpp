@@ -5,6 +5,20 @@
 #include "hshfit/model_selection.h"
 
 namespace hshfit {
+namespace {
+
+// The unwarped identity-linked candidate of c's family, order and target,
+// if it was scored and c is not it.
+const Candidate* PlainOf(const std::vector<Candidate>& all, const Candidate& c) {
+  if (c.theta_h_warp == 1.0 && c.link == Link::kIdentity) return nullptr;
+  for (const Candidate& x : all)
+    if (x.family == c.family && x.order == c.order && x.target == c.target && x.theta_h_warp == 1.0 &&
+        x.link == Link::kIdentity)
+      return &x;
+  return nullptr;
+}
+
+}  // namespace
 
 std::string AutoReport::Warning() const {
   if (!(best.score > 0.25)) return "";
@@ -22,11 +36,22 @@ std::string AutoReport::FullReport() const {
   if (anisotropy_tested && !anisotropy_note.empty()) h << " (" << anisotropy_note << ")";
   h << "\n";
   for (const auto& rj : rejected) h << "  rejected " << hsh::ToString(rj.family) << ": " << rj.reason << "\n";
+  if (!theta_h_warps.empty()) {
+    h << "  variants: half/difference families at theta_h warps";
+    for (size_t k = 0; k < theta_h_warps.size(); ++k) h << (k ? ", " : " ") << theta_h_warps[k];
+    h << "\n";
+  }
+  if (n_log_link_scored > 0)
+    h << "  log link: scored for the " << n_log_link_scored << " best candidate" << (n_log_link_scored > 1 ? "s" : "")
+      << " (" << log_link_time_s << " s)\n";
   const Stability& st = stability;
   h << "  chosen by the " << rule << " rule" << (st.fallback ? " and the stability checks" : "") << ": "
-    << hsh::ToString(chosen.family) << " order " << chosen.order << " (" << chosen.n_coefficients
-    << " coefficients, target " << ToString(chosen.target) << ", lambda " << chosen.lambda << "), CV rel_rms "
-    << chosen.score << " +- " << chosen.score_se << "\n";
+    << hsh::ToString(chosen.family) << " order " << chosen.order << VariantText(chosen) << " ("
+    << chosen.n_coefficients << " coefficients, target " << ToString(chosen.target) << ", lambda " << chosen.lambda
+    << "), CV rel_rms " << chosen.score << " +- " << chosen.score_se;
+  if (const Candidate* p = PlainOf(candidates, chosen))
+    h << " (unwarped, identity link: " << p->score << " +- " << p->score_se << ")";
+  h << "\n";
   if (st.checked) {
     h << "  stability: " << (st.supported ? "supported" : "not supported") << " (f = 0 scores " << st.zero_score
       << "), physical checks of the choice " << (st.physics_pass ? "pass" : "fail") << " (min f "
@@ -41,16 +66,37 @@ std::string AutoReport::FullReport() const {
   h << "  runner-ups:\n";
   for (size_t k = 0; k < candidates.size() && k < 8; ++k) {
     const auto& c = candidates[k];
-    h << "    " << hsh::ToString(c.family) << " order " << c.order << " " << ToString(c.target) << ": "
+    h << "    " << hsh::ToString(c.family) << " order " << c.order << VariantText(c) << " " << ToString(c.target) << ": "
       << c.n_coefficients << " coefficients, CV rel_rms " << c.score << " +- " << c.score_se << "\n";
   }
   return h.str();
+}
+
+std::string VariantText(const Candidate& c) {
+  std::ostringstream os;
+  if (c.theta_h_warp != 1.0) os << " warp " << c.theta_h_warp;
+  if (c.link != Link::kIdentity) os << " link " << ToString(c.link);
+  return os.str();
+}
+
+std::string AutoChoiceText(const AutoReport& r) {
+  const Candidate& c = r.chosen;
+  std::ostringstream os;
+  os.precision(4);
+  os << hsh::ToString(c.family) << " order " << c.order << VariantText(c) << " " << ToString(c.target) << ", "
+     << r.pruning.n_after << " of " << c.n_coefficients << " coefficients, CV rel_rms " << c.score << " +- "
+     << c.score_se;
+  if (const Candidate* p = PlainOf(r.candidates, c))
+    os << " (unwarped, identity link: " << p->score << " +- " << p->score_se << ")";
+  return os.str();
 }
 
 FitOptions CandidateFitOptions(const Candidate& c, FitOptions base) {
   base.family = c.family;
   base.order = c.order;
   base.target = c.target;
+  base.theta_h_warp = c.theta_h_warp;
+  base.link = c.link;
   base.regulariser = Regulariser::kSmoothness;
   base.lambda_rule = LambdaRule::kFixed;
   base.lambda = c.lambda;

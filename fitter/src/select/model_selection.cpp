@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "internal/cv_problem.h"
+#include "internal/log_link_cv.h"
 #include "hsh/basis.h"
 #include "hsh/error.h"
 #include "hshfit/regularisation.h"
@@ -36,22 +37,39 @@ const std::vector<double>& RelativeLambdas() {
 }
 
 std::string Name(const Candidate& c) {
-  return hsh::ToString(c.family) + " order " + std::to_string(c.order) + " " + ToString(c.target) + " (" +
-         std::to_string(c.n_coefficients) + " coefficients)";
+  return hsh::ToString(c.family) + " order " + std::to_string(c.order) + VariantText(c) + " " + ToString(c.target) +
+         " (" + std::to_string(c.n_coefficients) + " coefficients)";
+}
+
+// The same model (family, basis variant, link, order, target).
+bool SameModel(const Candidate& a, const Candidate& b) {
+  return a.family == b.family && a.order == b.order && a.target == b.target && a.theta_h_warp == b.theta_h_warp &&
+         a.link == b.link;
+}
+
+// The theta_h warps a family is scored at (model_selection.h).
+std::vector<double> WarpsOf(hsh::Family family, const AutoOptions& options) {
+  return hsh::IsHalfDiff(family) ? options.theta_h_warps : std::vector<double>{1.0};
 }
 
 // The candidate fitted on all samples, as a model for the physical checks.
 Model FitCandidate(const Measurements& data, const internal::ScoreSetup& setup, const Candidate& c, bool use_sigma) {
-  const auto basis = hsh::MakeBasis(c.family, c.order);
-  const internal::CvProblem cv(data, *basis, c.target, setup, use_sigma);
+  const auto basis = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp);
   Model m;
   m.family = c.family;
   m.order = c.order;
   m.target = c.target;
+  m.theta_h_warp = c.theta_h_warp;
+  m.link = c.link;
   m.index = basis->index();
   m.channels = data.channels;
   m.lambda = c.lambda;
-  m.coefficients = cv.FitAll(internal::FirstColumns(basis->size()), c.lambda);
+  if (c.link == Link::kLog) {
+    m.coefficients = internal::LogLinkCv(data, *basis, c.target, setup, use_sigma).FitAll(basis->size(), c.lambda);
+  } else {
+    const internal::CvProblem cv(data, *basis, c.target, setup, use_sigma);
+    m.coefficients = cv.FitAll(internal::FirstColumns(basis->size()), c.lambda);
+  }
   return m;
 }
 
@@ -130,9 +148,9 @@ Candidate BestLambda(const internal::CvProblem& cv, const internal::ScoreSetup& 
   return best;
 }
 
-// Every family x target x order up to the size cap, each at its best
-// lambda; a family's scan stops after kPatience orders that do not beat its
-// best score.
+// Every basis variant (family x theta_h warp) x target x order up to the
+// size cap, each at its best lambda; a variant's scan stops after kPatience
+// orders that do not beat its best score.
 std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vector<hsh::Family>& families,
                                        const internal::ScoreSetup& setup, const AutoOptions& options, int cap) {
   std::vector<Candidate> out;
@@ -143,20 +161,23 @@ std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vect
       n_max = n;
     }
     if (n_max < 0) continue;
-    const auto basis = hsh::MakeBasis(family, n_max);
-    for (Target target : options.targets) {
-      const internal::CvProblem cv(data, *basis, target, setup, options.use_sigma);
-      double family_best = std::numeric_limits<double>::infinity();
-      int misses = 0;
-      for (int order = 0; order <= n_max && misses < kPatience; ++order) {
-        const Candidate best =
-            BestLambda(cv, setup, data.n_channels(), family, target, order, basis->size_at_order(order));
-        out.push_back(best);
-        if (best.score < family_best) {
-          family_best = best.score;
-          misses = 0;
-        } else {
-          ++misses;
+    for (double warp : WarpsOf(family, options)) {
+      const auto basis = hsh::MakeBasis(family, n_max, hsh::Part::kReciprocal, warp);
+      for (Target target : options.targets) {
+        const internal::CvProblem cv(data, *basis, target, setup, options.use_sigma);
+        double family_best = std::numeric_limits<double>::infinity();
+        int misses = 0;
+        for (int order = 0; order <= n_max && misses < kPatience; ++order) {
+          Candidate best =
+              BestLambda(cv, setup, data.n_channels(), family, target, order, basis->size_at_order(order));
+          best.theta_h_warp = warp;
+          out.push_back(best);
+          if (best.score < family_best) {
+            family_best = best.score;
+            misses = 0;
+          } else {
+            ++misses;
+          }
         }
       }
     }
@@ -164,10 +185,45 @@ std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vect
   return out;
 }
 
-// Candidates by the one-SE preference: by size, then score.
+// The log link (model_selection.h): the options.log_link_candidates best
+// of the identity candidates `scored` (sorted by score), scored with the
+// log link at lambda 0; the finite ones are returned. Their count and cost
+// go to `rep`.
+std::vector<Candidate> ScoreLogLinks(const Measurements& data, const std::vector<Candidate>& scored,
+                                     const internal::ScoreSetup& setup, const AutoOptions& options, AutoReport* rep) {
+  std::vector<Candidate> out;
+  if (std::find(options.links.begin(), options.links.end(), Link::kLog) == options.links.end()) return out;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const Candidate& c : scored) {
+    if (rep->n_log_link_scored >= options.log_link_candidates) break;
+    if (c.n_coefficients < 2) continue;  // exp of a constant is a constant: nothing to gain
+    const auto basis = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp);
+    Candidate l = c;
+    l.link = Link::kLog;
+    l.lambda = 0;
+    try {
+      const internal::LogLinkCv cv(data, *basis, c.target, setup, options.use_sigma);
+      const internal::CvScore s = internal::ScoreOf(setup, data.n_channels(), cv.PrefixFoldErrors(basis->size(), 0.0));
+      l.score = s.score;
+      l.score_se = s.se;
+    } catch (const hsh::Error&) {
+      continue;  // nowhere positive, or Ceres failed: not a candidate
+    }
+    ++rep->n_log_link_scored;
+    if (std::isfinite(l.score) && std::isfinite(l.score_se)) out.push_back(l);
+  }
+  rep->log_link_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+// Candidates by the one-SE preference: by size, then score, then the less
+// warped, then the identity link.
 std::vector<Candidate> BySize(std::vector<Candidate> c) {
   std::stable_sort(c.begin(), c.end(), [](const Candidate& a, const Candidate& b) {
-    return a.n_coefficients != b.n_coefficients ? a.n_coefficients < b.n_coefficients : a.score < b.score;
+    if (a.n_coefficients != b.n_coefficients) return a.n_coefficients < b.n_coefficients;
+    if (a.score != b.score) return a.score < b.score;
+    if (a.theta_h_warp != b.theta_h_warp) return a.theta_h_warp > b.theta_h_warp;
+    return a.link == Link::kIdentity && b.link != Link::kIdentity;
   });
   return c;
 }
@@ -275,7 +331,7 @@ Stability CheckStability(const Measurements& data, const internal::ScoreSetup& s
     why << "the one-SE choice " << Name(*chosen) << " fails the physical checks (" << PhysicsText(first) << ")";
     const Candidate one_se = *chosen;
     const auto found = judge.SmallestPassing(by_size, [&](const Candidate& x) {
-      return x.score <= threshold && !(x.family == one_se.family && x.order == one_se.order && x.target == one_se.target);
+      return x.score <= threshold && !SameModel(x, one_se);
     });
     if (found) {
       *chosen = found->first;
@@ -295,15 +351,16 @@ Stability CheckStability(const Measurements& data, const internal::ScoreSetup& s
 // Pruning of the chosen order (or, without pruning, every function of it).
 void PruneChoice(const Measurements& data, const AutoOptions& options, AutoReport* rep) {
   const Candidate& c = rep->chosen;
-  if (options.prune && c.n_coefficients > 1) {
+  if (options.prune && c.n_coefficients > 1 && c.link == Link::kIdentity) {
     PruningOptions po = options.pruning;
     po.use_sigma = options.use_sigma;
     po.score_max_theta = options.score_max_theta;
+    po.theta_h_warp = c.theta_h_warp;
     rep->pruning = PruneCoefficients(data, c.family, c.order, c.target, c.lambda, rep->fold, rep->n_folds, po);
     rep->pruned = true;
     return;
   }
-  const auto basis = hsh::MakeBasis(c.family, c.order);
+  const auto basis = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp);
   rep->pruning.kept = basis->index();
   rep->pruning.n_before = rep->pruning.n_after = basis->size();
   rep->pruning.score_before = rep->pruning.score_after = c.score;
@@ -320,6 +377,12 @@ std::string AutoOptions::Invalid() const {
   if (!(score_max_theta > 0 && score_max_theta <= 0.5 * hsh::kPi)) return "score_max_theta must be in (0, pi/2] radians";
   if (!(max_negative >= 0) || !(max_albedo > 0) || !(max_far_ratio > 0))
     return "max_negative must be >= 0, max_albedo and max_far_ratio > 0";
+  if (theta_h_warps.empty()) return "theta_h_warps is empty";
+  for (double g : theta_h_warps)
+    if (!(g > 0 && g <= 1)) return "theta_h_warps must be in (0, 1] (got " + std::to_string(g) + ")";
+  if (std::find(links.begin(), links.end(), Link::kIdentity) == links.end())
+    return "links must include identity (the log-linked candidates are the best identity ones)";
+  if (log_link_candidates < 0) return "log_link_candidates must be >= 0";
   return "";
 }
 
@@ -335,12 +398,16 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
   rep.n_scored = setup.n_scored;
   const int cap = static_cast<int>(std::min<Eigen::Index>(options.max_coefficients, std::max<Eigen::Index>(S / 4, 1)));
 
+  if (std::any_of(families.begin(), families.end(), [](hsh::Family f) { return hsh::IsHalfDiff(f); }))
+    rep.theta_h_warps = options.theta_h_warps;
   rep.candidates = ScoreCandidates(data, families, setup, options, cap);
   if (rep.candidates.empty())
     throw hsh::Error("model selection: no candidate fits in " + std::to_string(cap) + " coefficients (" +
                      std::to_string(S) + " samples)");
-  std::sort(rep.candidates.begin(), rep.candidates.end(),
-            [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
+  const auto by_score = [](const Candidate& a, const Candidate& b) { return a.score < b.score; };
+  std::stable_sort(rep.candidates.begin(), rep.candidates.end(), by_score);
+  for (const Candidate& l : ScoreLogLinks(data, rep.candidates, setup, options, &rep)) rep.candidates.push_back(l);
+  std::stable_sort(rep.candidates.begin(), rep.candidates.end(), by_score);
   rep.best = rep.candidates.front();
   const std::vector<Candidate> by_size = BySize(rep.candidates);
   rep.chosen = OneStandardErrorChoice(by_size, rep.best);

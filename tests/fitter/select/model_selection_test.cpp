@@ -89,6 +89,128 @@ TEST(ModelSelection, ChosenFitOptionsAreTheChoiceWithItsKeptFunctionsAndFolds) {
   EXPECT_EQ(full.solver.solver, Solver::kLlt);
 }
 
+// Issue 17: the basis variant and the link of the choice reach the fit.
+TEST(ModelSelection, ChosenFitOptionsCarryTheWarpAndTheLink) {
+  AutoReport r;
+  r.chosen = {hsh::Family::kHalfDiffHsh, Target::kBrdfCosCos, 4, 45, 0.0, 0.05, 0.002};
+  r.chosen.theta_h_warp = 0.35;
+  r.chosen.link = Link::kLog;
+  r.pruning.n_before = r.pruning.n_after = 45;
+  const FitOptions o = ChosenFitOptions(r, FitOptions());
+  EXPECT_EQ(o.family, hsh::Family::kHalfDiffHsh);
+  EXPECT_EQ(o.theta_h_warp, 0.35);
+  EXPECT_EQ(o.link, Link::kLog);
+  EXPECT_EQ(o.lambda_rule, LambdaRule::kFixed);  // the log link takes a fixed lambda
+  EXPECT_EQ(o.Invalid(), "");
+  EXPECT_EQ(VariantText(r.chosen), " warp 0.35 link log");
+  r.chosen.theta_h_warp = 1.0;
+  r.chosen.link = Link::kIdentity;
+  EXPECT_EQ(VariantText(r.chosen), "");
+}
+
+// The half/difference selection of a sharp lobe (rho_s 0.458, m 0.125,
+// issue 17) on 4000 noisy samples, up to order 4 (45 coefficients).
+AutoOptions SharpLobeOptions() {
+  AutoOptions o;
+  o.families = {hsh::Family::kHalfDiffHsh};
+  o.targets = {Target::kBrdfCosCos};
+  o.max_coefficients = 45;
+  o.test_anisotropy = false;
+  o.check_stability = false;
+  o.prune = false;
+  return o;
+}
+
+const Measurements& SharpLobe() {
+  static const Measurements m = Synth("cook-torrance", {{"rho_s", 0.458}, {"m", 0.125}}, 4000, 11, 0.01);
+  return m;
+}
+
+// The candidate of `r` with these family, order, target, warp and link.
+const Candidate* Find(const AutoReport& r, const Candidate& like, double warp, Link link) {
+  for (const Candidate& c : r.candidates)
+    if (c.family == like.family && c.order == like.order && c.target == like.target && c.theta_h_warp == warp &&
+        c.link == link)
+      return &c;
+  return nullptr;
+}
+
+TEST(ModelSelection, SharpLobeGetsAWarpedBasisThatScoresBetterThanTheUnwarped) {
+  AutoOptions o = SharpLobeOptions();
+  o.links = {Link::kIdentity};
+  const AutoReport r = SelectModel(SharpLobe(), o);
+  EXPECT_EQ(r.theta_h_warps, o.theta_h_warps);
+  EXPECT_LT(r.chosen.theta_h_warp, 1.0) << "chosen " << hsh::ToString(r.chosen.family) << " order " << r.chosen.order;
+  const Candidate* plain = Find(r, r.chosen, 1.0, Link::kIdentity);
+  ASSERT_NE(plain, nullptr);
+  // Better by more than the two standard errors together: a real gain, not
+  // fold noise.
+  EXPECT_LT(r.chosen.score + r.chosen.score_se + plain->score_se, plain->score)
+      << "warp " << r.chosen.theta_h_warp << ": " << r.chosen.score << " +- " << r.chosen.score_se
+      << ", unwarped: " << plain->score << " +- " << plain->score_se;
+  // Every warp of the grid was scored at every order.
+  for (double g : o.theta_h_warps)
+    for (int n = 0; n <= r.chosen.order; ++n) {
+      Candidate like = r.chosen;
+      like.order = n;
+      EXPECT_NE(Find(r, like, g, Link::kIdentity), nullptr) << "warp " << g << " order " << n;
+    }
+  // Deterministic: the same choice and the same scores, bit for bit.
+  const AutoReport again = SelectModel(SharpLobe(), o);
+  ASSERT_EQ(again.candidates.size(), r.candidates.size());
+  for (size_t k = 0; k < r.candidates.size(); ++k) {
+    EXPECT_EQ(again.candidates[k].score, r.candidates[k].score) << k;
+    EXPECT_EQ(again.candidates[k].theta_h_warp, r.candidates[k].theta_h_warp) << k;
+  }
+  EXPECT_EQ(again.chosen.theta_h_warp, r.chosen.theta_h_warp);
+  EXPECT_EQ(again.chosen.order, r.chosen.order);
+}
+
+TEST(ModelSelection, LogLinkIsScoredForTheBestCandidatesOnTheSameFolds) {
+  AutoOptions o = SharpLobeOptions();
+  o.theta_h_warps = {0.5};
+  o.log_link_candidates = 1;
+  const AutoReport r = SelectModel(SharpLobe(), o);
+  EXPECT_EQ(r.n_log_link_scored, 1);
+  EXPECT_GT(r.log_link_time_s, 0.0);
+  int n_log = 0;
+  const Candidate* log = nullptr;
+  for (const Candidate& c : r.candidates)
+    if (c.link == Link::kLog) {
+      ++n_log;
+      log = &c;
+    }
+  ASSERT_EQ(n_log, 1);
+  EXPECT_EQ(log->lambda, 0.0);
+  // It is the log link of the best identity candidate.
+  const Candidate* identity = Find(r, *log, 0.5, Link::kIdentity);
+  ASSERT_NE(identity, nullptr);
+  for (const Candidate& c : r.candidates) {
+    if (c.link != Link::kIdentity) continue;
+    EXPECT_LE(identity->score, c.score);
+  }
+  // On a sharp lobe exp(B c) fits better than B c at the same size (issue
+  // 17's probe: 3.7 % against 4.05 % at 112 coefficients): by more than the
+  // two standard errors together.
+  EXPECT_LT(log->score + log->score_se + identity->score_se, identity->score)
+      << "log " << log->score << " +- " << log->score_se << ", identity " << identity->score << " +- "
+      << identity->score_se;
+}
+
+// A Lambertian surface: the constant is the same function at every warp, so
+// the tie goes to the unwarped basis (model_selection.h).
+TEST(ModelSelection, LambertianDataKeepsTheUnwarpedBasis) {
+  AutoOptions o;
+  o.families = {hsh::Family::kHalfDiffHsh};
+  o.max_coefficients = 45;
+  o.prune = false;
+  const AutoReport r = SelectModel(Synth("oren-nayar", {{"sigma", 0.0}}, 2000, 1, 0.01), o);
+  EXPECT_EQ(r.chosen.order, 0);
+  EXPECT_EQ(r.chosen.theta_h_warp, 1.0);
+  EXPECT_EQ(r.chosen.link, Link::kIdentity);
+  EXPECT_EQ(r.n_log_link_scored, o.log_link_candidates);
+}
+
 TEST(ModelSelection, InvalidOptionsOrMeasurementsAreDataErrorsNamingTheSetting) {
   const Measurements m = Synth("oren-nayar", {{"sigma", 0.0}}, 300, 5, 0.0);
   auto expect = [&](const AutoOptions& o, const Measurements& d, const std::string& part) {
@@ -108,6 +230,12 @@ TEST(ModelSelection, InvalidOptionsOrMeasurementsAreDataErrorsNamingTheSetting) 
   o = AutoOptions();
   o.targets.clear();
   expect(o, m, "AutoOptions: targets");
+  o = AutoOptions();
+  o.theta_h_warps = {1.0, 0.0};
+  expect(o, m, "AutoOptions: theta_h_warps must be in (0, 1]");
+  o = AutoOptions();
+  o.links = {Link::kLog};
+  expect(o, m, "AutoOptions: links must include identity");
   Measurements bad = m;
   bad.x.theta_i[2] = 3.0;
   expect(AutoOptions(), bad, "SelectModel: measurements: row 2: theta_i");
@@ -144,7 +272,7 @@ void ExpectIsotropicFamilyOfTheRightSize(const std::string& model, const BrdfPar
   EXPECT_FALSE(r.anisotropy.anisotropic) << r.anisotropy.reason;
   EXPECT_TRUE(r.rejected.empty());
   // On fresh samples, compare the chosen model with every order of its
-  // family and quantity (each at its own CV lambda).
+  // family, basis variant, link and quantity (each at its own CV lambda).
   const auto truth = MakeAnalyticBrdf(model, p);
   SamplingOptions so;
   so.count = 8000;
@@ -154,7 +282,9 @@ void ExpectIsotropicFamilyOfTheRightSize(const std::string& model, const BrdfPar
   double best = 1e300;
   std::vector<std::pair<int, double>> by_order;
   for (const Candidate& c : r.candidates) {
-    if (c.family != r.chosen.family || c.target != r.chosen.target) continue;
+    if (c.family != r.chosen.family || c.target != r.chosen.target || c.theta_h_warp != r.chosen.theta_h_warp ||
+        c.link != r.chosen.link)
+      continue;
     const double e = FreshRelRms(Fit(m, Fixed(c)).model, *truth, fresh);
     by_order.push_back({c.order, e});
     best = std::min(best, e);

@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# Regenerates docs/HALFDIFF_AUTO.md: issue 17's targets measured exactly as
+# the issue states them, now that `fit --auto` chooses the theta_h warp and
+# the link (model_selection.h, "Basis variants" and "The link").
+#
+#   BUILD_DIR=build tools/halfdiff_auto_targets.sh     # default BUILD_DIR=build
+#
+# For the sharp lobe (rho_s 0.458, m 0.125) and the skin means (rho_s 0.3753,
+# m 0.3032): 30 000 uniform training pairs with 1 % noise (seed 1), `fit
+# --auto --max-coefficients 120`, scored as rel_rms of f against the analytic
+# truth at fresh noise-free uniform pairs (seed 2) with theta_i, theta_o <= 80
+# degrees; the same with `--links identity` (what the log link adds, and what
+# it costs: CPU seconds from /usr/bin/time, the machine is shared); then the
+# rel_rms against size of the variant --auto chose (its warp and link, lambda
+# 0, orders 6-9), to show what size a target needs. Needs jq and awk. Takes
+# ~15 minutes of CPU.
+set -euo pipefail
+
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+BUILD_DIR=${BUILD_DIR:-build}
+case $BUILD_DIR in /*) ;; *) BUILD_DIR=$ROOT/$BUILD_DIR ;; esac
+HSHFIT=$BUILD_DIR/fitter/hshfit
+OUT=${OUT:-$ROOT/docs/HALFDIFF_AUTO.md}
+[ -x "$HSHFIT" ] || { echo "no $HSHFIT (build it, or set BUILD_DIR)" >&2; exit 1; }
+command -v jq >/dev/null || { echo "jq is needed" >&2; exit 1; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+pct() { awk -v x="$1" 'BEGIN { printf "%.3g %%", 100 * x }'; }
+
+# score MODEL TEST: rel_rms of f over the samples with theta_i, theta_o <= 80
+# degrees (eval's CSV: value_pred is column 5, value_measured column 7).
+score() {
+  "$HSHFIT" eval "$1" "$2" --max-theta-deg 80 -o "$work/pred.csv" >/dev/null
+  awk -F, 'NR > 1 && $7 > 0 { r = ($5 - $7) / $7; a += r * r; n++ } END { printf "%.6g\n", sqrt(a / n) }' \
+    "$work/pred.csv"
+}
+
+# timed OUT.json ARGS...: hshfit ARGS --json -q > OUT.json; prints "cpu_s wall_s rss_MB".
+timed() {
+  local out=$1
+  shift
+  /usr/bin/time -f "%U %S %e %M" -o "$work/time.txt" "$HSHFIT" "$@" --json -q >"$out"
+  awk '{ printf "%.1f %.1f %d\n", $1 + $2, $3, $4 / 1024 }' "$work/time.txt"
+}
+
+# target NAME TARGET SYNTH_ARGS...: the section of one BRDF.
+target() {
+  local name=$1 goal=$2
+  shift 2
+  "$HSHFIT" synth -o "$work/$name.train.h5" --samples 30000 --seed 1 --noise 0.01 "$@" >/dev/null
+  "$HSHFIT" synth -o "$work/$name.test.h5" --samples 29400 --seed 2 "$@" >/dev/null
+  echo "| --auto run | chosen | coefficients | CV rel_rms (<= 85 deg) | fresh rel_rms (<= 80 deg) | target | CPU s (selection + fit) | of which log-link CV s (wall) | peak MB |"
+  echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+  local links cpu wall rss j
+  for links in identity,log identity; do
+    read -r cpu wall rss < <(timed "$work/$name.$links.json" fit "$work/$name.train.h5" -o "$work/$name.$links.h5" \
+      --auto --max-coefficients 120 --links "$links")
+    j=$work/$name.$links.json
+    local e
+    e=$(score "$work/$name.$links.h5" "$work/$name.test.h5")
+    echo "| --links $links | $(jq -r '.auto.chosen | "\(.basis) order \(.order), warp \(.theta_h_warp), \(.link) link, \(.target)"' "$j")" \
+      "| $(jq -r .auto.chosen.n_kept "$j") | $(pct "$(jq -r .auto.chosen.cv_rel_rms "$j")") | $(pct "$e") | $goal" \
+      "| $cpu | $(jq -r '.auto.log_link.time_s' "$j" | awk '{ printf "%.1f", $1 }') | $rss |"
+  done
+  echo
+  echo "The unwarped identity-linked candidate of the same order scored $(jq -r --arg o \
+    "$(jq -r .auto.chosen.order "$work/$name.identity,log.json")" \
+    '[.auto.candidates[] | select(.basis == "halfdiff-hsh" and .theta_h_warp == 1 and .link == "identity" and (.order | tostring) == $o and .target == "brdf-coscos")][0].cv_rel_rms // "n/a"' \
+    "$work/$name.identity,log.json" | awk '{ if ($1 == "n/a") print $1; else printf "%.3g %%", 100 * $1 }') CV rel_rms in the first run."
+  echo
+  # The chosen variant at larger sizes (explicit options, lambda 0).
+  local fam gamma link tgt
+  fam=$(jq -r .auto.chosen.basis "$work/$name.identity,log.json")
+  gamma=$(jq -r .auto.chosen.theta_h_warp "$work/$name.identity,log.json")
+  link=$(jq -r .auto.chosen.link "$work/$name.identity,log.json")
+  tgt=$(jq -r .auto.chosen.target "$work/$name.identity,log.json")
+  echo "The chosen variant ($fam, warp $gamma, $link link, $tgt, lambda 0) against size, same data:"
+  echo
+  echo "| order | coefficients | fresh rel_rms (<= 80 deg) | CPU s |"
+  echo "| --- | --- | --- | --- |"
+  local n
+  for n in 6 7 8 9; do
+    read -r cpu wall rss < <(timed "$work/fit.json" fit "$work/$name.train.h5" -o "$work/m.h5" --basis "$fam" \
+      --order "$n" --theta-h-warp "$gamma" --link "$link" --target "$tgt" --no-complement --no-checks)
+    echo "| $n | $(jq -r .n_coefficients "$work/fit.json") | $(pct "$(score "$work/m.h5" "$work/$name.test.h5")") | $cpu |"
+  done
+}
+
+{
+  cat <<EOF
+# Issue 17 targets with \`fit --auto\` (warp and link chosen)
+
+Generated by \`tools/halfdiff_auto_targets.sh\` (do not edit by hand; rerun
+it) on $(date -u +%Y-%m-%d) ($(nproc) cores, shared: CPU seconds are the
+cost measure, wall time depends on the load). The targets (issue 17):
+\`fit --auto --max-coefficients 120\` on 30 000 uniform samples with 1 %
+noise, scored on fresh noise-free samples with theta_i, theta_o <= 80
+degrees against the analytic truth. \`--auto\` scores the half/difference
+families at theta_h warps 1, 0.5 and 0.35 and the best identity candidate
+with the log link too (model_selection.h); \`--links identity\` turns the
+log link off. "CV rel_rms" is the selection's own score (5 random folds,
+theta <= 85 degrees); "coefficients" those the final model keeps.
+
+## Sharp lobe (rho_s 0.458, m 0.125)
+
+EOF
+  target sharp "<= 2 %" --model cook-torrance --rho-s 0.458 --m 0.125
+  cat <<'EOF'
+
+## Skin means (rho_s 0.3753, m 0.3032)
+
+EOF
+  target skin "<= 0.4 %" --model cook-torrance
+} >"$work/out.md"
+if [ -f "$OUT" ] && grep -q '^## Discussion' "$OUT"; then
+  { echo; sed -n '/^## Discussion/,$p' "$OUT"; } >>"$work/out.md"
+fi
+mv "$work/out.md" "$OUT"
+echo "wrote $OUT"

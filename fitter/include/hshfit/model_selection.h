@@ -65,10 +65,11 @@
 // folds, each fold's fit by Levenberg-Marquardt from its own log-space
 // start, at lambda 0 (the identity candidates' lambda is in units of y, not
 // of log y); they join the candidates and the one-SE rule as any other.
-// Only the best is scored by default because each costs K nonlinear fits:
-// at 30 000 samples and 112 coefficients one log-linked candidate costs
-// about 8 times the whole identity selection (docs/HALFDIFF_AUTO.md). A
-// log-linked choice is not pruned.
+// Only the best is scored by default because each costs K nonlinear fits
+// (and a log-linked choice a nonlinear final fit and validation): at 30 000
+// samples and 112 coefficients `fit --auto` took 69 CPU seconds with the log
+// link against 4.6 without it on a sharp lobe, 14 against 4.7 on the skin
+// means (docs/HALFDIFF_AUTO.md). A log-linked choice is not pruned.
 //
 // Pruning (coefficient_pruning.h): finally the functions of the chosen
 // order that do not pay for themselves are dropped by backward elimination

@@ -60,16 +60,19 @@
 // and equal score: the larger gamma (the less warped) first.
 //
 // The link: with Link::kLog among AutoOptions::links, the
-// log_link_candidates best identity candidates (by score; default 1) are
-// also scored with the log link y = exp(B c) (log_link_fit.h) on the same
-// folds, each fold's fit by Levenberg-Marquardt from its own log-space
-// start, at lambda 0 (the identity candidates' lambda is in units of y, not
+// log_link_candidates best half/difference identity candidates (by score;
+// default 1) are also scored with the log link y = exp(B c) (log_link_fit.h)
+// on the same folds, each fold's fit by Levenberg-Marquardt from its own
+// log-space start, at lambda 0 (the identity candidates' lambda is in units of y, not
 // of log y); they join the candidates and the one-SE rule as any other.
 // Only the best is scored by default because each costs K nonlinear fits
 // (and a log-linked choice a nonlinear final fit and validation): at 30 000
 // samples and 112 coefficients `fit --auto` took 69 CPU seconds with the log
 // link against 4.6 without it on a sharp lobe, 14 against 4.7 on the skin
-// means (docs/HALFDIFF_AUTO.md). A log-linked choice is not pruned.
+// means (docs/HALFDIFF_AUTO.md). Half/difference candidates only: the link
+// is for lobes that a warped theta_h resolves, and scored on any best
+// candidate it cost the retro-reflective tape 65 of a 67 s selection (wall,
+// isotropic-hsh order 9, no usable score). A log-linked choice is not pruned.
 //
 // Pruning (coefficient_pruning.h): finally the functions of the chosen
 // order that do not pay for themselves are dropped by backward elimination

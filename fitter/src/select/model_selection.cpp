@@ -186,7 +186,8 @@ std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vect
 }
 
 // The log link (model_selection.h): the options.log_link_candidates best
-// of the identity candidates `scored` (sorted by score), scored with the
+// half/difference candidates of the identity ones `scored` (sorted by
+// score), scored with the
 // log link at lambda 0; the finite ones are returned. Their count and cost
 // go to `rep`.
 std::vector<Candidate> ScoreLogLinks(const Measurements& data, const std::vector<Candidate>& scored,
@@ -197,6 +198,7 @@ std::vector<Candidate> ScoreLogLinks(const Measurements& data, const std::vector
   for (const Candidate& c : scored) {
     if (rep->n_log_link_scored >= options.log_link_candidates) break;
     if (c.n_coefficients < 2) continue;  // exp of a constant is a constant: nothing to gain
+    if (!hsh::IsHalfDiff(c.family)) continue;  // the link is for lobes in theta_h (model_selection.h)
     const auto basis = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp);
     Candidate l = c;
     l.link = Link::kLog;

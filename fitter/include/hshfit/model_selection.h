@@ -68,7 +68,7 @@
 // Only the best is scored by default because each costs K nonlinear fits
 // (and a log-linked choice a nonlinear final fit and validation): at 30 000
 // samples and 112 coefficients `fit --auto` took 69 CPU seconds with the log
-// link against 4.6 without it on a sharp lobe, 14 against 4.7 on the skin
+// link against 4.7 without it on a sharp lobe, 12 against 4.1 on the skin
 // means (docs/HALFDIFF_AUTO.md). Half/difference candidates only: the link
 // is for lobes that a warped theta_h resolves, and scored on any best
 // candidate it cost the retro-reflective tape 65 of a 67 s selection (wall,

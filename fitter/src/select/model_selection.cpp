@@ -14,6 +14,7 @@
 
 #include "internal/blas_threads.h"
 #include "internal/cv_problem.h"
+#include "internal/log_link_cv.h"
 #include "internal/plausible_fit.h"
 #include "hshfit/subset_basis.h"
 #include "hsh/basis.h"
@@ -45,31 +46,49 @@ const std::vector<double>& RelativeLambdas() {
 }
 
 std::string Name(const Candidate& c) {
-  return hsh::ToString(c.family) + " order " + std::to_string(c.order) + " " + ToString(c.target) + " (" +
-         std::to_string(c.n_coefficients) + " coefficients)";
+  return hsh::ToString(c.family) + " order " + std::to_string(c.order) + VariantText(c) + " " + ToString(c.target) +
+         " (" + std::to_string(c.n_coefficients) + " coefficients)";
+}
+
+// The same model (family, basis variant, link, order, target).
+bool SameModel(const Candidate& a, const Candidate& b) {
+  return a.family == b.family && a.order == b.order && a.target == b.target && a.theta_h_warp == b.theta_h_warp &&
+         a.link == b.link;
+}
+
+// The theta_h warps a family is scored at (model_selection.h).
+std::vector<double> WarpsOf(hsh::Family family, const AutoOptions& options) {
+  return hsh::IsHalfDiff(family) ? options.theta_h_warps : std::vector<double>{1.0};
 }
 
 // The candidate fitted on all samples, as a model for the physical checks:
-// all functions of its order, or those of `keep`, from the streamed normal
-// equations (design_matrix.h, both cores, no S x P design held) solved as
-// CvProblem::FitAll solves them, (G + lambda S R) c = B; under the
-// plausibility constraints (albedo <= max_albedo) when `plausible`, as the
-// final fit will be. The folds of `setup` play no part.
-Model FitCandidate(const Measurements& data, const internal::ScoreSetup& /*setup*/, const Candidate& c,
-                   bool use_sigma, bool plausible = false, double max_albedo = 1.0,
-                   const std::vector<hsh::BasisIndex>& keep = {}) {
-  const auto basis = keep.empty() ? hsh::MakeBasis(c.family, c.order) : MakeSubsetBasis(c.family, c.order, keep);
-  const NormalEquations ne = AccumulateNormalEquations(*basis, data.x, TargetValues(data, c.target),
-                                                       TargetRowWeights(data, c.target, use_sigma));
-  const Eigen::VectorXd penalty =
-      (c.lambda * double(data.size())) * PenaltyWeights(basis->index(), Regulariser::kSmoothness);
+// all functions of its order, or those of `keep`. Identity link: from the
+// streamed normal equations (design_matrix.h, both cores, no S x P design
+// held) solved as CvProblem::FitAll solves them, (G + lambda S R) c = B;
+// under the plausibility constraints (albedo <= max_albedo) when
+// `plausible`, as the final fit will be. Log link: LogLinkCv::FitAll (never
+// constrained: positive by construction).
+Model FitCandidate(const Measurements& data, const internal::ScoreSetup& setup, const Candidate& c, bool use_sigma,
+                   bool plausible = false, double max_albedo = 1.0, const std::vector<hsh::BasisIndex>& keep = {}) {
+  const auto basis = keep.empty() ? hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp)
+                                  : MakeSubsetBasis(c.family, c.order, keep, c.theta_h_warp);
   Model m;
   m.family = c.family;
   m.order = c.order;
   m.target = c.target;
+  m.theta_h_warp = c.theta_h_warp;
+  m.link = c.link;
   m.index = basis->index();
   m.channels = data.channels;
   m.lambda = c.lambda;
+  if (c.link == Link::kLog) {
+    m.coefficients = internal::LogLinkCv(data, *basis, c.target, setup, use_sigma).FitAll(basis->size(), c.lambda);
+    return m;
+  }
+  const NormalEquations ne = AccumulateNormalEquations(*basis, data.x, TargetValues(data, c.target),
+                                                       TargetRowWeights(data, c.target, use_sigma));
+  const Eigen::VectorXd penalty =
+      (c.lambda * double(data.size())) * PenaltyWeights(basis->index(), Regulariser::kSmoothness);
   m.coefficients = internal::SolvePenalised(ne.G, penalty, ne.B);
   if (plausible) internal::ConstrainToPlausible(ne.G, penalty, *basis, c.target, max_albedo, 1.0, &m.coefficients);
   return m;
@@ -150,26 +169,28 @@ Candidate BestLambda(const internal::CvProblem& cv, const internal::ScoreSetup& 
   return best;
 }
 
-// One unit of the order scan, scored on one thread: a family's nested
-// orders for every target, sharing one evaluation of the largest basis at
-// the samples (CvProblem::ForTargets). A warp of theta_h (issue 17) would
-// be a field here and a parameter of the basis.
+// One unit of the order scan, scored on one thread: a basis variant
+// (family x theta_h warp, issue 17) with its nested orders for every
+// target, sharing one evaluation of the largest basis at the samples
+// (CvProblem::ForTargets).
 struct ScoringUnit {
   hsh::Family family;
+  double theta_h_warp = 1.0;
   int max_order = -1;  // the largest order within the size cap
 };
 
-// The units of `families`, in their order (families with no order within
-// the cap are left out).
+// The units of `families` x their warps, in that order (families with no
+// order within the cap are left out).
 std::vector<ScoringUnit> ScoringUnits(const std::vector<hsh::Family>& families, const AutoOptions& options, int cap) {
   std::vector<ScoringUnit> units;
   for (hsh::Family family : families) {
-    ScoringUnit u{family, -1};
+    int max_order = -1;
     for (int n = 0; n <= options.max_order; ++n) {
       if (hsh::BasisSize(family, n) > cap) break;
-      u.max_order = n;
+      max_order = n;
     }
-    if (u.max_order >= 0) units.push_back(u);
+    if (max_order < 0) continue;
+    for (double warp : WarpsOf(family, options)) units.push_back({family, warp, max_order});
   }
   return units;
 }
@@ -180,15 +201,16 @@ std::vector<ScoringUnit> ScoringUnits(const std::vector<hsh::Family>& families, 
 std::vector<Candidate> ScoreUnit(const Measurements& data, const ScoringUnit& unit, const internal::ScoreSetup& setup,
                                  const AutoOptions& options) {
   std::vector<Candidate> out;
-  const auto basis = hsh::MakeBasis(unit.family, unit.max_order);
+  const auto basis = hsh::MakeBasis(unit.family, unit.max_order, hsh::Part::kReciprocal, unit.theta_h_warp);
   const std::vector<internal::CvProblem> problems =
       internal::CvProblem::ForTargets(data, *basis, options.targets, setup, options.use_sigma);
   for (size_t t = 0; t < options.targets.size(); ++t) {
     double family_best = std::numeric_limits<double>::infinity();
     int misses = 0;
     for (int order = 0; order <= unit.max_order && misses < kPatience; ++order) {
-      const Candidate best = BestLambda(problems[t], setup, data.n_channels(), unit.family, options.targets[t], order,
-                                        basis->size_at_order(order));
+      Candidate best = BestLambda(problems[t], setup, data.n_channels(), unit.family, options.targets[t], order,
+                                  basis->size_at_order(order));
+      best.theta_h_warp = unit.theta_h_warp;
       out.push_back(best);
       if (best.score < family_best) {
         family_best = best.score;
@@ -201,8 +223,8 @@ std::vector<Candidate> ScoreUnit(const Measurements& data, const ScoringUnit& un
   return out;
 }
 
-// Every family x target x order up to the size cap (ScoreUnit), the units
-// spread over `options.threads` workers (largest first). BLAS runs
+// Every basis variant x target x order up to the size cap (ScoreUnit), the
+// units spread over `options.threads` workers (largest first). BLAS runs
 // single-threaded inside, and each unit's result goes to its own slot,
 // joined in the units' order: the candidates are the same, bit for bit,
 // for any number of threads.
@@ -243,10 +265,47 @@ std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vect
   return out;
 }
 
-// Candidates by the one-SE preference: by size, then score.
+// The log link (model_selection.h): the options.log_link_candidates best
+// half/difference candidates of the identity ones `scored` (sorted by
+// score), scored with the
+// log link at lambda 0; the finite ones are returned. Their count and cost
+// go to `rep`.
+std::vector<Candidate> ScoreLogLinks(const Measurements& data, const std::vector<Candidate>& scored,
+                                     const internal::ScoreSetup& setup, const AutoOptions& options, AutoReport* rep) {
+  std::vector<Candidate> out;
+  if (std::find(options.links.begin(), options.links.end(), Link::kLog) == options.links.end()) return out;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const Candidate& c : scored) {
+    if (rep->n_log_link_scored >= options.log_link_candidates) break;
+    if (c.n_coefficients < 2) continue;  // exp of a constant is a constant: nothing to gain
+    if (!hsh::IsHalfDiff(c.family)) continue;  // the link is for lobes in theta_h (model_selection.h)
+    const auto basis = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp);
+    Candidate l = c;
+    l.link = Link::kLog;
+    l.lambda = 0;
+    try {
+      const internal::LogLinkCv cv(data, *basis, c.target, setup, options.use_sigma);
+      const internal::CvScore s = internal::ScoreOf(setup, data.n_channels(), cv.PrefixFoldErrors(basis->size(), 0.0));
+      l.score = s.score;
+      l.score_se = s.se;
+    } catch (const hsh::Error&) {
+      continue;  // nowhere positive, or Ceres failed: not a candidate
+    }
+    ++rep->n_log_link_scored;
+    if (std::isfinite(l.score) && std::isfinite(l.score_se)) out.push_back(l);
+  }
+  rep->log_link_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+// Candidates by the one-SE preference: by size, then score, then the less
+// warped, then the identity link.
 std::vector<Candidate> BySize(std::vector<Candidate> c) {
   std::stable_sort(c.begin(), c.end(), [](const Candidate& a, const Candidate& b) {
-    return a.n_coefficients != b.n_coefficients ? a.n_coefficients < b.n_coefficients : a.score < b.score;
+    if (a.n_coefficients != b.n_coefficients) return a.n_coefficients < b.n_coefficients;
+    if (a.score != b.score) return a.score < b.score;
+    if (a.theta_h_warp != b.theta_h_warp) return a.theta_h_warp > b.theta_h_warp;
+    return a.link == Link::kIdentity && b.link != Link::kIdentity;
   });
   return c;
 }
@@ -366,7 +425,7 @@ Stability CheckStability(const Measurements& data, const internal::ScoreSetup& s
     why << "the one-SE choice " << Name(*chosen) << " fails the physical checks (" << PhysicsText(first) << ")";
     const Candidate one_se = *chosen;
     const auto found = judge.SmallestPassing(by_size, [&](const Candidate& x) {
-      return x.score <= threshold && !(x.family == one_se.family && x.order == one_se.order && x.target == one_se.target);
+      return x.score <= threshold && !SameModel(x, one_se);
     });
     if (found) {
       *chosen = found->first;
@@ -387,9 +446,9 @@ Stability CheckStability(const Measurements& data, const internal::ScoreSetup& s
 // under the plausibility constraints in every fold, as the final fit is.
 internal::CvScore PlausibleScore(const Measurements& data, const internal::ScoreSetup& setup, const Candidate& c,
                                  const std::vector<hsh::BasisIndex>& keep, bool use_sigma, double max_albedo) {
-  const auto full = hsh::MakeBasis(c.family, c.order);
+  const auto full = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp);
   const internal::CvProblem cv(data, *full, c.target, setup, use_sigma);
-  const auto used = MakeSubsetBasis(c.family, c.order, keep);
+  const auto used = MakeSubsetBasis(c.family, c.order, keep, c.theta_h_warp);
   const FoldCoefficientAdjust constrain = [&](const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty,
                                               Eigen::MatrixXd* coef) {
     internal::ConstrainToPlausible(G, penalty, *used, c.target, max_albedo, 1.0, coef);
@@ -399,7 +458,7 @@ internal::CvScore PlausibleScore(const Measurements& data, const internal::Score
 
 // Undoes a pruning: every function of c.
 void KeepAll(const Candidate& c, Pruning* p) {
-  p->kept = hsh::MakeBasis(c.family, c.order)->index();
+  p->kept = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp)->index();
   p->n_after = p->n_before;
   p->score_after = p->score_before;
   p->score_se_after = p->score_se_before;
@@ -415,18 +474,20 @@ void KeepAll(const Candidate& c, Pruning* p) {
 void PruneChoice(const Measurements& data, const internal::ScoreSetup& setup, const AutoOptions& options,
                  AutoReport* rep) {
   const Candidate& c = rep->chosen;
-  if (options.prune && c.n_coefficients > 1) {
+  if (options.prune && c.n_coefficients > 1 && c.link == Link::kIdentity) {
     PruningOptions po = options.pruning;
     po.use_sigma = options.use_sigma;
     po.score_max_theta = options.score_max_theta;
+    po.theta_h_warp = c.theta_h_warp;
     rep->pruning = PruneCoefficients(data, c.family, c.order, c.target, c.lambda, rep->fold, rep->n_folds, po);
     rep->pruned = true;
     const Stability& st = rep->stability;
     Pruning& p = rep->pruning;
     if (p.n_after == p.n_before) return;
     if (rep->plausible) {
-      const internal::CvScore all = PlausibleScore(data, setup, c, hsh::MakeBasis(c.family, c.order)->index(),
-                                                   options.use_sigma, rep->max_albedo);
+      const internal::CvScore all =
+          PlausibleScore(data, setup, c, hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp)->index(),
+                         options.use_sigma, rep->max_albedo);
       const internal::CvScore pruned = PlausibleScore(data, setup, c, p.kept, options.use_sigma, rep->max_albedo);
       const std::string scores = "constrained CV rel_rms " + internal::Percent(pruned.score) + " +- " +
                                  internal::Percent(pruned.se) + " with " + std::to_string(p.n_after) +
@@ -455,7 +516,7 @@ void PruneChoice(const Measurements& data, const internal::ScoreSetup& setup, co
     }
     return;
   }
-  const auto basis = hsh::MakeBasis(c.family, c.order);
+  const auto basis = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp);
   rep->pruning.kept = basis->index();
   rep->pruning.n_before = rep->pruning.n_after = basis->size();
   rep->pruning.score_before = rep->pruning.score_after = c.score;
@@ -473,6 +534,12 @@ std::string AutoOptions::Invalid() const {
   if (!(score_max_theta > 0 && score_max_theta <= 0.5 * hsh::kPi)) return "score_max_theta must be in (0, pi/2] radians";
   if (!(max_negative >= 0) || !(max_albedo > 0) || !(max_far_ratio > 0))
     return "max_negative must be >= 0, max_albedo and max_far_ratio > 0";
+  if (theta_h_warps.empty()) return "theta_h_warps is empty";
+  for (double g : theta_h_warps)
+    if (!(g > 0 && g <= 1)) return "theta_h_warps must be in (0, 1] (got " + std::to_string(g) + ")";
+  if (std::find(links.begin(), links.end(), Link::kIdentity) == links.end())
+    return "links must include identity (the log-linked candidates are the best identity ones)";
+  if (log_link_candidates < 0) return "log_link_candidates must be >= 0";
   return "";
 }
 
@@ -488,12 +555,16 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
   rep.n_scored = setup.n_scored;
   const int cap = static_cast<int>(std::min<Eigen::Index>(options.max_coefficients, std::max<Eigen::Index>(S / 4, 1)));
 
+  if (std::any_of(families.begin(), families.end(), [](hsh::Family f) { return hsh::IsHalfDiff(f); }))
+    rep.theta_h_warps = options.theta_h_warps;
   rep.candidates = ScoreCandidates(data, families, setup, options, cap);
   if (rep.candidates.empty())
     throw hsh::Error("model selection: no candidate fits in " + std::to_string(cap) + " coefficients (" +
                      std::to_string(S) + " samples)");
-  std::sort(rep.candidates.begin(), rep.candidates.end(),
-            [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
+  const auto by_score = [](const Candidate& a, const Candidate& b) { return a.score < b.score; };
+  std::stable_sort(rep.candidates.begin(), rep.candidates.end(), by_score);
+  for (const Candidate& l : ScoreLogLinks(data, rep.candidates, setup, options, &rep)) rep.candidates.push_back(l);
+  std::stable_sort(rep.candidates.begin(), rep.candidates.end(), by_score);
   rep.best = rep.candidates.front();
   const std::vector<Candidate> by_size = BySize(rep.candidates);
   rep.chosen = OneStandardErrorChoice(by_size, rep.best);
@@ -503,6 +574,7 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
     rep.max_albedo = PlausibleAlbedo(rep.stability);
   }
   PruneChoice(data, setup, options, &rep);
+  if (rep.chosen.link != Link::kIdentity) rep.plausible = false;  // positive by construction, not constrained
   rep.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;
 }

@@ -256,6 +256,42 @@ TEST_F(FitEval, WarpAndLinkUsageErrors) {
   }
 }
 
+TEST_F(FitEval, PlausibleFitReportsItsConstraintsAndRefusesWhatItCannotTake) {
+  const std::string model = dir_ / "m.h5";
+  const auto r = RunHshfit({"fit", data_, "-o", model, "--order", "6", "--plausible", "--json"}, dir_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("plausible")) << r.out;
+  EXPECT_GT(j["plausible"]["n_pairs"].get<int>(), 10000);
+  EXPECT_GT(j["plausible"]["n_incidences"].get<int>(), 40);
+  // The checks run on the constraint set (theta <= 89.9 degrees): what the
+  // constraints enforce to 1e-7 of the largest value shows there as >= 0
+  // to that level (values here are O(1) sr^-1).
+  EXPECT_GE(j["checks"]["min_value"].get<double>(), -1e-6);
+  EXPECT_LE(j["checks"]["albedo_max"].get<double>(), 1.0 + 1e-6);
+  EXPECT_GE(j["plausible"]["objective_increase"].get<double>(), 0.0);
+  std::filesystem::remove(model);
+  struct Bad {
+    std::vector<std::string> args;
+    const char* says;
+  };
+  const Bad bad[] = {
+      {{"--no-plausible"}, "only with --auto"},
+      {{"--auto", "--plausible", "--no-plausible"}, "excludes --no-plausible"},
+      {{"--plausible", "--basis", "halfdiff-hsh", "--link", "log"}, "identity link"},
+      {{"--plausible", "--max-albedo", "0"}, "--max-albedo"},
+  };
+  for (const Bad& b : bad) {
+    std::vector<std::string> args = {"fit", data_, "-o", model, "--order", "2"};
+    args.insert(args.end(), b.args.begin(), b.args.end());
+    const auto e = RunHshfit(args, dir_);
+    EXPECT_EQ(e.status, 2) << b.says << ": " << e.err;
+    EXPECT_NE(e.err.find(b.says), std::string::npos) << e.err;
+    EXPECT_EQ(std::count(e.err.begin(), e.err.end(), '\n'), 1) << e.err;
+    EXPECT_FALSE(std::filesystem::exists(model)) << b.says;
+  }
+}
+
 TEST_F(FitEval, RankDeficientFitWarnsOnStderr) {
   const std::string few = dir_ / "few.h5", model = dir_ / "m.h5";
   ASSERT_EQ(RunHshfit({"synth", "-o", few, "--sampling", "few-incidence", "--samples", "3000"}, dir_).status, 0);

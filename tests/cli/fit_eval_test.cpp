@@ -202,13 +202,13 @@ TEST_F(FitEval, WarpedLogLinkedFitThroughTheCommandLine) {
 TEST_F(FitEval, AutoChoosesTheWarpAndTheLinkAndRecordsThem) {
   const std::string model = dir_ / "auto.h5";
   const auto r = RunHshfit({"fit", data_, "-o", model, "--auto", "--families", "halfdiff-hsh", "--max-coefficients",
-                            "45", "--warps", "1,0.5", "--json", "-q"},
+                            "45", "--warps", "1,0.5", "--links", "identity,log", "--json", "-q"},
                            dir_);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const auto& chosen = j["auto"]["chosen"];
   EXPECT_EQ(j["auto"]["theta_h_warps"], nlohmann::json::array({1.0, 0.5}));
-  EXPECT_EQ(j["auto"]["log_link"]["n_scored"], 1);  // the default: the best candidate only
+  EXPECT_EQ(j["auto"]["log_link"]["n_scored"], 1);  // --log-link-candidates' default: the best candidate only
   EXPECT_EQ(j["theta_h_warp"], chosen["theta_h_warp"]);
   EXPECT_EQ(j["link"], chosen["link"]);
   int n_warped = 0, n_log = 0;

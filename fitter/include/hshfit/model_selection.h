@@ -134,8 +134,11 @@ struct AutoOptions {
   // each in (0, 1].
   std::vector<double> theta_h_warps = {1.0, 0.5, 0.35};
   // Links to score; kLog scores the log_link_candidates best identity
-  // candidates with the log link too (header comment).
-  std::vector<Link> links = {Link::kIdentity, Link::kLog};
+  // candidates with the log link too (header comment). The log link is
+  // asked for, not the default: its per-fold Levenberg-Marquardt fits cost
+  // 168 of a 172 s selection on the retro tape and 15x the selection's CPU
+  // on a sharp lobe (docs/HALFDIFF_AUTO.md), against its 3.83 % -> 3.18 %.
+  std::vector<Link> links = {Link::kIdentity};
   int log_link_candidates = 1;
 
   // Empty if valid, else why not (naming the field).

@@ -169,6 +169,7 @@ TEST(ModelSelection, SharpLobeGetsAWarpedBasisThatScoresBetterThanTheUnwarped) {
 TEST(ModelSelection, LogLinkIsScoredForTheBestCandidatesOnTheSameFolds) {
   AutoOptions o = SharpLobeOptions();
   o.theta_h_warps = {0.5};
+  o.links = {Link::kIdentity, Link::kLog};  // asked for (not the default)
   o.log_link_candidates = 1;
   const AutoReport r = SelectModel(SharpLobe(), o);
   EXPECT_EQ(r.n_log_link_scored, 1);
@@ -204,6 +205,7 @@ TEST(ModelSelection, LambertianDataKeepsTheUnwarpedBasis) {
   o.families = {hsh::Family::kHalfDiffHsh};
   o.max_coefficients = 45;
   o.prune = false;
+  o.links = {Link::kIdentity, Link::kLog};  // the log link scored too, and still not chosen
   const AutoReport r = SelectModel(Synth("oren-nayar", {{"sigma", 0.0}}, 2000, 1, 0.01), o);
   EXPECT_EQ(r.chosen.order, 0);
   EXPECT_EQ(r.chosen.theta_h_warp, 1.0);

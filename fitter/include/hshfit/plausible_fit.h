@@ -33,6 +33,11 @@ struct PlausibleFit {
   double unconstrained_albedo_max = 0;     // its largest albedo over the incidences
   double objective_increase = 0;   // (J(c) - J(c_u)) / ||W y||^2, all channels
   double ridge = 0;                // added to the normal matrix's diagonal when it was singular
+  // The constraint generation stopped at its round limit: the largest
+  // violation left on the set (relative to the largest value, or to
+  // max_albedo), and a warning in the fit's report.
+  bool converged = true;
+  double unconverged_violation = 0;
   bool active() const { return active_nonnegative + active_albedo > 0; }
 };
 

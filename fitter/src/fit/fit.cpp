@@ -632,6 +632,10 @@ void FinishFitReport(FitReport* report, const FitOptions& options, const Physica
     if (q.ridge > 0)
       rep.warnings.push_back("plausible fit: the normal matrix is singular; a ridge of " + Format(q.ridge) +
                              " decided the undetermined directions");
+    if (!q.converged)
+      rep.warnings.push_back("plausible fit: the constraints did not converge in their round limit; the model is "
+                             "negative or above the albedo bound by up to " + Format(q.unconverged_violation) +
+                             " of its largest value on the constraint set");
   }
   m.strings["regulariser"] = ToString(options.regulariser);
   m.strings["lambda_rule"] = rep.lambda_rule;

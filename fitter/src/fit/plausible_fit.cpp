@@ -376,8 +376,17 @@ PlausibleFit ConstrainToPlausible(const Eigen::MatrixXd& G, const Eigen::VectorX
         if (multipliers[j] > 0 && working[static_cast<size_t>(j)].kind != Kind::kAlbedo)
           active_points.push_back(working[static_cast<size_t>(j)].at);
     }
-    if (round == kMaxRounds)
-      throw hsh::Error("plausible fit: constraints still violated after " + std::to_string(kMaxRounds) + " rounds");
+    if (round == kMaxRounds) {
+      // Not converged (the generation can cycle between dips it removes and
+      // dips it creates): the last solution, with how far it is from
+      // plausible on the set, reported rather than thrown away.
+      const Eigen::VectorXd f = values.Values(c);
+      const Eigen::VectorXd a = albedo * c;
+      double worst = std::max(0.0, -f.minCoeff() / fscale);
+      for (Eigen::Index b = 0; b < a.size(); ++b) worst = std::max(worst, (a[b] - albedo_bound[b]) / max_albedo);
+      rep.unconverged_violation = std::max(rep.unconverged_violation, worst);
+      rep.converged = false;
+    }
     rep.rounds = std::max(rep.rounds, round);
     for (Eigen::Index j = 0; j < multipliers.size(); ++j)
       if (multipliers[j] > 0) (working[j].kind == Kind::kAlbedo ? rep.active_albedo : rep.active_nonnegative) += 1;

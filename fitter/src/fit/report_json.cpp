@@ -66,7 +66,9 @@ nlohmann::json FitReportJson(const FitReport& r) {
                       {"unconstrained_min_value", q.unconstrained_min},
                       {"unconstrained_albedo_max", q.unconstrained_albedo_max},
                       {"objective_increase", q.objective_increase},
-                      {"ridge", q.ridge}};
+                      {"ridge", q.ridge},
+                      {"converged", q.converged},
+                      {"unconverged_violation", q.unconverged_violation}};
   }
   j["warnings"] = r.warnings;
   j["time_s"] = r.time_total_s;

@@ -87,7 +87,7 @@ std::string FitReport::FullReport() const {
       << plausible.max_albedo << " at " << plausible.n_incidences << " incidences; ";
     if (plausible.active())
       h << plausible.active_nonnegative << " f >= 0 and " << plausible.active_albedo
-        << " albedo constraints active (unconstrained: min f " << plausible.unconstrained_min << ", albedo max "
+        << " albedo constraints active (unconstrained: min of the fitted quantity " << plausible.unconstrained_min << ", albedo max "
         << plausible.unconstrained_albedo_max << "), training objective +" << 100 * plausible.objective_increase
         << " % of ||y||^2\n";
     else

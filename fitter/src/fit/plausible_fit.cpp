@@ -40,10 +40,15 @@ constexpr Eigen::Index kBlockRows = 8192;
 // design held, or built a block at a time.
 class PairValues {
  public:
-  // The design is held when `hold` and at most kMaxHeldPairDesign doubles.
+  // The design is held when `hold` and at most kMaxHeldPairDesign doubles;
+  // norms() only when `hold`.
   PairValues(const DesignRows& design, const hsh::DirectionPairs& pairs, int K, bool hold)
       : design_(design), pairs_(pairs) {
     if (hold && double(pairs.size()) * K <= kMaxHeldPairDesign) held_ = design(pairs);
+    // Row norms normalise the constraints taken from this set; the
+    // verification set (hold = false) adds its points as rows of their own,
+    // so it skips this pass over its 200k rows.
+    if (!hold) return;
     norms_.resize(pairs.size());
     ForBlocks([&](Eigen::Index b, const Eigen::MatrixXd& D) { norms_.segment(b, D.rows()) = D.rowwise().norm(); });
   }

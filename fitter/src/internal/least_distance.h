@@ -12,6 +12,15 @@
 // w_j <= tol (the KKT conditions to rounding) or after max_iterations
 // subproblem solves (converged = false).
 //
+// Warm start: `start` (optional) names variables to begin passive with (a
+// previous solution's active set, when the problem changed a little). The
+// least-squares solution on them is computed, and those it makes
+// non-positive leave until the rest is positive: a feasible u that solves
+// its own passive subproblem, the state Algorithm 23.10 keeps between
+// outer iterations, so the algorithm goes on from there to the same
+// optimum (the problem is convex), in as many iterations as the passive set
+// changes instead of as many as it has members.
+//
 // LeastDistance: min ||z||_2 subject to E z >= f (Algorithm LDP, ch. 23,
 // 23.27): with u the NNLS solution of [E^T; f^T] u = e_{n+1} and residual
 // r = [E^T; f^T] u - e_{n+1}, z = -r_{1..n} / r_{n+1}; ||r|| = 0 means the
@@ -20,6 +29,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 namespace hshfit::internal {
 
@@ -29,7 +39,8 @@ struct NnlsResult {
   bool converged = true;
 };
 
-NnlsResult Nnls(const Eigen::MatrixXd& M, const Eigen::VectorXd& e, int max_iterations = -1);
+NnlsResult Nnls(const Eigen::MatrixXd& M, const Eigen::VectorXd& e, int max_iterations = -1,
+               const std::vector<Eigen::Index>& start = {});
 
 struct LeastDistanceResult {
   Eigen::VectorXd z;
@@ -38,6 +49,8 @@ struct LeastDistanceResult {
   bool converged = true;
 };
 
-LeastDistanceResult LeastDistance(const Eigen::MatrixXd& E, const Eigen::VectorXd& f);
+// `start`: constraints to begin active with (Nnls's warm start).
+LeastDistanceResult LeastDistance(const Eigen::MatrixXd& E, const Eigen::VectorXd& f,
+                                  const std::vector<Eigen::Index>& start = {});
 
 }  // namespace hshfit::internal

@@ -1,5 +1,7 @@
 #include "internal/least_distance.h"
 
+#include <Eigen/Householder>
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -44,6 +46,26 @@ class PassiveQr {
     R_.col(k_).head(k_ + 1) = w.head(k_ + 1);
     ++k_;
   }
+  // Replaces the factor by the QR of `columns` (the first passive ones), by
+  // one blocked Householder QR: a warm start's many columns at the cost of
+  // a few updates each.
+  void Reset(const Eigen::MatrixXd& columns, const Eigen::VectorXd& e) {
+    const Eigen::Index k = columns.cols();
+    HSH_CHECK(k <= Q_.rows(), "nnls: more passive columns than rows");
+    if (k == 0) {
+      Q_.setIdentity();
+      qe_ = e;
+      k_ = 0;
+      return;
+    }
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(columns);
+    Q_ = qr.householderQ();
+    if (R_.cols() < k) R_.resize(Eigen::NoChange, k);
+    R_.leftCols(k).setZero();
+    R_.topLeftCorner(k, k) = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
+    qe_ = Q_.transpose() * e;
+    k_ = k;
+  }
   // Drops passive column i (0-based position).
   void Remove(Eigen::Index i) {
     for (Eigen::Index c = i; c + 1 < k_; ++c) R_.col(c).head(c + 2) = R_.col(c + 1).head(c + 2);
@@ -87,7 +109,8 @@ class PassiveQr {
 
 }  // namespace
 
-NnlsResult Nnls(const Eigen::MatrixXd& M, const Eigen::VectorXd& e, int max_iterations) {
+NnlsResult Nnls(const Eigen::MatrixXd& M, const Eigen::VectorXd& e, int max_iterations,
+               const std::vector<Eigen::Index>& start) {
   HSH_CHECK(M.rows() == e.size(), "nnls: M and e differ in rows");
   const Eigen::Index n = M.cols();
   if (max_iterations < 0) max_iterations = static_cast<int>(3 * n + 30);
@@ -110,6 +133,55 @@ NnlsResult Nnls(const Eigen::MatrixXd& M, const Eigen::VectorXd& e, int max_iter
   PassiveQr qr(M.rows(), e);
   std::vector<Eigen::Index> p_cols;  // passive variables, in the factor's column order
   Eigen::VectorXd residual = e;
+  if (!start.empty()) {
+    // Warm start: the passive subproblem on `start` (columns dependent on
+    // those before them to rounding refused, as when entering), then the
+    // variables it makes non-positive leave, all at once, until the rest
+    // is positive.
+    std::vector<Eigen::Index> first;
+    for (const Eigen::Index j : start) {
+      HSH_CHECK(j >= 0 && j < n, "nnls: a warm-start variable is out of range");
+      if (!passive[j] && static_cast<Eigen::Index>(first.size()) < qr.capacity()) {
+        passive[j] = 1;
+        first.push_back(j);
+      }
+    }
+    // One blocked QR of them all; if that finds a column dependent on
+    // the others (to rounding), they join one at a time instead, each
+    // refused as when entering.
+    qr.Reset(M(Eigen::all, first), e);
+    if (qr.SmallestPivotRatio() >= 1e3 * eps) {
+      p_cols = first;
+    } else {
+      qr.Reset(Eigen::MatrixXd(M.rows(), 0), e);
+      for (const Eigen::Index j : first) {
+        qr.Add(M.col(j));
+        if (qr.SmallestPivotRatio() < 1e3 * eps) {
+          qr.Remove(qr.size() - 1);
+          passive[j] = 0;
+          continue;
+        }
+        p_cols.push_back(j);
+      }
+    }
+    while (!p_cols.empty()) {
+      ++r.iterations;
+      const Eigen::VectorXd s = qr.Solve();
+      bool all_positive = true;
+      for (size_t k = p_cols.size(); k-- > 0;)
+        if (!(s[static_cast<Eigen::Index>(k)] > 0)) {
+          all_positive = false;
+          passive[p_cols[k]] = 0;
+          qr.Remove(static_cast<Eigen::Index>(k));
+          p_cols.erase(p_cols.begin() + static_cast<std::ptrdiff_t>(k));
+        }
+      if (all_positive) {
+        for (size_t k = 0; k < p_cols.size(); ++k) r.u[p_cols[k]] = s[static_cast<Eigen::Index>(k)];
+        break;
+      }
+    }
+    residual = e - M(Eigen::all, p_cols) * r.u(p_cols);
+  }
   Eigen::VectorXd w = M.transpose() * residual;
   while (true) {
     // Most positive dual among the active variables.
@@ -180,13 +252,14 @@ NnlsResult Nnls(const Eigen::MatrixXd& M, const Eigen::VectorXd& e, int max_iter
     }
     if (refused[t]) continue;
     std::fill(refused.begin(), refused.end(), 0);
-    residual = e - M * r.u;
+    residual = e - M(Eigen::all, p_cols) * r.u(p_cols);  // u vanishes off the passive set
     w = M.transpose() * residual;
   }
   return r;
 }
 
-LeastDistanceResult LeastDistance(const Eigen::MatrixXd& E, const Eigen::VectorXd& f) {
+LeastDistanceResult LeastDistance(const Eigen::MatrixXd& E, const Eigen::VectorXd& f,
+                                  const std::vector<Eigen::Index>& start) {
   HSH_CHECK(E.rows() == f.size(), "least distance: E and f differ in rows");
   const Eigen::Index m = E.rows(), n = E.cols();
   LeastDistanceResult out;
@@ -198,7 +271,7 @@ LeastDistanceResult LeastDistance(const Eigen::MatrixXd& E, const Eigen::VectorX
   M.row(n) = f.transpose();
   Eigen::VectorXd e = Eigen::VectorXd::Zero(n + 1);
   e[n] = 1.0;
-  const NnlsResult nn = Nnls(M, e);
+  const NnlsResult nn = Nnls(M, e, -1, start);
   out.converged = nn.converged;
   const Eigen::VectorXd r = M * nn.u - e;
   // ||r|| = 0 (to rounding: r_{n+1} = -1 + f^T u, so 1 + r_{n+1} = f^T u

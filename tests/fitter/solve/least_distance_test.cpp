@@ -62,6 +62,44 @@ TEST(LeastDistance, RandomProblemsMeetTheKktConditions) {
   }
 }
 
+// A warm start from the solution's own passive set ends after the one
+// subproblem that confirms it; from any other set (all variables, a wrong
+// guess) it reaches the same optimum, as the cold start does.
+TEST(Nnls, WarmStartsReachTheColdOptimum) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g;
+  for (int trial = 0; trial < 10; ++trial) {
+    const int rows = 30, n = 12 + trial;
+    Eigen::MatrixXd M(rows, n);
+    Eigen::VectorXd e(rows);
+    for (int i = 0; i < rows; ++i) {
+      for (int j = 0; j < n; ++j) M(i, j) = g(rng);
+      e[i] = g(rng);
+    }
+    const NnlsResult cold = Nnls(M, e);
+    ASSERT_TRUE(cold.converged);
+    std::vector<Eigen::Index> passive, everything, wrong;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      (cold.u[j] > 0 ? passive : wrong).push_back(j);
+      everything.push_back(j);
+    }
+    ASSERT_FALSE(passive.empty());
+    ASSERT_FALSE(wrong.empty());
+    // Unit-scale, well-conditioned problems: the optimum is unique and each
+    // path reaches it to ~1e-14; 1e-11 leaves room for the different
+    // sequences of updates, far below a wrong active set's O(0.1).
+    const NnlsResult own = Nnls(M, e, -1, passive);
+    EXPECT_EQ(own.iterations, 1) << "trial " << trial;
+    EXPECT_LT((own.u - cold.u).norm(), 1e-11) << "trial " << trial;
+    for (const auto& start : {everything, wrong}) {
+      const NnlsResult w = Nnls(M, e, -1, start);
+      ASSERT_TRUE(w.converged);
+      EXPECT_LT((w.u - cold.u).norm(), 1e-11) << "trial " << trial;
+      EXPECT_GE(w.u.minCoeff(), 0.0);
+    }
+  }
+}
+
 TEST(LeastDistance, RepeatedAndNearlyParallelConstraintsAreHandled) {
   // The plausible fit adds neighbouring grid points: nearly parallel rows.
   const int n = 4;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "internal/enum_names.h"
@@ -170,6 +171,9 @@ struct SampleHooks {
   // when the default solver finds the normal equations unsafe).
   std::function<FitSums()> stream_qr;
   std::function<CvCurve(const Eigen::VectorXd& R, const std::vector<double>& abs_grid, int* n_folds)> cross_validate;
+  // The constrained solve (options.plausible) of this basis, kept for the
+  // validation's folds; null: Solve makes its own.
+  internal::PlausibleSolver* plausible = nullptr;
 };
 
 // --- The stages of a solve, in the order Solve runs them ---
@@ -503,8 +507,10 @@ FitReport Solve(const FitSums& sums, const FitOptions& options, const std::vecto
   if (options.plausible) {
     progress("plausible constraints", 0.0);
     const auto tp = Clock::now();
-    rep.plausible = internal::ConstrainToPlausible(ne.G, penalty, *basis, options.target, options.max_albedo,
-                                                   ne.yy.sum(), &sol.coefficients);
+    std::unique_ptr<internal::PlausibleSolver> own;
+    internal::PlausibleSolver* solver = hooks.plausible;
+    if (!solver) solver = (own = std::make_unique<internal::PlausibleSolver>(*basis, options.target, options.max_albedo)).get();
+    rep.plausible = solver->Constrain(ne.G, penalty, ne.yy.sum(), &sol.coefficients);
     rep.time_solve_s += Seconds(tp);
     progress("plausible constraints", 1.0);
   }
@@ -715,7 +721,8 @@ DesignAndSums BuildDesignOrSums(const FitProblem& p, const hsh::Basis& basis, So
 // Held-out errors at the chosen lambda: every sample predicted by the fit
 // without its fold (the options' validation folds, else the problem's), in
 // BRDF units; recorded in the report and the model's attributes.
-void ValidateHeldOut(const FitProblem& p, const hsh::Basis& basis, FitReport* rep) {
+void ValidateHeldOut(const FitProblem& p, const hsh::Basis& basis, internal::PlausibleSolver* plausible,
+                     FitReport* rep) {
   const FitOptions& options = p.options;
   std::vector<int> fold = options.validation_fold.empty() ? p.fold : options.validation_fold;
   int n_folds = p.n_folds;
@@ -726,11 +733,12 @@ void ValidateHeldOut(const FitProblem& p, const hsh::Basis& basis, FitReport* re
     n_folds = *std::max_element(fold.begin(), fold.end()) + 1;
   }
   const Eigen::VectorXd R = PenaltyWeights(basis.index(), options.regulariser);
-  // A plausible fit is validated as it was fitted: each fold's fit constrained.
+  // A plausible fit is validated as it was fitted: each fold's fit
+  // constrained, by the final fit's solver (warm-started from its solution).
   FoldCoefficientAdjust constrain;
-  if (options.plausible)
+  if (plausible)
     constrain = [&](const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty, Eigen::MatrixXd* c) {
-      internal::ConstrainToPlausible(G, penalty, basis, options.target, options.max_albedo, 1.0, c);
+      plausible->Constrain(G, penalty, 1.0, c);
     };
   Eigen::MatrixXd held = CrossValidatedPredictions(basis, p.data.x, p.Y, p.w, fold, n_folds, R,
                                                    rep->lambda * double(p.data.size()), constrain);
@@ -779,6 +787,10 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
   progress("building design", 1.0);
 
   SampleHooks hooks;
+  std::unique_ptr<internal::PlausibleSolver> plausible;
+  if (options.plausible)
+    hooks.plausible =
+        (plausible = std::make_unique<internal::PlausibleSolver>(*basis, options.target, options.max_albedo)).get();
   hooks.dense_solve = [&](const Eigen::VectorXd& penalty, const SolverOptions& so) {
     return SolveLeastSquares(design.A, problem.Yw, penalty, so);
   };
@@ -804,7 +816,7 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
 
   if (options.validate) {
     progress("validating", 0.0);
-    ValidateHeldOut(problem, *basis, &rep);
+    ValidateHeldOut(problem, *basis, plausible.get(), &rep);
     progress("validating", 1.0);
   }
   PhysicalCheck physics;

@@ -30,9 +30,10 @@ constexpr double kDipViolation = 1e-6;
 // worst ones cluster, so adding all of them would grow the LDP for little).
 constexpr int kAddPerRound = 2000;
 constexpr int kMaxRounds = 100;
-// The pair design (pairs x K doubles) is held when at most this large (160 MB);
+// The pair design (pairs x K doubles) is held when at most this large (256 MB:
+// 58 301 isotropic pairs x 504 coefficients, halfdiff-hsh 11, fit);
 // otherwise it is re-evaluated in blocks at every round.
-constexpr double kMaxHeldPairDesign = 2e7;
+constexpr double kMaxHeldPairDesign = 3.2e7;
 constexpr Eigen::Index kBlockRows = 8192;
 
 // The model's values g = D c at the pairs in the target's units (f, or
@@ -176,52 +177,94 @@ constexpr Eigen::Index kLowestStarts = 256;
 
 }  // namespace
 
-PlausibleFit ConstrainToPlausible(const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty, const hsh::Basis& basis,
-                                  Target target, double max_albedo, double yy, Eigen::MatrixXd* coefficients) {
-  const Eigen::Index K = G.rows();
-  HSH_CHECK(G.cols() == K && penalty.size() == K && coefficients->rows() == K && basis.size() == K,
-            "plausible fit: sizes of the normal matrix, penalty, basis and coefficients differ");
+// What a solve keeps of the basis and target: the sets, their design (held
+// or in blocks) and the albedo rows; and, per channel, the active
+// constraints of the last solve.
+struct PlausibleSolver::Sets {
+  Sets(const hsh::Basis& b, Target t, double max_albedo)
+      : basis(b),
+        target(t),
+        iso(hsh::IsIsotropic(b.family())),
+        design([this](const hsh::DirectionPairs& x) { return BuildDesignMatrix(basis, x); }),
+        pairs(PlausibilityPairs(iso, kConstraintTopDeg)),
+        incidences(AlbedoIncidences(iso)),
+        values(design, pairs, static_cast<int>(b.size()), true),
+        vpairs(VerificationPairs(iso)),
+        verify(design, vpairs, static_cast<int>(b.size()), false) {  // evaluated in blocks
+    // Albedo rows r_b and bounds: a(u_i) <= max_albedo. For the cos-cos
+    // target the row is cos theta_i a(u_i) = sum_q w_q g(u_i, u_q) with bound
+    // cos theta_i max_albedo, which stays finite up to theta_i = 90 degrees:
+    // the incidences then go on to 89.95 degrees (a cos-cos model whose g does
+    // not vanish at the horizon has a(u_i) ~ 1 / cos theta_i; the bound there,
+    // int g d omega_o <= 8.7e-4 max_albedo with g >= 0, removes that; not at
+    // 90 itself, where the bound 0 with g >= 0 makes every constraint on the
+    // horizon active at once, a degenerate LDP).
+    albedo_at = incidences;
+    if (target == Target::kBrdfCosCos) {
+      const int n_az = iso ? 1 : 12;
+      for (double d : {89.5, 89.8, 89.95})
+        for (int a = 0; a < n_az; ++a) albedo_at.push_back({d * hsh::kDegree, 2 * hsh::kPi * a / n_az});
+      const DesignRows over_cos_o = [&](const hsh::DirectionPairs& x) {
+        return Eigen::MatrixXd(x.theta_o.array().cos().inverse().matrix().asDiagonal() * design(x));
+      };
+      albedo = AlbedoOperator(over_cos_o, Target::kBrdf, albedo_at);  // sum_q w_q cos_q (g / cos_q)
+      albedo_bound.resize(static_cast<Eigen::Index>(albedo_at.size()));
+      for (size_t b = 0; b < albedo_at.size(); ++b)
+        albedo_bound[static_cast<Eigen::Index>(b)] = max_albedo * std::max(0.0, std::cos(albedo_at[b].theta));
+    } else {
+      albedo = AlbedoOperator(design, target, albedo_at);
+      albedo_bound = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(albedo_at.size()), max_albedo);
+    }
+    albedo_norms = albedo.rowwise().norm();
+  }
+  const hsh::Basis& basis;
+  const Target target;
+  const bool iso;
+  const DesignRows design;
+  const hsh::DirectionPairs pairs;
+  const std::vector<hsh::Direction> incidences;
+  const PairValues values;
+  const hsh::DirectionPairs vpairs;
+  const PairValues verify;
+  std::vector<hsh::Direction> albedo_at;
+  Eigen::MatrixXd albedo;
+  Eigen::VectorXd albedo_bound, albedo_norms;
+  std::vector<std::vector<Violation>> last_active;  // per channel
+};
+
+PlausibleSolver::PlausibleSolver(const hsh::Basis& basis, Target target, double max_albedo)
+    : max_albedo_(max_albedo) {
   HSH_CHECK(max_albedo > 0, "plausible fit: max_albedo must be positive");
+  sets_ = std::make_unique<Sets>(basis, target, max_albedo);
+}
+
+PlausibleSolver::~PlausibleSolver() = default;
+
+PlausibleFit PlausibleSolver::Constrain(const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty, double yy,
+                                        Eigen::MatrixXd* coefficients) {
+  Sets& S = *sets_;
+  const Eigen::Index K = G.rows();
+  HSH_CHECK(G.cols() == K && penalty.size() == K && coefficients->rows() == K && S.basis.size() == K,
+            "plausible fit: sizes of the normal matrix, penalty, basis and coefficients differ");
+  const double max_albedo = max_albedo_;
   PlausibleFit rep;
   rep.applied = true;
   rep.max_albedo = max_albedo;
-  const bool iso = hsh::IsIsotropic(basis.family());
-  const DesignRows design = [&](const hsh::DirectionPairs& x) { return BuildDesignMatrix(basis, x); };
-  const hsh::DirectionPairs pairs = PlausibilityPairs(iso, kConstraintTopDeg);
-  const std::vector<hsh::Direction> incidences = AlbedoIncidences(iso);
+  const bool iso = S.iso;
+  const DesignRows& design = S.design;
+  const hsh::DirectionPairs& pairs = S.pairs;
+  const std::vector<hsh::Direction>& incidences = S.incidences;
   rep.n_pairs = static_cast<int>(pairs.size());
   rep.n_incidences = static_cast<int>(incidences.size());
-  const PairValues values(design, pairs, static_cast<int>(K), true);
-  const hsh::DirectionPairs vpairs = VerificationPairs(iso);
-  const PairValues verify(design, vpairs, static_cast<int>(K), false);  // evaluated in blocks
-
-  // Albedo rows r_b and bounds: a(u_i) <= max_albedo. For the cos-cos
-  // target the row is cos theta_i a(u_i) = sum_q w_q g(u_i, u_q) with bound
-  // cos theta_i max_albedo, which stays finite up to theta_i = 90 degrees:
-  // the incidences then go on to 89.95 degrees (a cos-cos model whose g does
-  // not vanish at the horizon has a(u_i) ~ 1 / cos theta_i; the bound there,
-  // int g d omega_o <= 8.7e-4 max_albedo with g >= 0, removes that; not at
-  // 90 itself, where the bound 0 with g >= 0 makes every constraint on the
-  // horizon active at once, a degenerate LDP).
-  std::vector<hsh::Direction> albedo_at = incidences;
-  Eigen::MatrixXd albedo;
-  Eigen::VectorXd albedo_bound;
-  if (target == Target::kBrdfCosCos) {
-    const int n_az = iso ? 1 : 12;
-    for (double d : {89.5, 89.8, 89.95})
-      for (int a = 0; a < n_az; ++a) albedo_at.push_back({d * hsh::kDegree, 2 * hsh::kPi * a / n_az});
-    const DesignRows over_cos_o = [&](const hsh::DirectionPairs& x) {
-      return Eigen::MatrixXd(x.theta_o.array().cos().inverse().matrix().asDiagonal() * design(x));
-    };
-    albedo = AlbedoOperator(over_cos_o, Target::kBrdf, albedo_at);  // sum_q w_q cos_q (g / cos_q)
-    albedo_bound.resize(static_cast<Eigen::Index>(albedo_at.size()));
-    for (size_t b = 0; b < albedo_at.size(); ++b)
-      albedo_bound[static_cast<Eigen::Index>(b)] = max_albedo * std::max(0.0, std::cos(albedo_at[b].theta));
-  } else {
-    albedo = AlbedoOperator(design, target, albedo_at);
-    albedo_bound = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(albedo_at.size()), max_albedo);
-  }
-  const Eigen::VectorXd albedo_norms = albedo.rowwise().norm();
+  const PairValues& values = S.values;
+  const hsh::DirectionPairs& vpairs = S.vpairs;
+  const PairValues& verify = S.verify;
+  const Target target = S.target;
+  const std::vector<hsh::Direction>& albedo_at = S.albedo_at;
+  const Eigen::MatrixXd& albedo = S.albedo;
+  const Eigen::VectorXd& albedo_bound = S.albedo_bound;
+  const Eigen::VectorXd& albedo_norms = S.albedo_norms;
+  if (S.last_active.size() != static_cast<size_t>(coefficients->cols())) S.last_active.assign(coefficients->cols(), {});
 
   // R^T R = N = G + D: N = L L^T, R = L^T. A singular N (no penalty, a
   // rank-deficient design) gets a ridge of 1e-12 of its largest diagonal:
@@ -264,10 +307,21 @@ PlausibleFit ConstrainToPlausible(const Eigen::MatrixXd& G, const Eigen::VectorX
     Eigen::VectorXd multipliers;
     int round = 0;
     std::vector<PairPoint> active_points;  // of the last solution
+    const size_t n_carried = std::min<size_t>(S.last_active[ch].size(), kAddPerRound);
     for (; round < kMaxRounds; ++round) {
       const Eigen::VectorXd f = round == 0 ? Eigen::VectorXd(f0.col(ch)) : Eigen::VectorXd(values.Values(c));
       const Eigen::VectorXd a = albedo * c;
-      std::vector<Violation> v;
+      // Round 0 starts from the last solve's active constraints (a fold of
+      // the same fit, another lambda: the active set changes little), so
+      // that the rounds only find what changed. They are constraints of the
+      // problem, active or not, so the optimum is the same.
+      std::vector<Violation> v = round == 0 ? S.last_active[ch] : std::vector<Violation>{};
+      for (Violation& x : v) {
+        x.idle = 0;
+        x.amount = std::numeric_limits<double>::infinity();  // before any found now (kAddPerRound)
+        if (x.kind == Kind::kPair) in_pairs[x.index] = 1;
+        if (x.kind == Kind::kAlbedo) in_albedo[x.index] = 1;
+      }
       for (Eigen::Index k = 0; k < f.size(); ++k)
         if (f[k] < -kViolation * fscale && !in_pairs[k] && values.norms()[k] > 0)
           v.push_back({-f[k] / values.norms()[k], k, Kind::kPair, {},
@@ -275,9 +329,11 @@ PlausibleFit ConstrainToPlausible(const Eigen::MatrixXd& G, const Eigen::VectorX
       for (Eigen::Index b = 0; b < a.size(); ++b)
         if (a[b] > albedo_bound[b] + kViolation * max_albedo && !in_albedo[b] && albedo_norms[b] > 0)
           v.push_back({(a[b] - albedo_bound[b]) / albedo_norms[b], b, Kind::kAlbedo, {}, {}});
-      if (v.empty()) {
-        // The set is satisfied: look for dips between its nodes, near the
-        // active constraints and the lowest pairs.
+      {
+        // Dips between the set's nodes, near the active constraints and the
+        // lowest pairs: every round, not only once the set is satisfied (a
+        // round that adds both needs no round of its own for the dips; 51
+        // rounds became 13 on a sharp lobe's halfdiff-hsh 10).
         std::vector<PairPoint> starts = active_points;
         std::vector<Eigen::Index> order(static_cast<size_t>(f.size()));
         std::iota(order.begin(), order.end(), 0);
@@ -345,7 +401,15 @@ PlausibleFit ConstrainToPlausible(const Eigen::MatrixXd& G, const Eigen::VectorX
         fv[col] = h - n.dot(c0);
         working.push_back(std::move(x));
       }
-      const LeastDistanceResult ldp = LeastDistance(Et.transpose(), fv);
+      // Warm start from the last solution's active constraints (the
+      // working set keeps them first, in order; in round 0, the last
+      // solve's, which sort first).
+      std::vector<Eigen::Index> start;
+      for (Eigen::Index j = 0; j < multipliers.size(); ++j)
+        if (multipliers[j] > 0) start.push_back(j);
+      if (round == 0)
+        for (size_t j = 0; j < n_carried; ++j) start.push_back(static_cast<Eigen::Index>(j));
+      const LeastDistanceResult ldp = LeastDistance(Et.transpose(), fv, start);
       if (!ldp.feasible || !ldp.converged)
         throw hsh::Error(std::string("plausible fit: the constrained least-squares problem ") +
                          (ldp.feasible ? "did not converge" : "found its constraints incompatible (rounding)") + " (" +
@@ -393,6 +457,9 @@ PlausibleFit ConstrainToPlausible(const Eigen::MatrixXd& G, const Eigen::VectorX
       rep.converged = false;
     }
     rep.rounds = std::max(rep.rounds, round);
+    S.last_active[ch].clear();
+    for (Eigen::Index j = 0; j < multipliers.size(); ++j)
+      if (multipliers[j] > 0) S.last_active[ch].push_back(working[static_cast<size_t>(j)]);
     for (Eigen::Index j = 0; j < multipliers.size(); ++j)
       if (multipliers[j] > 0) (working[j].kind == Kind::kAlbedo ? rep.active_albedo : rep.active_nonnegative) += 1;
     const Eigen::VectorXd dz = L.transpose() * (c - c0);
@@ -401,6 +468,11 @@ PlausibleFit ConstrainToPlausible(const Eigen::MatrixXd& G, const Eigen::VectorX
   }
   rep.objective_increase = increase / std::max(yy, std::numeric_limits<double>::min());
   return rep;
+}
+
+PlausibleFit ConstrainToPlausible(const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty, const hsh::Basis& basis,
+                                  Target target, double max_albedo, double yy, Eigen::MatrixXd* coefficients) {
+  return PlausibleSolver(basis, target, max_albedo).Constrain(G, penalty, yy, coefficients);
 }
 
 }  // namespace hshfit::internal

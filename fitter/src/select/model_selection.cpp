@@ -449,10 +449,9 @@ internal::CvScore PlausibleScore(const Measurements& data, const internal::Score
   const auto full = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp);
   const internal::CvProblem cv(data, *full, c.target, setup, use_sigma);
   const auto used = MakeSubsetBasis(c.family, c.order, keep, c.theta_h_warp);
+  internal::PlausibleSolver solver(*used, c.target, max_albedo);  // one for the folds, each warm-starting the next
   const FoldCoefficientAdjust constrain = [&](const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty,
-                                              Eigen::MatrixXd* coef) {
-    internal::ConstrainToPlausible(G, penalty, *used, c.target, max_albedo, 1.0, coef);
-  };
+                                              Eigen::MatrixXd* coef) { solver.Constrain(G, penalty, 1.0, coef); };
   return internal::ScoreOf(setup, data.n_channels(), cv.FoldErrors(cv.ColumnsOf(keep), c.lambda, constrain));
 }
 

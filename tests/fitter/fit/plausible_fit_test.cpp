@@ -4,6 +4,7 @@
 // data (which must violate, or the test could not fail).
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <random>
 
 #include "fit_test_util.h"
@@ -11,7 +12,9 @@
 #include "hsh/quadrature.h"
 #include "hshfit/analytic_brdf.h"
 #include "hshfit/fit.h"
+#include "hshfit/design_matrix.h"
 #include "hshfit/model_evaluation.h"
+#include "internal/plausible_fit.h"
 
 namespace hshfit {
 namespace {
@@ -135,6 +138,51 @@ TEST(PlausibleFit, InactiveConstraintsLeaveTheFitUnchanged) {
   EXPECT_EQ(plausible.plausible.rounds, 0);
   // Not one constraint added: the coefficients are the solver's, bit for bit.
   EXPECT_EQ((plausible.model.coefficients - free.model.coefficients).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// PlausibleSolver keeps the sets and each solve's active constraints for the
+// next (the folds of a cross-validation): the same problem again is solved
+// in one round, to the cold solution; a fold's problem in no more rounds
+// than cold, to the cold fold's quality.
+TEST(PlausibleSolver, WarmStartsReachTheColdSolutionsInFewerRounds) {
+  const Measurements data = CookTorrance(0.458, 0.125, 4000, 5);
+  const auto basis = hsh::MakeBasis(hsh::Family::kHalfDiffHsh, 6, hsh::Part::kReciprocal, 0.5);
+  auto normal = [&](Eigen::Index n) {  // of the first n samples
+    hsh::DirectionPairs x(n);
+    for (Eigen::Index s = 0; s < n; ++s) x.set(s, data.x.in(s), data.x.out(s));
+    return AccumulateNormalEquations(*basis, x, data.value.topRows(n), Eigen::VectorXd::Ones(n));
+  };
+  const Eigen::VectorXd penalty = Eigen::VectorXd::Constant(basis->size(), 1e-6);
+  auto unconstrained = [&](const NormalEquations& ne) {
+    Eigen::MatrixXd N = ne.G;
+    N.diagonal() += penalty;
+    return Eigen::MatrixXd(N.llt().solve(ne.B));
+  };
+  const NormalEquations all = normal(4000), fold = normal(3200);
+  internal::PlausibleSolver solver(*basis, Target::kBrdf, 1.0);
+  Eigen::MatrixXd cold = unconstrained(all), warm = cold;
+  const PlausibleFit rc = solver.Constrain(all.G, penalty, all.yy.sum(), &cold);
+  ASSERT_TRUE(rc.converged);
+  ASSERT_GT(rc.rounds, 2);  // the cold solve needs rounds (else this test could not fail)
+  const PlausibleFit rw = solver.Constrain(all.G, penalty, all.yy.sum(), &warm);
+  // Round 0 solves with the last active set, round 1 finds nothing to add.
+  EXPECT_EQ(rw.rounds, 1);
+  EXPECT_EQ(rw.active_nonnegative, rc.active_nonnegative);
+  // The same active constraints give the same least-distance problem: the
+  // solutions differ by its rounding, amplified by the normal matrix's
+  // conditioning (~1e6 here): 1e-8 of the coefficients' size.
+  EXPECT_LT((warm - cold).norm(), 1e-8 * cold.norm());
+
+  Eigen::MatrixXd fold_warm = unconstrained(fold), fold_cold = fold_warm;
+  const PlausibleFit fw = solver.Constrain(fold.G, penalty, fold.yy.sum(), &fold_warm);
+  internal::PlausibleSolver fresh(*basis, Target::kBrdf, 1.0);
+  const PlausibleFit fc = fresh.Constrain(fold.G, penalty, fold.yy.sum(), &fold_cold);
+  ASSERT_TRUE(fw.converged && fc.converged);
+  EXPECT_LE(fw.rounds, fc.rounds);
+  // Both are the fold's constrained minimum, each to the generation's
+  // tolerances (violations of 1e-7, dips of 1e-6 of max f): their
+  // objectives agree to 1 % of the increase the constraints cost.
+  EXPECT_NEAR(fw.objective_increase, fc.objective_increase, 1e-2 * fc.objective_increase);
 }
 
 TEST(PlausibleFit, TheLogLinkIsRefusedWithAReason) {

@@ -4,9 +4,9 @@
 //   J(c) = ||W (A c - y)||^2 + c^T D c        (D = diag(penalty))
 // subject to
 //   f(u_i, u_o) = B(u_i, u_o) c >= 0  at every pair of a dense set
-//     (PlausibilityPairs: ~34k isotropic / ~56k anisotropic pairs, theta up
-//     to the horizon, grazing included; as f cos theta_i cos theta_o >= 0
-//     for the brdf_cos_cos target),
+//     (PlausibilityPairs: 58 301 pairs for the isotropic families, more for
+//     the anisotropic ones, theta up to the horizon, grazing included; as
+//     f cos theta_i cos theta_o >= 0 for the brdf_cos_cos target),
 //   a(u_i) = int f cos theta_o d omega_o <= max_albedo  at every incidence
 //     of AlbedoIncidences (theta_i up to 89 degrees; Gauss-Legendre 32 x 64).
 // Both are linear in c, so this is a convex QP; the model stays in the
@@ -14,9 +14,11 @@
 // generation: the least-distance problem
 //   min ||R (c - c_u)||  subject to the violated constraints found so far
 // (R^T R = A^T W^2 A + D, c_u the unconstrained solution; Lawson & Hanson's
-// LDP via NNLS) is re-solved after adding the most violated constraints of
-// the whole set, until none is violated (by more than 1e-7 of the model's
-// largest value over the set, or of max_albedo).
+// LDP via NNLS, warm-started from the last solution's active set) is
+// re-solved after adding the most violated constraints of the whole set and
+// the dips found between its nodes, until none is violated (by more than
+// 1e-7 of the model's largest value over the set, or of max_albedo; dips
+// and a 200k-pair verification set by more than 1e-6).
 #pragma once
 
 namespace hshfit {

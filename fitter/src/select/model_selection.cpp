@@ -444,15 +444,13 @@ Stability CheckStability(const Measurements& data, const internal::ScoreSetup& s
 
 // The CV score (selection folds) of candidate c's functions `keep` fitted
 // under the plausibility constraints in every fold, as the final fit is.
-internal::CvScore PlausibleScore(const Measurements& data, const internal::ScoreSetup& setup, const Candidate& c,
-                                 const std::vector<hsh::BasisIndex>& keep, bool use_sigma, double max_albedo) {
-  const auto full = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp);
-  const internal::CvProblem cv(data, *full, c.target, setup, use_sigma);
+internal::CvScore PlausibleScore(const internal::CvProblem& cv, const internal::ScoreSetup& setup, const Candidate& c,
+                                 const std::vector<hsh::BasisIndex>& keep, int n_channels, double max_albedo) {
   const auto used = MakeSubsetBasis(c.family, c.order, keep, c.theta_h_warp);
   internal::PlausibleSolver solver(*used, c.target, max_albedo);  // one for the folds, each warm-starting the next
   const FoldCoefficientAdjust constrain = [&](const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty,
                                               Eigen::MatrixXd* coef) { solver.Constrain(G, penalty, 1.0, coef); };
-  return internal::ScoreOf(setup, data.n_channels(), cv.FoldErrors(cv.ColumnsOf(keep), c.lambda, constrain));
+  return internal::ScoreOf(setup, n_channels, cv.FoldErrors(cv.ColumnsOf(keep), c.lambda, constrain));
 }
 
 // Undoes a pruning: every function of c.
@@ -484,10 +482,10 @@ void PruneChoice(const Measurements& data, const internal::ScoreSetup& setup, co
     Pruning& p = rep->pruning;
     if (p.n_after == p.n_before) return;
     if (rep->plausible) {
-      const internal::CvScore all =
-          PlausibleScore(data, setup, c, hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp)->index(),
-                         options.use_sigma, rep->max_albedo);
-      const internal::CvScore pruned = PlausibleScore(data, setup, c, p.kept, options.use_sigma, rep->max_albedo);
+      const auto full = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp);
+      const internal::CvProblem cv(data, *full, c.target, setup, options.use_sigma);  // both scores' folds
+      const internal::CvScore all = PlausibleScore(cv, setup, c, full->index(), data.n_channels(), rep->max_albedo);
+      const internal::CvScore pruned = PlausibleScore(cv, setup, c, p.kept, data.n_channels(), rep->max_albedo);
       const std::string scores = "constrained CV rel_rms " + internal::Percent(pruned.score) + " +- " +
                                  internal::Percent(pruned.se) + " with " + std::to_string(p.n_after) +
                                  " functions, " + internal::Percent(all.score) + " +- " + internal::Percent(all.se) +

@@ -13,6 +13,7 @@
 #include "hshfit/subset_basis.h"
 #include "hshfit/tsqr.h"
 #include "internal/log_link_fit.h"
+#include "internal/nonreciprocal_energy.h"
 #include "internal/noise_model.h"
 #include "internal/plausible_fit.h"
 #include "internal/symmetric_eigen.h"
@@ -26,8 +27,6 @@ double Seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock
 
 // Largest basis for which the covariance is kept (K x K doubles in the file).
 constexpr int kMaxCovarianceSize = 3000;
-// Largest reciprocal + complement size for the non-reciprocal energy check.
-constexpr int kMaxComplementCheckSize = 2000;
 // Singular values below this fraction of the largest count as zero for the
 // reported rank: Gram eigenvalues resolve singular-value ratios down to ~1e-8.
 constexpr double kRankThreshold = 1e-7;
@@ -83,16 +82,22 @@ std::unique_ptr<hsh::Basis> FitBasis(const FitOptions& options) {
   return MakeSubsetBasis(options.family, options.order, options.columns, options.theta_h_warp);
 }
 
-// The non-reciprocal complement of the fit's family (same warp).
-std::unique_ptr<hsh::Basis> ComplementBasis(const FitOptions& options) {
-  return hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement, options.theta_h_warp);
+// Order of the complement the non-reciprocal check fits beside a basis of
+// P functions (nonreciprocal_energy.h: the fit's order up to a joint size,
+// else bounded so the check stays a small part of the Gram); -1: no check.
+int ComplementOrder(const FitOptions& options, int P) {
+  return options.nonreciprocal_check ? internal::ComplementCheckOrder(options.family, options.order, P) : -1;
 }
 
-// Size of the complement the non-reciprocal check fits beside the basis
-// (0: no check).
+// That complement of the fit's family (same warp).
+std::unique_ptr<hsh::Basis> ComplementBasis(const FitOptions& options, int P) {
+  return hsh::MakeBasis(options.family, ComplementOrder(options, P), hsh::Part::kComplement, options.theta_h_warp);
+}
+
+// Its size (0: no check).
 int ComplementSize(const FitOptions& options, int P) {
-  const int Pc = hsh::BasisSize(options.family, options.order, hsh::Part::kComplement);
-  return options.nonreciprocal_check && Pc > 0 && P + Pc <= kMaxComplementCheckSize ? Pc : 0;
+  const int n = ComplementOrder(options, P);
+  return n < 0 ? 0 : hsh::BasisSize(options.family, n, hsh::Part::kComplement);
 }
 
 // A fit's samples prepared once and handed to every stage, so the samples
@@ -141,7 +146,7 @@ FitSums AccumulateSums(const FitProblem& p, const hsh::Basis& basis, Solver solv
   HSH_CHECK(solver == Solver::kTsqr || UsesNormalEquations(solver), "fit sums: solver must stream (llt, ldlt, tsqr)");
   const int P = basis.size();
   const int Pc = ComplementSize(p.options, P);
-  const auto comp = Pc > 0 ? ComplementBasis(p.options) : nullptr;
+  const auto comp = Pc > 0 ? ComplementBasis(p.options, P) : nullptr;
   std::vector<const hsh::Basis*> bases{&basis};
   if (comp) bases.push_back(comp.get());
   FitSums sums;
@@ -438,29 +443,6 @@ void RecordModel(const FitOptions& options, const hsh::Basis& basis, Solver solv
   m.strings["weighted"] = weighted ? "sigma" : "none";
 }
 
-// Energy the non-reciprocal complement would add, / ||y||^2: what the
-// projection onto the reciprocal subspace removed. The residual of the joint
-// fit of [B, complement] is yy - b^T N^+ b, with N^+ a truncated eigen
-// pseudo-inverse (eigenvalues below 1e-12 of the largest dropped): an
-// estimate accurate to ~1e-12 cond^2 of ||y||^2, far below the energies it
-// reports. `rss` is the reciprocal fit's residual over all channels.
-double NonreciprocalEnergyFraction(const NormalEquations& joint, const NormalEquations& ne, const FitOptions& options,
-                                   int P, double lambda, const Eigen::VectorXd& penalty, double rss) {
-  const auto comp = ComplementBasis(options);
-  Eigen::MatrixXd Nf = joint.G;
-  Nf.diagonal().head(P) += penalty;
-  Nf.diagonal().tail(comp->size()) +=
-      (lambda * double(ne.n_samples)) * PenaltyWeights(comp->index(), options.regulariser);
-  const internal::SymmetricEigen eigF = internal::EigenDecompose(Nf, true);
-  const Eigen::VectorXd& evf = eigF.values;
-  const Eigen::MatrixXd z = eigF.vectors.transpose() * joint.B;
-  double explained_full = 0;
-  for (Eigen::Index k = 0; k < evf.size(); ++k)
-    if (evf[k] > 1e-12 * evf.maxCoeff()) explained_full += z.row(k).squaredNorm() / evf[k];
-  const double rss_full = std::max(0.0, ne.yy.sum() - explained_full);
-  return std::max(0.0, rss - rss_full) / std::max(ne.yy.sum(), 1e-300);
-}
-
 // The solve from the sums, as a sequence of the stages above.
 FitReport Solve(const FitSums& sums, const FitOptions& options, const std::vector<std::string>& channels,
                 bool weighted, const std::function<ResidualSums(const Eigen::MatrixXd&)>& residuals,
@@ -517,8 +499,12 @@ FitReport Solve(const FitSums& sums, const FitOptions& options, const std::vecto
 
   if (Pc > 0) {
     progress("complement check", 0.0);
+    const auto comp = ComplementBasis(options, P);
+    const Eigen::VectorXd complement_penalty =
+        (rep.lambda * double(ne.n_samples)) * PenaltyWeights(comp->index(), options.regulariser);
     rep.nonreciprocal_energy_fraction =
-        NonreciprocalEnergyFraction(sys.joint(), ne, options, P, rep.lambda, penalty, res.rss.sum());
+        internal::NonreciprocalEnergyFraction(sys.joint(), P, penalty, complement_penalty, res.rss.sum());
+    rep.model.numbers["nonreciprocal_complement_order"] = ComplementOrder(options, P);
     progress("complement check", 1.0);
   }
   return rep;
@@ -704,7 +690,7 @@ DesignAndSums BuildDesignOrSums(const FitProblem& p, const hsh::Basis& basis, So
   d.sums.ne.yy = p.Yw.colwise().squaredNorm().transpose();
   d.sums.ne.n_samples = p.data.size();
   if (ComplementSize(p.options, basis.size()) > 0) {
-    const auto comp = ComplementBasis(p.options);
+    const auto comp = ComplementBasis(p.options, basis.size());
     d.sums.complement = true;
     d.sums.joint = AccumulateNormalEquations({&basis, comp.get()}, p.data.x, p.Y, p.w);
   }

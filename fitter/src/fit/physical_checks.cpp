@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hsh/quadrature.h"
+#include "hshfit/design_matrix.h"
 #include "hshfit/model_evaluation.h"
 #include "internal/plausibility_set.h"
 
@@ -167,7 +168,19 @@ PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& covera
   // 32 x 64) at the incidences where a plausible fit enforces it (theta_i up
   // to 89 degrees; 12 azimuths when anisotropic).
   const std::vector<hsh::Direction> incidences = internal::AlbedoIncidences(iso);
-  const internal::DesignRows design = [&](const hsh::DirectionPairs& x) { return ModelDesignMatrix(model, x); };
+  // The operator evaluates one incidence's quadrature design at a time: the
+  // model's basis is made once for all of them (ModelDesignMatrix makes and
+  // checks it per call), and evaluated directly when the model's functions
+  // are its leading ones (a pruned model goes through ModelDesignMatrix).
+  const std::unique_ptr<hsh::Basis> own = linear && !cached ? model.MakeBasis() : nullptr;
+  bool prefix = own && model.n_coefficients() <= own->size();
+  for (int j = 0; prefix && j < model.n_coefficients(); ++j) prefix = own->index()[j] == model.index[j];
+  const internal::DesignRows design = [&](const hsh::DirectionPairs& x) {
+    if (!prefix) return ModelDesignMatrix(model, x);
+    Eigen::MatrixXd A = BuildDesignMatrix(*own, x);
+    if (A.cols() > model.n_coefficients()) A = Eigen::MatrixXd(A.leftCols(model.n_coefficients()));
+    return A;
+  };
   Eigen::MatrixXd albedo;  // incidences x C
   if (!linear) {
     // f itself (not linear in the coefficients): the operator of a one-column "design" f.
@@ -206,16 +219,27 @@ PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& covera
   tree.buildIndex();
   const double chord = 2 * std::sin(0.5 * far_angle_deg * deg);
   const double fmax = max_abs_value;
+  // The grid's queries on the worker threads (the tree is read-only; each
+  // query's answer is its own, so the counts do not depend on the split).
+  const int threads = RowBlockThreads(grid.size());
+  std::vector<Eigen::Index> far_part(threads, 0);
+  std::vector<double> far_max_part(threads, 0.0);
+  ForEachRowBlock(grid.size(), 1024, [&](Eigen::Index r, Eigen::Index n, int t) {
+    for (Eigen::Index s = r; s < r + n; ++s) {
+      const auto p = Embed(grid.in(s), grid.out(s), iso);
+      AnyWithin near(chord * chord);
+      tree.findNeighbors(near, p.data(), nanoflann::SearchParams());
+      if (!near.found) {
+        ++far_part[t];
+        far_max_part[t] = std::max(far_max_part[t], f.row(s).cwiseAbs().maxCoeff());
+      }
+    }
+  });
   Eigen::Index far = 0;
   double far_max = 0;
-  for (Eigen::Index s = 0; s < grid.size(); ++s) {
-    const auto p = Embed(grid.in(s), grid.out(s), iso);
-    AnyWithin near(chord * chord);
-    tree.findNeighbors(near, p.data(), nanoflann::SearchParams());
-    if (!near.found) {
-      ++far;
-      far_max = std::max(far_max, f.row(s).cwiseAbs().maxCoeff());
-    }
+  for (int t = 0; t < threads; ++t) {
+    far += far_part[t];
+    far_max = std::max(far_max, far_max_part[t]);
   }
   r.far_fraction = double(far) / double(grid.size());
   r.far_max_ratio = fmax > 0 ? far_max / fmax : 0.0;

@@ -255,8 +255,8 @@ void RegisterFit(CLI::App& app, Runner* run) {
   sub->add_flag("--no-sigma", o->no_sigma, "ignore /samples/sigma (unweighted fit)");
   sub->add_flag("--no-checks", o->no_checks, "skip the physical checks");
   sub->add_flag("--no-complement", o->no_complement,
-                "skip the non-reciprocal energy check (a joint fit with the complement basis: its Gram costs "
-                "(P + Pc)^2 / P^2, about 3x the fit's at isotropic order 12)");
+                "skip the non-reciprocal energy check (a joint fit with the complement basis, its order bounded "
+                "so that its sums cost at most ~0.27 of the fit's Gram: docs/FITTER.md)");
   sub->add_flag("--no-covariance", o->no_covariance, "do not store the coefficient covariance in the model file");
   sub->add_flag("--plausible", o->plausible,
                 "fit under f >= 0 on a dense set of direction pairs (grazing included) and albedo <= --max-albedo "

@@ -81,6 +81,9 @@ std::string FitReport::FullReport() const {
   h << "  residual energy " << 100 * residual_energy_fraction << " %";
   if (nonreciprocal_energy_fraction >= 0)
     h << ", of which non-reciprocal (removed by the projection) " << 100 * nonreciprocal_energy_fraction << " %";
+  if (const auto it = m.numbers.find("nonreciprocal_complement_order");
+      nonreciprocal_energy_fraction >= 0 && it != m.numbers.end() && it->second < m.order)
+    h << " (complement of order " << it->second << ")";
   h << "\n";
   if (plausible.applied) {
     h << "  plausible: f >= 0 at " << plausible.n_pairs << " pairs (up to the horizon), albedo <= "

@@ -13,11 +13,10 @@
 // evaluate ~150k pairs x P), else the complement of the highest order n <=
 // order with Pc(n) <= P / kComplementShare, so that the extra flops
 // S (2 P Pc + Pc^2) stay <= 0.27 of the Gram's. What it changes: above the
-// full size the energy is that of the lower-order complement (a lower bound
-// of the full one: its span is contained in it for the nested HSH families),
-// which is the smooth non-reciprocal part (an injected or physical violation
-// is mostly low order) and omits most of the noise energy of the high
-// orders; the order used is recorded in the model
+// full size the energy is that of the lower-order complement: a lower bound
+// of the full one (the lower order's functions are among the full order's),
+// the low-order non-reciprocal part without the energy (noise, high-order
+// structure) in the high-order functions. The order used is in the model
 // (nonreciprocal_complement_order). Also P + Pc <= kMaxComplementCheckSize.
 #pragma once
 

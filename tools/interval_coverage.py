@@ -135,35 +135,64 @@ values inside their interval. Python: `model.predict(ti, pi, to, po, level=0.95)
 
 An interval for **one new measurement** of f at direction pair x (not for the mean f):
 
-    lo, hi = f_hat(x) -+ t_{(1+L)/2, nu} sqrt(se(x)^2 + var_noise(x)),   nu = S - dof
+    lo, hi = f_hat(x) -+ t_{(1+L)/2, nu} sqrt(phi se(x)^2 + var_noise(x)),   nu = S - dof
 
-- `se(x)` is the coefficient uncertainty, as before: sqrt(a(x)^T Cov a(x)), Cov = covariance * sigma2 (log
-  link: the Jacobian covariance, times f_hat; brdf-coscos: divided by cos theta_i cos theta_o).
+- `se(x)` is the coefficient uncertainty as the fit states it: sqrt(a(x)^T Cov a(x)), Cov = covariance *
+  sigma2 (log link: the Jacobian covariance, times f_hat; brdf-coscos: divided by cos theta_i cos theta_o).
 - `var_noise(x) = (a + b y_hat(x)^2) / k(x)^2` is the fit's noise model, in the units of the fitted target
   y = k f (k = cos theta_i cos theta_o for `--target brdf-coscos`, else 1), so divided by k^2 for BRDF
-  units. It is fitted once after the coefficients (`fitter/src/fit/noise_model.cpp`, for every solver,
-  held, streamed, tsqr or cod, and the log link; one prediction pass over the samples) and stored in the
-  model file as `/model/noise` [C, 2] (a, b per channel) with the attribute `noise_model` saying what was
-  chosen and from what (`hshfit info MODEL`). In the target's units because there the residuals are noise:
-  in BRDF units a brdf-coscos fit's residuals near grazing are dominated by the mean's estimation error
-  divided by k, which `se` already counts.
-  - **sigma given** (a weighted fit): a + b y_hat^2 fitted to the sigmas (in the target's units, as the fit
-    weights them) by least squares relative to the variance, so that a new x gets the noise its y_hat
-    calls for;
-  - **otherwise, from the training residuals** r = y - y_hat: the constant model (b = 0) and the affine one
-    (maximum likelihood, a, b >= 0; a = 0 is relative noise, sd proportional to f) are compared by their
-    Gaussian log-likelihoods on the residuals; the affine one is kept when 2 (LL_affine - LL_constant) >
-    log S (BIC for one extra parameter). Residual variances are scaled by S / (S - dof) (training residuals
-    are smaller than new ones by the fit's leverage).
+  units. In the target's units because there the residuals are noise: in BRDF units a brdf-coscos fit's
+  residuals near grazing are dominated by the mean's estimation error divided by k, which `se` counts.
+- `phi >= 1` is the model-error factor on the coefficient variance (below).
 - t is Student's t with nu = n_samples - dof of the fit (the model's attributes; the normal quantile when
   absent).
 
-**What it covers:** a new measurement at x under the fitted noise model, given that the model's mean is right.
-It does not cover model bias (an order too low for a sharp lobe, extrapolation far from the samples) beyond
-what the residual noise model absorbs: residuals include the bias at the training samples, so a biased fit
-gets wider intervals there, but not where there were no samples.
+**From held-out residuals, not in-sample ones.** A residual at a training sample is small where the fit was
+pulled to it; the question a user asks is how far a measurement the fit has *not* seen falls from the
+prediction. So for every linear fit with a covariance (all solvers, held, streamed, tsqr or cod; any target,
+penalty or pruned subset) the noise model is fitted to cross-validated residuals
+(`fitter/src/fit/held_out_residuals.cpp`, `fitter/src/fit/noise_model.cpp`): the fit's own functions are
+refitted without each fold (from per-fold normal equations: two passes over the design, no S x K matrix
+held), and each sample s gets its held-out residual r_s and its leverage h_s = a_s^T Cov_fold a_s (sigma2 h_s:
+the variance the fold's fit states for its prediction there). The folds are **grouped by incidence** where the
+data lie on incidence planes (at least 20 samples per distinct incidence on average: a gonioreflectometer;
+leave-one-incidence-out up to 10 incidences), so that a held-out residual is the error of predicting an
+incidence that was not measured, as a user does; else 10 random folds. The residuals are modelled as Gaussian
+with variance
 
-**Older model files** (no `/model/noise`) still load and evaluate: an unweighted fit falls back to constant
+    v_s = a + b y_hat_s^2 + phi sigma2 h_s
+
+by maximum likelihood, in two steps:
+  1. **noise**, with phi = 1 (the coefficient uncertainty as stated): the constant model (b = 0) and the
+     affine one (a, b >= 0; a = 0 is relative noise, sd proportional to f) are compared by their Gaussian
+     log-likelihoods; the affine one is kept when 2 (LL_affine - LL_constant) > log S (BIC for one extra
+     parameter). With sigmas given (a weighted fit) a + b y_hat^2 is instead fitted to the sigmas (as the
+     fit weights them) and kept;
+  2. **model error**: phi free (with a, b refitted unless from sigma). phi is kept when 2 (LL_phi - LL_1) >
+     log S and phi > 1, else phi = 1: the stated uncertainty is never reduced. phi > 1 says the prediction
+     error where the fit is poorly constrained (a withheld or extrapolated incidence, the horizon: large
+     h) exceeds what noise and the stated coefficient uncertainty explain. It grows the interval where se
+     is large, which is where the fit extrapolates, and leaves it nearly unchanged where the data pin the
+     model.
+
+No S / (S - dof) leverage scaling is needed: held-out residuals are new-sample errors. The model file stores
+`/model/noise` [C, 2] (a, b per channel) and `/model/se_inflation` [C] (phi per channel); the attribute
+`noise_model` says per channel what was chosen, from what, and the folds (`hshfit info MODEL`). `eval`, the
+Python `predict(level=)` and `PredictInterval` all compute the interval from these by the one function
+`PredictInterval`, so they agree to the bit.
+
+The fallback (in-sample residuals, scaled by S / (S - dof), phi = 1; `noise_model` says "from residuals"):
+the log link (a nonlinear fit), models without a covariance, more than 1000 coefficients (held-out
+residuals hold ten K x K matrices), fewer than 20 samples. A plausible (constrained) fit's folds are refitted
+unconstrained.
+
+**What it covers:** a new measurement at x under the fitted noise model plus the model error that held-out
+folds of the same data show, growing with the coefficient uncertainty at x. It does not cover error of a kind
+the held-out folds do not show: a systematic offset of one incidence that the others do not predict, or bias
+far outside anything held out (see the PTFE section).
+
+**Older model files** without `/model/se_inflation` evaluate with phi = 1 (the intervals they had). Those
+also without `/model/noise` still load and evaluate: an unweighted fit falls back to constant
 noise, the residual variance sigma2 of the fitted target (divided by (cos theta_i cos theta_o)^2 for
 brdf-coscos), with a note on stderr; a fit weighted by sigmas written before noise models gets no interval
 columns (note on stderr: refit it). Models without a covariance (`--no-covariance`, or more than 3000

@@ -135,6 +135,7 @@ int RunEval(const EvalOptions& o) {
     model.channels = {o.channel};
     if (model.sigma2.size()) model.sigma2 = Eigen::VectorXd::Constant(1, model.sigma2[c]);
     if (model.noise.size()) model.noise = Eigen::MatrixXd(model.noise.row(c));
+    if (model.se_inflation.size()) model.se_inflation = Eigen::VectorXd::Constant(1, model.se_inflation[c]);
   }
   const int C = model.n_channels();
   Measurements data;

@@ -60,6 +60,11 @@ struct Model {
   // files, fits from sums); strings["noise_model"] says which model was
   // chosen per channel and from what.
   Eigen::MatrixXd noise;
+  // Optional: per channel the factor phi_c >= 1 on se^2 (the coefficient
+  // variance) in prediction intervals, fitted to held-out residuals
+  // (noise_model.h: model error growing where the prediction is poorly
+  // constrained). Empty (phi = 1) when not fitted (older files, log link).
+  Eigen::VectorXd se_inflation;
   // Further attributes written to / read from the model file root: fit
   // statistics, condition estimate, rank, timing, provenance.
   std::map<std::string, double> numbers;

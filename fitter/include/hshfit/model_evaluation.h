@@ -22,14 +22,16 @@ Eigen::MatrixXd PredictionStandardError(const Model& model, const hsh::Direction
 
 // A prediction interval at `level` for ONE NEW MEASUREMENT of f at each x
 // (CONVENTIONS 5), per sample and channel, in BRDF units (sr^-1):
-//   lo, hi = f_hat_c(x) -+ t_{(1+level)/2, nu} sqrt(se_c(x)^2 + var_noise,c(x))
-// with se the standard error of the mean prediction (PredictionStandardError),
+//   lo, hi = f_hat_c(x) -+ t_{(1+level)/2, nu} sqrt(phi_c se_c(x)^2 + var_noise,c(x))
+// with phi_c >= 1 the model's factor on the coefficient variance for model
+// error (Model::se_inflation, fitted to held-out residuals; 1 when absent),
+// se the standard error of the mean prediction (PredictionStandardError),
 // var_noise,c(x) = (a_c + b_c y_hat_c(x)^2) / k(x)^2 the model's noise model
 // (Model::noise, fitted by Fit, in the fitted target's units: y_hat = k f_hat,
 // k = cos theta_i cos theta_o for brdf-coscos, else 1), t the Student t quantile with nu = n_samples - dof of the fit
 // (the model's attributes; the normal quantile when they are absent). It
-// covers a new measurement under the fitted noise model, not the model's bias
-// (docs/INTERVALS.md). A model without Model::noise (files written before it)
+// covers a new measurement under the fitted noise model and the model error
+// that held-out residuals show, not bias beyond it (docs/INTERVALS.md). A model without Model::noise (files written before it)
 // falls back to constant noise sigma2[c] in the fitted target's units (divided
 // by (cos theta_i cos theta_o)^2 for brdf-coscos), and says so in `note`.
 struct PredictionInterval {

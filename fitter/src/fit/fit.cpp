@@ -674,6 +674,13 @@ FitReport FitChannelsOneByOne(const Measurements& data, const FitOptions& option
     Eigen::MatrixXd noise(merged.model.noise.rows() + r.model.noise.rows(), 2);
     noise << merged.model.noise, r.model.noise;
     merged.model.noise = noise;
+    if (merged.model.se_inflation.size() && r.model.se_inflation.size()) {
+      Eigen::VectorXd phi(merged.model.se_inflation.size() + r.model.se_inflation.size());
+      phi << merged.model.se_inflation, r.model.se_inflation;
+      merged.model.se_inflation = phi;
+    } else {
+      merged.model.se_inflation.resize(0);
+    }
     merged.model.strings["noise_model"] += "; " + r.model.strings["noise_model"];
     for (const auto& w : r.warnings) merged.warnings.push_back(data.channels[c] + ": " + w);
   }

@@ -1,11 +1,14 @@
 #include "internal/noise_model.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 #include "hshfit/fit_target.h"
 #include "hshfit/model_evaluation.h"
+#include "internal/held_out_residuals.h"
 #include "internal/text_format.h"
 
 namespace hshfit::internal {
@@ -24,64 +27,108 @@ constexpr int kMaxHalvings = 40;
 // the log-likelihood, so a relative model (a = 0) at f_hat = 0 stays finite.
 constexpr double kVarianceFloor = 1e-6;
 
+// Variance models v_s = o_s + X_s theta (theta >= 0, X with at most a few
+// columns), Gaussian log-likelihood LL = -1/2 sum_s (log v_s + z_s / v_s).
+// Variances are floored at `floor` inside the weights and LL.
+Eigen::VectorXd Variances(const Eigen::VectorXd& o, const Eigen::MatrixXd& X, const Eigen::VectorXd& theta,
+                          double floor) {
+  return (o + X * theta).cwiseMax(floor);
+}
+
+double LogLikelihood(const Eigen::VectorXd& z, const Eigen::VectorXd& v) {
+  return -0.5 * (v.array().log() + z.array() / v.array()).sum();
+}
+
+// Weighted least squares of d on X (weights q) with theta >= 0: the best
+// (least weighted squared error) of the unconstrained solutions on every
+// subset of the columns that are feasible, which is the non-negative least
+// squares solution (its support's unconstrained solution is feasible and no
+// feasible point does better).
+Eigen::VectorXd SolveNonNegative(const Eigen::VectorXd& d, const Eigen::MatrixXd& X, const Eigen::VectorXd& q) {
+  const int p = static_cast<int>(X.cols());
+  const Eigen::MatrixXd XtQ = X.transpose() * q.asDiagonal();
+  const Eigen::MatrixXd M = XtQ * X;
+  const Eigen::VectorXd t = XtQ * d;
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(p);
+  Eigen::VectorXd best = zero;
+  double best_sse = q.dot(d.cwiseAbs2());
+  for (int mask = 1; mask < (1 << p); ++mask) {
+    std::vector<int> cols;
+    for (int j = 0; j < p; ++j)
+      if (mask & (1 << j)) cols.push_back(j);
+    const int n = static_cast<int>(cols.size());
+    Eigen::MatrixXd Ms(n, n);
+    Eigen::VectorXd ts(n);
+    for (int i = 0; i < n; ++i) {
+      ts[i] = t[cols[i]];
+      for (int j = 0; j < n; ++j) Ms(i, j) = M(cols[i], cols[j]);
+    }
+    // A (nearly) singular subset is skipped: a smaller subset spans the same.
+    const Eigen::VectorXd scale = Ms.diagonal().cwiseSqrt().cwiseInverse();
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(scale.asDiagonal() * Ms * scale.asDiagonal());
+    if (!(ldlt.rcond() > 1e-12)) continue;
+    const Eigen::VectorXd sol = scale.asDiagonal() * ldlt.solve(scale.asDiagonal() * ts);
+    if ((sol.array() < 0).any() || !sol.allFinite()) continue;
+    Eigen::VectorXd theta = zero;
+    for (int i = 0; i < n; ++i) theta[cols[i]] = sol[i];
+    const double sse = q.dot((d - X * theta).cwiseAbs2());
+    if (sse < best_sse) {
+      best_sse = sse;
+      best = theta;
+    }
+  }
+  return best;
+}
+
+// The maximum-likelihood theta: iteratively reweighted least squares of
+// z - o on X with weights 1 / v_s^2 (the Gaussian score equations) from
+// theta0, each step halved until LL does not fall (so the result is never
+// worse than theta0, even for heavy-tailed residuals where plain IRLS can
+// overshoot).
+Eigen::VectorXd FitMaxLikelihood(const Eigen::VectorXd& z, const Eigen::VectorXd& o, const Eigen::MatrixXd& X,
+                                 Eigen::VectorXd theta, double floor) {
+  Eigen::VectorXd v = Variances(o, X, theta, floor);
+  double ll = LogLikelihood(z, v);
+  const Eigen::VectorXd xmax = X.colwise().maxCoeff().transpose().cwiseMax(0.0);
+  const Eigen::VectorXd d = z - o;
+  for (int round = 0; round < kMaxRounds; ++round) {
+    Eigen::VectorXd q = v.cwiseAbs2().cwiseInverse();
+    q /= q.maxCoeff();  // scale-free weights: keeps the sums in range
+    Eigen::VectorXd next = SolveNonNegative(d, X, q);
+    double ll_next = LogLikelihood(z, Variances(o, X, next, floor));
+    for (int halving = 0; halving < kMaxHalvings && ll_next < ll; ++halving) {
+      next = 0.5 * (next + theta);  // stays >= 0: both ends are
+      ll_next = LogLikelihood(z, Variances(o, X, next, floor));
+    }
+    if (ll_next < ll) break;
+    const double change = (next - theta).cwiseAbs().dot(xmax);
+    theta = next;
+    v = Variances(o, X, theta, floor);
+    ll = ll_next;
+    if (change <= kTolerance * std::max(theta.dot(xmax), floor)) break;
+  }
+  return theta;
+}
+
 struct Affine {
   double a = 0, b = 0;
 };
 
-double Variance(const Affine& m, double g, double floor) { return std::max(m.a + m.b * g, floor); }
-
-// Weighted least squares of z on [1, g] (weights q), with a, b >= 0: the
-// unconstrained solution, else the better of the two one-parameter fits.
-Affine SolveNonNegative(const Eigen::VectorXd& z, const Eigen::VectorXd& g, const Eigen::VectorXd& q) {
-  const double s0 = q.sum(), s1 = q.dot(g), s2 = q.dot(g.cwiseAbs2());
-  const double t0 = q.dot(z), t1 = q.dot(g.cwiseProduct(z));
-  const double det = s0 * s2 - s1 * s1;
-  if (det > 1e-12 * s0 * s2) {
-    const Affine m{(s2 * t0 - s1 * t1) / det, (s0 * t1 - s1 * t0) / det};
-    if (m.a >= 0 && m.b >= 0) return m;
-  }
-  auto sse = [&](const Affine& m) { return q.dot((z.array() - m.a - m.b * g.array()).square().matrix()); };
-  const Affine constant{t0 / s0, 0};
-  if (!(s2 > 0)) return constant;
-  const Affine relative{0, std::max(t1 / s2, 0.0)};
-  return sse(relative) < sse(constant) ? relative : constant;
+Eigen::MatrixXd Columns(const Eigen::VectorXd& g) {
+  Eigen::MatrixXd X(g.size(), 2);
+  X << Eigen::VectorXd::Ones(g.size()), g;
+  return X;
 }
 
 double LogLikelihood(const Eigen::VectorXd& z, const Eigen::VectorXd& g, const Affine& m, double floor) {
-  double ll = 0;
-  for (Eigen::Index s = 0; s < z.size(); ++s) {
-    const double v = Variance(m, g[s], floor);
-    ll += -0.5 * (std::log(v) + z[s] / v);
-  }
-  return ll;
+  return LogLikelihood(z, Variances(Eigen::VectorXd::Zero(z.size()), Columns(g), Eigen::Vector2d(m.a, m.b), floor));
 }
 
-// The maximum-likelihood affine model: IRLS from the constant one, each
-// step halved until the log-likelihood does not fall (so the result is never
-// worse than the constant model it starts from, even for heavy-tailed
-// residuals where plain IRLS can overshoot).
+// The maximum-likelihood affine model, from the constant one.
 Affine FitAffine(const Eigen::VectorXd& z, const Eigen::VectorXd& g, double floor) {
-  Affine m{z.mean(), 0};
-  double ll = LogLikelihood(z, g, m, floor);
-  Eigen::VectorXd q(z.size());
-  const double gmax = g.maxCoeff();
-  for (int round = 0; round < kMaxRounds; ++round) {
-    for (Eigen::Index s = 0; s < z.size(); ++s) q[s] = 1.0 / (Variance(m, g[s], floor) * Variance(m, g[s], floor));
-    q /= q.maxCoeff();  // scale-free weights: keeps the sums in range
-    const Affine target = SolveNonNegative(z, g, q);
-    Affine next = target;
-    double ll_next = LogLikelihood(z, g, next, floor);
-    for (int halving = 0; halving < kMaxHalvings && ll_next < ll; ++halving) {
-      next = {0.5 * (next.a + m.a), 0.5 * (next.b + m.b)};  // stays >= 0: both ends are
-      ll_next = LogLikelihood(z, g, next, floor);
-    }
-    if (ll_next < ll) break;
-    const double change = std::abs(next.a - m.a) + std::abs(next.b - m.b) * gmax;
-    m = next;
-    ll = ll_next;
-    if (change <= kTolerance * std::max(m.a + m.b * gmax, floor)) break;
-  }
-  return m;
+  const Eigen::VectorXd theta =
+      FitMaxLikelihood(z, Eigen::VectorXd::Zero(z.size()), Columns(g), Eigen::Vector2d(z.mean(), 0), floor);
+  return {theta[0], theta[1]};
 }
 
 std::string KindOf(const Affine& m) { return m.b == 0 ? "constant" : m.a == 0 ? "relative" : "affine"; }
@@ -119,6 +166,66 @@ ChannelNoise FitChannelNoise(const Eigen::VectorXd& z, const Eigen::VectorXd& g,
   return out;
 }
 
+ChannelNoise FitChannelNoiseHeldOut(const Eigen::VectorXd& z, const Eigen::VectorXd& g, const Eigen::VectorXd& h,
+                                    double sigma2, const ChannelNoise* from_sigma) {
+  const Eigen::Index S = z.size();
+  const double mean = S > 0 ? z.mean() : 0.0;
+  if (!(mean > 0) || !(sigma2 > 0)) {  // noise-free training data (or no samples): no noise
+    ChannelNoise out;
+    if (from_sigma) out = *from_sigma;
+    else out.kind = "constant";
+    return out;
+  }
+  const double floor = kVarianceFloor * mean;
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(S), nominal = sigma2 * h;
+  ChannelNoise out;
+  // The fitted noise columns X (with theta) of the chosen noise model, on
+  // top of `offset` (the sigma model when given).
+  Eigen::MatrixXd X(S, 0);
+  Eigen::VectorXd theta(0), offset = zero;
+  bool affine = false;
+  if (from_sigma) {
+    out = *from_sigma;
+    offset = (from_sigma->a + from_sigma->b * g.array()).matrix();
+  } else {
+    // Constant vs affine at the nominal coefficient variance (sigma2 h), by
+    // the BIC test as for training residuals.
+    const Eigen::MatrixXd X1 = Eigen::MatrixXd::Ones(S, 1), X2 = Columns(g);
+    const Eigen::VectorXd c1 =
+        FitMaxLikelihood(z, nominal, X1, Eigen::VectorXd::Constant(1, std::max((z - nominal).mean(), floor)), floor);
+    const Eigen::VectorXd c2 = FitMaxLikelihood(z, nominal, X2, Eigen::Vector2d(c1[0], 0), floor);
+    out.ll_constant = LogLikelihood(z, Variances(nominal, X1, c1, floor));
+    out.ll_affine = LogLikelihood(z, Variances(nominal, X2, c2, floor));
+    affine = 2 * (out.ll_affine - out.ll_constant) > std::log(double(S));
+    X = affine ? X2 : X1;
+    theta = affine ? c2 : c1;
+  }
+  // The model-error alternative: the factor d on h free (nominal: d = sigma2).
+  Eigen::MatrixXd Xd(S, X.cols() + 1);
+  Xd << X, h;
+  Eigen::VectorXd start(theta.size() + 1);
+  start << theta, sigma2;
+  const Eigen::VectorXd td = FitMaxLikelihood(z, offset, Xd, start, floor);
+  out.ll_nominal = LogLikelihood(z, Variances(offset + nominal, X, theta, floor));
+  out.ll_inflated = LogLikelihood(z, Variances(offset, Xd, td, floor));
+  const double d = td[td.size() - 1];
+  const bool inflate = 2 * (out.ll_inflated - out.ll_nominal) > std::log(double(S)) && d > sigma2;
+  if (inflate) {
+    out.inflation = d / sigma2;
+    theta = td.head(theta.size());
+  }
+  if (!from_sigma) {
+    Affine chosen{theta[0], affine ? theta[1] : 0.0};
+    const double gmax = g.maxCoeff();
+    if (chosen.b * gmax < kNegligible * chosen.a) chosen.b = 0;
+    if (chosen.a < kNegligible * chosen.b * gmax) chosen.a = 0;
+    out.a = chosen.a;
+    out.b = chosen.b;
+    out.kind = KindOf(chosen);
+  }
+  return out;
+}
+
 void FitNoiseModel(const Measurements& data, const FitOptions& options, FitReport* rep) {
   Model& m = rep->model;
   const bool from_sigma = options.use_sigma && data.sigma.size() > 0;
@@ -128,26 +235,46 @@ void FitNoiseModel(const Measurements& data, const FitOptions& options, FitRepor
   Eigen::MatrixXd yhat = PredictBrdf(m, data.x);
   if (options.target == Target::kBrdfCosCos) yhat = CosCos(data.x).asDiagonal() * yhat;
   const int C = m.n_channels();
+  // Held-out residuals (held_out_residuals.h) for a linear fit whose
+  // coefficient uncertainty is known.
+  HeldOutResiduals held;
+  const bool has_covariance = m.covariance.rows() == m.n_coefficients() && m.sigma2.size() == C;
+  if (options.link != Link::kLog && has_covariance) held = CrossValidatedResiduals(data, options, m);
+  const bool use_held = held.residual.size() > 0;
   m.noise.resize(C, 2);
+  if (use_held) m.se_inflation = Eigen::VectorXd::Ones(C);
+  else m.se_inflation.resize(0);
   std::ostringstream note;
   for (int c = 0; c < C; ++c) {
-    Eigen::VectorXd z(data.size());
+    const Eigen::VectorXd g = yhat.col(c).cwiseAbs2();
+    ChannelNoise n;
     if (from_sigma) {
       const Eigen::VectorXd sigma_y = TargetRowWeights(data, options.target, true, c).cwiseInverse();
-      z = sigma_y.cwiseAbs2();
-    } else {
-      z = (y.col(c) - yhat.col(c)).cwiseAbs2();
+      n = FitChannelNoise(sigma_y.cwiseAbs2(), g, true, rep->dof);
     }
-    const ChannelNoise n = FitChannelNoise(z, yhat.col(c).cwiseAbs2(), from_sigma, rep->dof);
+    if (use_held) {
+      const ChannelNoise sig = n;
+      n = FitChannelNoiseHeldOut(held.residual.col(c).cwiseAbs2(), g, held.leverage, m.sigma2[c],
+                                 from_sigma ? &sig : nullptr);
+      m.se_inflation[c] = n.inflation;
+    } else if (!from_sigma) {
+      n = FitChannelNoise((y.col(c) - yhat.col(c)).cwiseAbs2(), g, false, rep->dof);
+    }
     m.noise(c, 0) = n.a;
     m.noise(c, 1) = n.b;
-    note << (c ? "; " : "") << m.channels[c] << ": " << n.kind << " from " << (from_sigma ? "sigma" : "residuals")
-         << " (a " << Format(n.a) << ", b " << Format(n.b);
+    note << (c ? "; " : "") << m.channels[c] << ": " << n.kind << " from "
+         << (from_sigma ? "sigma" : use_held ? "held-out residuals" : "residuals") << " (a " << Format(n.a) << ", b "
+         << Format(n.b);
     if (!from_sigma)
       note << ", 2 dLL " << Format(2 * (n.ll_affine - n.ll_constant)) << " vs log S "
            << Format(std::log(double(data.size())));
     note << ")";
+    if (use_held)
+      note << ", coefficient variance x " << Format(n.inflation) << " (model error: 2 dLL "
+           << Format(2 * (n.ll_inflated - n.ll_nominal)) << ")";
   }
+  if (use_held) note << "; held out: " << held.folds;
+  else if (!held.why_not.empty()) note << "; no held-out residuals: " << held.why_not;
   m.strings["noise_model"] = note.str();
 }
 

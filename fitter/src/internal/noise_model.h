@@ -24,10 +24,30 @@
 // and the affine one is kept only when 2 (LL_affine - LL_constant) > log S
 // (BIC for its one extra parameter). Either is then scaled by S / (S - dof)
 // (training residuals are smaller than new ones by the fit's leverage, on
-// average dof / S).
+// average dof / S). That is the fallback (log link, no covariance, too few
+// samples or too many coefficients for held-out residuals).
+//
+// Model error, from held-out residuals. In-sample residuals miss the error of
+// predicting where the fit had no data (a withheld incidence, beyond the
+// measured ones). So for a linear fit with a covariance the noise model is
+// fitted to cross-validated residuals r_s (held_out_residuals.h: folds by
+// incidence on gonioreflectometer data, else random), whose variance at s is
+//   v_s = a + b y_hat_s^2 + phi sigma2 h_s,   phi >= 1                    (3)
+// with h_s the leverage of s under its fold's fit (sigma2 h_s: the fold's
+// stated variance of its prediction). phi = 1 says the coefficient
+// uncertainty as stated covers the prediction error away from the training
+// data; phi > 1 is model error that grows where the prediction is poorly
+// constrained (extrapolation), where h is large. Fitted by maximum
+// likelihood: first phi = 1 (constant vs affine by the BIC test above), then
+// a, b, phi sigma2 free (a, b from sigma kept when given); phi is kept only
+// when 2 (LL_phi - LL_1) > log S and phi > 1 (never below the stated
+// uncertainty). No leverage scaling: held-out residuals are new-sample
+// errors. Stored as Model::se_inflation; the interval's variance is then
+// phi se^2 + var_noise.
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 #include <string>
 
 #include "hshfit/fit.h"
@@ -39,12 +59,24 @@ struct ChannelNoise {
   double a = 0, b = 0;
   std::string kind;  // "constant" | "relative" | "affine"
   double ll_constant = 0, ll_affine = 0;  // training log-likelihoods (residual models)
+  // Held-out residuals (FitChannelNoiseHeldOut): the factor phi >= 1 on the
+  // coefficient variance, and the log-likelihoods of phi = 1 and phi free.
+  double inflation = 1;
+  double ll_nominal = 0, ll_inflated = 0;
 };
 
 // Model (1) of one channel: z_s the squared residuals (from_sigma false) or
 // the given variances sigma_y,s^2 (from_sigma true), g_s = y_hat_s^2; dof the
 // fit's degrees of freedom (residual models are scaled by S / (S - dof)).
 ChannelNoise FitChannelNoise(const Eigen::VectorXd& z, const Eigen::VectorXd& g, bool from_sigma, double dof);
+
+// Model (3) of one channel from held-out residuals: z_s their squares, g_s =
+// y_hat_s^2 (the full fit's), h_s the fold leverages (held_out_residuals.h),
+// sigma2 the fit's residual variance (Model::sigma2). `from_sigma`: the
+// noise model (1) already fitted to the given sigmas (a, b kept), else
+// a, b are fitted here.
+ChannelNoise FitChannelNoiseHeldOut(const Eigen::VectorXd& z, const Eigen::VectorXd& g, const Eigen::VectorXd& h,
+                                    double sigma2, const ChannelNoise* from_sigma);
 
 // Fits (1) for every channel of a finished fit of `data` and records it in
 // rep->model (noise, strings["noise_model"]).

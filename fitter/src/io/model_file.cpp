@@ -74,6 +74,16 @@ void ReadCoefficients(const h5::File& f, Model* m) {
     if (!m->noise.allFinite() || (m->noise.array() < 0).any())
       f.Fail("/model/noise", "entries must be finite and >= 0 (noise variances)");
   }
+  // Optional (absent in older files: factor 1): phi_c >= 1 on se^2 (model.h).
+  if (f.HasObject("/model/se_inflation")) {
+    if (f.Shape("/model/se_inflation").size() != 1) f.Fail("/model/se_inflation", "expected a 1-D dataset [C]");
+    m->se_inflation = f.ReadDoubles("/model/se_inflation").col(0);
+    if (m->se_inflation.size() != m->coefficients.cols())
+      f.Fail("/model/se_inflation", "length " + std::to_string(m->se_inflation.size()) + ", expected C = " +
+                                        std::to_string(m->coefficients.cols()));
+    if (!m->se_inflation.allFinite() || (m->se_inflation.array() < 1).any())
+      f.Fail("/model/se_inflation", "entries must be finite and >= 1 (factors on the coefficient variance)");
+  }
 }
 
 }  // namespace
@@ -198,6 +208,8 @@ void WriteModel(const std::string& path, const Model& m) {
          std::to_string(m.coefficients.cols()) + " coefficient columns");
   if (m.noise.size() && (m.noise.rows() != m.coefficients.cols() || m.noise.cols() != 2))
     fail("noise model must be C x 2 (a, b per channel)");
+  if (m.se_inflation.size() && m.se_inflation.size() != m.coefficients.cols())
+    fail("se_inflation must have one entry per channel");
   CheckModelAttributes(path, m);
   h5::WriteAtomically(path, [&](h5::File& f) {
     WriteModelAttributes(f, m, kFormat, kFormatVersion);
@@ -205,6 +217,7 @@ void WriteModel(const std::string& path, const Model& m) {
     if (m.covariance.size()) f.WriteDoubles("/model/covariance", m.covariance, 2);
     if (m.sigma2.size()) f.WriteDoubles("/model/sigma2", m.sigma2, 1);
     if (m.noise.size()) f.WriteDoubles("/model/noise", m.noise, 2);
+    if (m.se_inflation.size()) f.WriteDoubles("/model/se_inflation", m.se_inflation, 1);
   });
 }
 

@@ -56,7 +56,8 @@ TexelModels FitTexels(const std::string& path, const TexelLayout& layout, Eigen:
       out.model.coefficients.resize(0, 0);
       out.model.covariance.resize(0, 0);
       out.model.sigma2.resize(0);
-      out.model.noise.resize(0, 0);  // per texel, like the coefficients: not kept (no intervals for texels)
+      out.model.noise.resize(0, 0);
+      out.model.se_inflation.resize(0);  // per texel, like the coefficients: not kept (no intervals for texels)
       out.model.numbers.clear();
       out.model.strings.clear();
       out.model.lambda = options.lambda;

@@ -51,6 +51,9 @@ PredictionInterval PredictInterval(const Model& model, const hsh::DirectionPairs
   if (model.noise.size() && (model.noise.rows() != C || model.noise.cols() != 2 || !model.noise.allFinite() ||
                              (model.noise.array() < 0).any()))
     throw hsh::Error("PredictInterval: Model::noise must be C x 2 (a, b per channel), finite and >= 0");
+  if (model.se_inflation.size() && (model.se_inflation.size() != C || !model.se_inflation.allFinite() ||
+                                    (model.se_inflation.array() < 1).any()))
+    throw hsh::Error("PredictInterval: Model::se_inflation must have C entries, finite and >= 1");
   PredictionInterval out;
   out.prediction = PredictBrdf(model, x);
   out.standard_error = PredictionStandardError(model, x);
@@ -73,8 +76,11 @@ PredictionInterval PredictInterval(const Model& model, const hsh::DirectionPairs
     out.note = "the model records no noise model (written before prediction intervals): intervals assume constant "
                "noise, the fit's residual variance sigma2";
   }
-  const Eigen::MatrixXd half =
-      out.quantile * (out.standard_error.array().square() + var_noise.array()).sqrt().matrix();
+  // The coefficient variance times phi_c (model error from held-out
+  // residuals, noise_model.h; 1 when the model records none).
+  Eigen::MatrixXd var_mean = out.standard_error.array().square().matrix();
+  if (model.se_inflation.size()) var_mean = var_mean * model.se_inflation.asDiagonal();
+  const Eigen::MatrixXd half = out.quantile * (var_mean.array() + var_noise.array()).sqrt().matrix();
   out.lo = out.prediction - half;
   out.hi = out.prediction + half;
   return out;

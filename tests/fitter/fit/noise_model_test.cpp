@@ -1,11 +1,14 @@
 // FitChannelNoise (fitter/src/fit/noise_model.cpp): the noise model of one
 // channel, var = a + b f_hat^2, from squared residuals (constant vs affine by
-// the BIC test on their log-likelihoods) or from given variances.
+// the BIC test on their log-likelihoods) or from given variances; and
+// FitChannelNoiseHeldOut: the same from held-out residuals with the factor
+// phi on the coefficient variance (model error).
 #include "internal/noise_model.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace hshfit::internal {
@@ -87,6 +90,72 @@ TEST(NoiseModel, NoiseFreeResidualsGiveNoNoise) {
   const ChannelNoise n = FitChannelNoise(z, g, false, 2);
   EXPECT_EQ(n.a, 0);
   EXPECT_EQ(n.b, 0);
+}
+
+// Held-out residuals r ~ N(0, a + d h): h the fold leverages, spread over
+// [0, 0.2] with a few large ones (extrapolated samples), sigma2 = a (the fit's
+// residual variance of constant noise).
+void DrawHeldOut(double a, double d, std::uint64_t seed, Eigen::VectorXd* z, Eigen::VectorXd* g,
+                 Eigen::VectorXd* h) {
+  Draw(0, 0, seed, z, g);  // g only
+  std::mt19937_64 rng(seed + 7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> n(0.0, 1.0);
+  h->resize(kS);
+  for (Eigen::Index s = 0; s < kS; ++s) {
+    const double v = u(rng);
+    (*h)[s] = 0.2 * v * v * v * v;  // mostly small, some near 0.2
+    const double r = std::sqrt(a + d * (*h)[s]) * n(rng);
+    (*z)[s] = r * r;
+  }
+}
+
+// The coefficient variance as stated (d = sigma2): phi stays 1 and the noise
+// is the constant a.
+TEST(NoiseModel, HeldOutResidualsAsStatedKeepTheCoefficientVariance) {
+  Eigen::VectorXd z, g, h;
+  DrawHeldOut(1e-4, 1e-4, 2, &z, &g, &h);
+  const ChannelNoise n = FitChannelNoiseHeldOut(z, g, h, 1e-4, nullptr);
+  EXPECT_EQ(n.inflation, 1.0);
+  EXPECT_EQ(n.kind, "constant");
+  EXPECT_NEAR(n.a, 1e-4, kRel * 1e-4);
+}
+
+// Prediction errors ten times the stated coefficient variance where the
+// leverage is large (model error): phi recovered. The d h term carries
+// a large share of the variance only over the samples with large h (h > 0.04
+// for ~15 % of them, where d h > 0.4 a): d is estimated to roughly 10 %
+// (printed); 25 % leaves 2-3 sd.
+TEST(NoiseModel, HeldOutModelErrorInflatesTheCoefficientVariance) {
+  Eigen::VectorXd z, g, h;
+  DrawHeldOut(1e-4, 1e-3, 3, &z, &g, &h);
+  const ChannelNoise n = FitChannelNoiseHeldOut(z, g, h, 1e-4, nullptr);
+  std::printf("held-out model error: phi %.3g (true 10)\n", n.inflation);
+  EXPECT_NEAR(n.inflation, 10.0, 2.5);
+  EXPECT_NEAR(n.a, 1e-4, kRel * 1e-4);
+  EXPECT_GT(2 * (n.ll_inflated - n.ll_nominal), std::log(double(kS)));
+}
+
+// Held-out errors smaller than the stated coefficient variance (d = 0):
+// phi is never below 1 (the stated uncertainty is kept).
+TEST(NoiseModel, HeldOutFactorIsNeverBelowOne) {
+  Eigen::VectorXd z, g, h;
+  DrawHeldOut(1e-4, 0.0, 4, &z, &g, &h);
+  EXPECT_EQ(FitChannelNoiseHeldOut(z, g, h, 1e-3, nullptr).inflation, 1.0);
+}
+
+// Given sigmas: their noise model (a, b) is kept; phi is fitted on top.
+TEST(NoiseModel, HeldOutWithSigmaKeepsTheSigmaModel) {
+  Eigen::VectorXd z, g, h;
+  DrawHeldOut(1e-4, 1e-3, 5, &z, &g, &h);
+  ChannelNoise sigma;
+  sigma.a = 1e-4;
+  sigma.kind = "constant";
+  const ChannelNoise n = FitChannelNoiseHeldOut(z, g, h, 1e-4, &sigma);
+  EXPECT_EQ(n.a, 1e-4);
+  EXPECT_EQ(n.b, 0.0);
+  std::printf("held-out model error, sigma given: phi %.3g (true 10)\n", n.inflation);
+  EXPECT_NEAR(n.inflation, 10.0, 2.5);  // as above
 }
 
 }  // namespace

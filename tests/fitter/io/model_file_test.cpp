@@ -32,6 +32,7 @@ Model SmallModel() {
   m.covariance = Eigen::MatrixXd::Random(k, k);
   m.sigma2 = Eigen::Vector2d(0.1, 1.0 / 7);
   m.noise = (Eigen::MatrixXd(2, 2) << 1e-4, 0.0, 1.0 / 3, 2.5e-3).finished();
+  m.se_inflation = Eigen::Vector2d(1.0, 7.0 / 3);
   m.numbers = {{"train_rms", 0.1 / 3}, {"rank", 19}, {"nan_stat", std::nan("")}};
   m.strings = {{"command_line", "hshfit fit x.h5 --order 3"}, {"input_sha256", "abc"}};
   return m;
@@ -51,6 +52,7 @@ TEST(ModelFile, RoundTripIsBitIdentical) {
   EXPECT_TRUE(testing::BitEqual(r.covariance, m.covariance));
   EXPECT_TRUE(testing::BitEqual(r.sigma2, m.sigma2));
   EXPECT_TRUE(testing::BitEqual(r.noise, m.noise));
+  EXPECT_TRUE(testing::BitEqual(r.se_inflation, m.se_inflation));
   EXPECT_EQ(r.channels, m.channels);
   EXPECT_EQ(std::memcmp(&r.lambda, &m.lambda, sizeof(double)), 0);
   EXPECT_EQ(r.solver, m.solver);
@@ -67,12 +69,14 @@ TEST(ModelFile, WithoutOptionalDatasets) {
   m.covariance.resize(0, 0);
   m.sigma2.resize(0);
   m.noise.resize(0, 0);  // files written before prediction intervals
+  m.se_inflation.resize(0);  // files written before held-out model error
   m.numbers.clear();
   WriteModel(dir / "m.h5", m);
   const Model r = ReadModel(dir / "m.h5");
   EXPECT_EQ(r.covariance.size(), 0);
   EXPECT_EQ(r.sigma2.size(), 0);
   EXPECT_EQ(r.noise.size(), 0);
+  EXPECT_EQ(r.se_inflation.size(), 0);
   EXPECT_TRUE(r.numbers.empty());
 }
 
@@ -92,6 +96,9 @@ TEST(ModelFile, InvalidModelsAreNotWritten) {
   m = SmallModel();
   m.noise = Eigen::MatrixXd::Ones(1, 2);  // one row for two channels
   ExpectError([&] { WriteModel(path, m); }, {path, "noise model must be C x 2"});
+  m = SmallModel();
+  m.se_inflation = Eigen::VectorXd::Ones(3);  // three factors for two channels
+  ExpectError([&] { WriteModel(path, m); }, {path, "se_inflation must have one entry per channel"});
   EXPECT_EQ(testing::ReadBytes(path), "old");
   EXPECT_EQ(dir.Entries(), 1);
 }
@@ -134,6 +141,22 @@ TEST(ModelFile, MalformedFilesAreReported) {
         std::tuple{"noise_negative.h5", (Eigen::MatrixXd(1, 2) << 1.0, -1.0).finished(), "finite and >= 0"}}) {
     WriteRawModel(dir / name, "isotropic-hsh", 1, {0, 0, 0, 0}, Eigen::MatrixXd::Ones(1, 1), noise);
     ExpectError([&] { ReadModel(dir / name); }, {name, "/model/noise", what});
+  }
+  for (const auto& [name, phi, what] :
+       {std::tuple{"phi_length.h5", Eigen::VectorXd::Ones(2).eval(), "length 2, expected C = 1"},
+        std::tuple{"phi_below_1.h5", Eigen::VectorXd::Constant(1, 0.5).eval(), "finite and >= 1"}}) {
+    WriteRawModel(dir / name, "isotropic-hsh", 1, {0, 0, 0, 0}, Eigen::MatrixXd::Ones(1, 1));
+    h5::WriteAtomically(dir / name, [&](h5::File& f) {
+      h5::WriteFormat(f, "hsh-model", 1);
+      f.WriteString("/", "basis", "isotropic-hsh");
+      f.WriteInteger("/", "order", 1);
+      f.WriteStrings("/", "channels", {"v"});
+      f.CreateGroup("/model");
+      f.WriteIntegers("/model/index", Eigen::Vector4i(0, 0, 0, 0).transpose());
+      f.WriteDoubles("/model/coefficients", Eigen::MatrixXd::Ones(1, 1), 2);
+      f.WriteDoubles("/model/se_inflation", phi, 1);
+    });
+    ExpectError([&] { ReadModel(dir / name); }, {name, "/model/se_inflation", what});
   }
   const std::string bytes = testing::ReadBytes(dir / "meas.h5");
   testing::WriteBytes(dir / "trunc.h5", bytes.substr(0, bytes.size() / 2));

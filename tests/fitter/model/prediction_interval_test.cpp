@@ -92,7 +92,13 @@ struct Case {
   // Coverage band: +-4 sd of a calibrated interval (top of the file), except
   // where stated.
   double lo = kCoverageLo, hi = kCoverageHi;
+  // Whether the held-out residuals may find the stated coefficient variance
+  // too small (phi > 1); else phi must be 1: no model error on bias-free,
+  // homoscedastic data (the log link records no phi).
+  bool phi_may_exceed_1 = false;
 };
+
+constexpr const char* kHeldOut = "from held-out residuals";
 
 class Calibration : public ::testing::TestWithParam<Case> {};
 
@@ -122,6 +128,12 @@ TEST_P(Calibration, NinetyFivePercentIntervalsCoverFreshSamples) {
   } else {
     EXPECT_LT(a, 0.1 * b_f2) << chosen;
   }
+  if (k.log_link) {
+    EXPECT_EQ(rep.model.se_inflation.size(), 0);
+  } else {
+    ASSERT_EQ(rep.model.se_inflation.size(), 1);
+    if (!k.phi_may_exceed_1) EXPECT_EQ(rep.model.se_inflation[0], 1.0) << chosen;
+  }
   const Measurements fresh = Noisy(kFresh, 2, k.noise, k.size, k.log_link);
   const Measurements truth = Noisy(kFresh, 2, k.noise, 0.0, k.log_link);
   ASSERT_GT(truth.value.minCoeff(), 0.05);  // positive: relative noise is defined
@@ -143,39 +155,48 @@ TEST_P(Calibration, NinetyFivePercentIntervalsCoverFreshSamples) {
 INSTANTIATE_TEST_SUITE_P(
     KnownNoise, Calibration,
     ::testing::Values(
-        Case{"additive_auto", Noise::kAdditive, 0.02, Solver::kAuto, Target::kBrdf, false, false, "from residuals"},
-        Case{"relative_auto", Noise::kRelative, 0.05, Solver::kAuto, Target::kBrdf, false, false, "from residuals"},
-        Case{"relative_tsqr", Noise::kRelative, 0.05, Solver::kTsqr, Target::kBrdf, false, false, "from residuals"},
-        Case{"additive_qr", Noise::kAdditive, 0.02, Solver::kQr, Target::kBrdf, false, false, "from residuals"},
-        Case{"additive_cod", Noise::kAdditive, 0.02, Solver::kCod, Target::kBrdf, false, false, "from residuals"},
+        // Unweighted linear fits: the noise model from held-out residuals.
+        Case{"additive_auto", Noise::kAdditive, 0.02, Solver::kAuto, Target::kBrdf, false, false, kHeldOut},
+        Case{"relative_auto", Noise::kRelative, 0.05, Solver::kAuto, Target::kBrdf, false, false, kHeldOut},
+        Case{"relative_tsqr", Noise::kRelative, 0.05, Solver::kTsqr, Target::kBrdf, false, false, kHeldOut},
+        Case{"additive_qr", Noise::kAdditive, 0.02, Solver::kQr, Target::kBrdf, false, false, kHeldOut},
+        Case{"additive_cod", Noise::kAdditive, 0.02, Solver::kCod, Target::kBrdf, false, false, kHeldOut},
         // brdf-coscos, unweighted: y = f cos cos with noise proportional to f
-        // is heteroscedastic, so the in-sample residuals at small y carry
-        // estimation error from the large-y samples and the fitted noise
-        // model is approximate (measured 93.8 %): held to the issue's 93-97 %.
+        // is heteroscedastic, so the unweighted fit's stated covariance
+        // (constant sigma2) is not the true one: the held-out residuals
+        // find it too small (phi > 1, measured 33.8) and the noise model is
+        // approximate (measured 93.3 %): held to the issue's 93-97 %.
         Case{"relative_llt_coscos", Noise::kRelative, 0.05, Solver::kLlt, Target::kBrdfCosCos, false, false,
-             "from residuals", 0.93, 0.97},
+             "from held-out residuals", 0.93, 0.97, true},
         Case{"relative_sigma", Noise::kRelative, 0.05, Solver::kAuto, Target::kBrdf, false, true, "from sigma"},
         Case{"additive_sigma", Noise::kAdditive, 0.02, Solver::kAuto, Target::kBrdf, false, true, "from sigma"},
         Case{"relative_log_link", Noise::kRelative, 0.05, Solver::kAuto, Target::kBrdf, true, false, "from residuals"}),
     [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
 
-// The interval is exactly f_hat -+ t sqrt(se^2 + a + b f_hat^2), t the
-// Student quantile at nu = n_samples - dof (Boost.Math as the oracle).
+// The interval is exactly f_hat -+ t sqrt(phi se^2 + a + b f_hat^2), t the
+// Student quantile at nu = n_samples - dof (Boost.Math as the oracle), phi
+// the model's factor on the coefficient variance (1 as fitted here: no model
+// error; 2.5 set by hand).
 TEST(PredictionInterval, IsThePredictionPlusMinusTTimesTheCombinedSd) {
   const FitReport rep = Fit(Noisy(500, 3, Noise::kRelative, 0.05), Order3());
   const hsh::DirectionPairs x = testing::UniformPairs(200, 4);
-  for (double level : {0.5, 0.9, 0.95, 0.999}) {
-    const PredictionInterval iv = PredictInterval(rep.model, x, level);
-    const double nu = rep.model.numbers.at("n_samples") - rep.model.numbers.at("dof");
-    EXPECT_NEAR(nu, 500 - 20, 1e-9);  // 20 functions at order 3, no penalty: dof = P
-    const double t = boost::math::quantile(boost::math::students_t(nu), 0.5 * (1 + level));
-    EXPECT_DOUBLE_EQ(iv.quantile, t);
-    const Eigen::ArrayXd f = PredictBrdf(rep.model, x).col(0).array();
-    const Eigen::ArrayXd se = PredictionStandardError(rep.model, x).col(0).array();
-    const Eigen::ArrayXd var = se.square() + rep.model.noise(0, 0) + rep.model.noise(0, 1) * f.square();
-    // The same doubles combined in the same order up to reassociation: ~1e-16 relative.
-    EXPECT_LT((iv.lo.col(0).array() - (f - t * var.sqrt())).abs().maxCoeff(), 1e-13);
-    EXPECT_LT((iv.hi.col(0).array() - (f + t * var.sqrt())).abs().maxCoeff(), 1e-13);
+  ASSERT_EQ(rep.model.se_inflation.size(), 1);
+  for (double phi : {rep.model.se_inflation[0], 2.5}) {
+    Model m = rep.model;
+    m.se_inflation[0] = phi;
+    for (double level : {0.5, 0.9, 0.95, 0.999}) {
+      const PredictionInterval iv = PredictInterval(m, x, level);
+      const double nu = m.numbers.at("n_samples") - m.numbers.at("dof");
+      EXPECT_NEAR(nu, 500 - 20, 1e-9);  // 20 functions at order 3, no penalty: dof = P
+      const double t = boost::math::quantile(boost::math::students_t(nu), 0.5 * (1 + level));
+      EXPECT_DOUBLE_EQ(iv.quantile, t);
+      const Eigen::ArrayXd f = PredictBrdf(m, x).col(0).array();
+      const Eigen::ArrayXd se = PredictionStandardError(m, x).col(0).array();
+      const Eigen::ArrayXd var = phi * se.square() + m.noise(0, 0) + m.noise(0, 1) * f.square();
+      // The same doubles combined in the same order up to reassociation: ~1e-16 relative.
+      EXPECT_LT((iv.lo.col(0).array() - (f - t * var.sqrt())).abs().maxCoeff(), 1e-13) << phi;
+      EXPECT_LT((iv.hi.col(0).array() - (f + t * var.sqrt())).abs().maxCoeff(), 1e-13) << phi;
+    }
   }
 }
 
@@ -188,6 +209,7 @@ TEST(PredictionInterval, OlderModelsFallBackToConstantNoiseWithANote) {
   FitReport rep = Fit(Noisy(500, 3, Noise::kAdditive, 0.02), o);
   Model m = rep.model;
   m.noise.resize(0, 0);
+  m.se_inflation.resize(0);  // files written before held-out model error
   m.numbers.erase("dof");
   const hsh::DirectionPairs x = testing::UniformPairs(100, 4);
   const PredictionInterval iv = PredictInterval(m, x, 0.9);
@@ -230,6 +252,9 @@ TEST(PredictionInterval, RefusesBadLevelsAndModelsWithoutWhatItNeeds) {
   Model bad_noise = rep.model;
   bad_noise.noise(0, 1) = -1;
   EXPECT_THROW(PredictInterval(bad_noise, x, 0.95), hsh::Error);
+  Model bad_phi = rep.model;  // a factor below 1 would shrink the stated uncertainty
+  bad_phi.se_inflation = Eigen::VectorXd::Constant(1, 0.5);
+  EXPECT_THROW(PredictInterval(bad_phi, x, 0.95), hsh::Error);
 }
 
 // NIST PTFE, leave one incidence out: fit zernike-iso order 6 (30 functions,
@@ -238,10 +263,13 @@ TEST(PredictionInterval, RefusesBadLevelsAndModelsWithoutWhatItNeeds) {
 // Issue 16's target for real withheld data is 90-99 %. Asserted: every
 // channel pooled over the interpolated incidences (15-60 degrees, withheld
 // between two fitted ones), and 532, 633 and 1064 nm pooled over all six.
-// Not asserted: 351 nm over all six, measured 85.0 %: withholding 75 degrees
-// extrapolates beyond the fitted incidences, and at 351 nm the model's error
-// there is larger than noise plus coefficient uncertainty (34.8 % covered),
-// which is what the interval does not claim to cover (docs/INTERVALS.md).
+// Each fold's fit finds model error in its own held-out incidences (phi > 1
+// on some channel, noise_model.h). Not asserted: 351 nm over all six,
+// measured 89.4 %: withholding 75 degrees extrapolates beyond the fitted
+// incidences, and at 351 nm the measurements there sit ~2 % above what the
+// other incidences predict (by reciprocity, even where the model is pinned
+// by them), more than the held-out incidences 0-60 show (46.2 % covered;
+// docs/INTERVALS.md).
 // Six fits of 1520 x 30: well under a second.
 TEST(PredictionInterval, PtfeLeaveOneIncidenceOutCoverage) {
   const std::string path = std::string(HSH_SHARED_DATA) + "/ptfe-nist/PTFE.data.csv";
@@ -264,6 +292,8 @@ TEST(PredictionInterval, PtfeLeaveOneIncidenceOutCoverage) {
     ASSERT_FALSE(test.empty()) << "incidence " << 15 * k;
     const FitReport rep = Fit(m.Rows(train), o);
     const Measurements held = m.Rows(test);
+    ASSERT_EQ(rep.model.se_inflation.size(), C);
+    EXPECT_GT(rep.model.se_inflation.maxCoeff(), 1.0) << rep.model.strings.at("noise_model");
     const PredictionInterval iv = PredictInterval(rep.model, held.x, 0.95);
     const bool interior = k > 0 && k < 5;
     if (interior) n_interior += double(test.size());

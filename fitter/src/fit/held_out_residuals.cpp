@@ -1,0 +1,121 @@
+#include "internal/held_out_residuals.h"
+
+#include <algorithm>
+
+#include "hsh/family.h"
+#include "hshfit/cross_validation.h"
+#include "hshfit/fit_target.h"
+#include "hshfit/model_evaluation.h"
+#include "hshfit/regularisation.h"
+#include "internal/symmetric_eigen.h"
+
+namespace hshfit::internal {
+namespace {
+
+// Rows per design block: bounds the block's memory (kChunk x K doubles).
+constexpr Eigen::Index kChunk = 4096;
+// Eigenvalues of N_f below this fraction of the largest are dropped (as
+// ComputeCoefficientStatistics does for the fit's own covariance).
+constexpr double kRankTolerance = 1e-14;
+
+// The design rows [begin, begin + n): the model's functions model the
+// fitted target itself (y_hat = a^T c; f_hat = y_hat / k, model_evaluation.h).
+Eigen::MatrixXd TargetDesign(const Model& model, const hsh::DirectionPairs& x, Eigen::Index begin, Eigen::Index n) {
+  return ModelDesignMatrix(model, x.Slice(begin, n));
+}
+
+}  // namespace
+
+HeldOutResiduals CrossValidatedResiduals(const Measurements& data, const FitOptions& options, const Model& model) {
+  HeldOutResiduals out;
+  const Eigen::Index S = data.size();
+  const int K = model.n_coefficients(), C = model.n_channels();
+  if (K > kMaxHeldOutCoefficients) {
+    out.why_not = std::to_string(K) + " coefficients (held-out residuals are computed up to " +
+                  std::to_string(kMaxHeldOutCoefficients) + ")";
+    return out;
+  }
+  const bool isotropic = hsh::IsIsotropic(model.family);
+  int n_groups = 0;
+  IncidenceGroups(data.x, isotropic, &n_groups);
+  const FoldKind kind =
+      n_groups >= 2 && double(n_groups) * kMinSamplesPerIncidence <= double(S) ? FoldKind::kIncidence : FoldKind::kRandom;
+  if (kind == FoldKind::kRandom && S < 2 * kFolds) {
+    out.why_not = std::to_string(S) + " samples are too few for held-out residuals";
+    return out;
+  }
+  out.fold = MakeFolds(data.x, kind, kFolds, isotropic, options.seed, &out.n_folds);
+  const std::vector<int>& fold = out.fold;
+  const int F = out.n_folds;
+  out.folds = std::to_string(F) + " " + ToString(kind) + " folds";
+
+  const Eigen::MatrixXd Y = TargetValues(data, options.target);
+  const Eigen::VectorXd w = TargetRowWeights(data, options.target, options.use_sigma, 0);
+  auto weight = [&](Eigen::Index s) { return w.size() ? w[s] : 1.0; };
+
+  // Per-fold sums G_f, B_f (weighted rows), one design block at a time.
+  std::vector<Eigen::MatrixXd> G(F, Eigen::MatrixXd::Zero(K, K)), B(F, Eigen::MatrixXd::Zero(K, C));
+  for (Eigen::Index begin = 0; begin < S; begin += kChunk) {
+    const Eigen::Index n = std::min(kChunk, S - begin);
+    const Eigen::MatrixXd A = TargetDesign(model, data.x, begin, n);
+    std::vector<std::vector<Eigen::Index>> rows(F);
+    for (Eigen::Index r = 0; r < n; ++r) rows[fold[begin + r]].push_back(r);
+    for (int f = 0; f < F; ++f) {
+      if (rows[f].empty()) continue;
+      Eigen::MatrixXd Aw = A(rows[f], Eigen::all);
+      Eigen::MatrixXd Yw = Y.middleRows(begin, n)(rows[f], Eigen::all);
+      for (Eigen::Index r = 0; r < Aw.rows(); ++r) {
+        const double ws = weight(begin + rows[f][r]);
+        Aw.row(r) *= ws;
+        Yw.row(r) *= ws;
+      }
+      G[f].selfadjointView<Eigen::Lower>().rankUpdate(Aw.transpose());
+      B[f].noalias() += Aw.transpose() * Yw;
+    }
+  }
+  Eigen::MatrixXd Gall = Eigen::MatrixXd::Zero(K, K), Ball = Eigen::MatrixXd::Zero(K, C);
+  for (int f = 0; f < F; ++f) {
+    Gall += G[f];
+    Ball += B[f];
+  }
+  const Eigen::VectorXd penalty = (model.lambda * double(S)) * PenaltyWeights(model.index, options.regulariser);
+
+  // Fold f's coefficients c_f and covariance Cov_f (1), overwriting G[f], B[f].
+  for (int f = 0; f < F; ++f) {
+    Eigen::MatrixXd Gtr = Gall - G[f];
+    Gtr.triangularView<Eigen::StrictlyUpper>() = Gtr.transpose();
+    Eigen::MatrixXd N = Gtr;
+    N.diagonal() += penalty;
+    const SymmetricEigen e = EigenDecompose(N, true);
+    const double evmax = e.values.maxCoeff();
+    Eigen::VectorXd inv(K);
+    for (int k = 0; k < K; ++k) inv[k] = evmax > 0 && e.values[k] > kRankTolerance * evmax ? 1.0 / e.values[k] : 0.0;
+    const Eigen::MatrixXd Ninv = e.vectors * inv.asDiagonal() * e.vectors.transpose();
+    B[f] = Ninv * (Ball - B[f]);
+    G[f] = Ninv * Gtr * Ninv;
+  }
+
+  // Held-out residuals and leverages (1).
+  out.residual.resize(S, C);
+  out.leverage.resize(S);
+  for (Eigen::Index begin = 0; begin < S; begin += kChunk) {
+    const Eigen::Index n = std::min(kChunk, S - begin);
+    const Eigen::MatrixXd A = TargetDesign(model, data.x, begin, n);
+    std::vector<std::vector<Eigen::Index>> rows(F);
+    for (Eigen::Index r = 0; r < n; ++r) rows[fold[begin + r]].push_back(r);
+    for (int f = 0; f < F; ++f) {
+      if (rows[f].empty()) continue;
+      const Eigen::MatrixXd Af = A(rows[f], Eigen::all);
+      const Eigen::MatrixXd pred = Af * B[f];
+      const Eigen::VectorXd h = ((Af * G[f]).cwiseProduct(Af)).rowwise().sum();
+      for (std::size_t r = 0; r < rows[f].size(); ++r) {
+        const Eigen::Index s = begin + rows[f][r];
+        out.residual.row(s) = Y.row(s) - pred.row(Eigen::Index(r));
+        out.leverage[s] = std::max(0.0, h[Eigen::Index(r)]);
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace hshfit::internal

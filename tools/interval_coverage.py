@@ -236,13 +236,17 @@ def main(argv=None):
                     "noise estimate; the unweighted brdf-coscos case, whose residuals are heteroscedastic in "
                     "the fitted target, 93-97 %); `fitter_tests --gtest_filter='*Calibration*'` prints each "
                     "coverage.\n")
-                r.w("Reading the table: on analytic BRDFs an order-8 fit is biased near grazing (CONVENTIONS 5), "
-                    "and a noise model fitted to the residuals takes that bias for noise. Its variance grows with "
-                    "f_hat only, not with the angle, so the intervals are too wide away from grazing (coverage "
-                    "at <= 80 degrees near 100 %) and overall coverage is at or above nominal: conservative, "
-                    "not calibrated, for a biased fit. With the true sigma given, the "
-                    "noise model is the true one: coverage is nominal where the fit is unbiased (<= 80 "
-                    "degrees) and below it where the bias near grazing exceeds the noise (all).\n")
+                r.w("Reading the table: on analytic BRDFs an order-8 fit is biased near grazing (CONVENTIONS 5). "
+                    "Held out by random folds, that bias shows in the held-out residuals as it does in-sample, "
+                    "and the noise model takes part of it for noise: its variance grows with f_hat, not with the "
+                    "angle, so away from grazing the intervals stay too wide (coverage at <= 80 degrees near "
+                    "100 %), while phi > 1 (the error is largest where the leverage is, near the horizon) widens "
+                    "them where the bias is; overall coverage is now within 93-97 % for the residual-based rows "
+                    "(before held-out residuals: 95.6, 95.9 and 97.9 %). With the true sigma given, the sigmas' "
+                    "noise model is kept and all of the grazing bias goes onto phi (x 395): the bias is covered, "
+                    "but the intervals are too wide everywhere the leverage is large, 99.2 % overall (before: "
+                    "92.5 %, the bias not covered). Neither is calibrated for a biased fit; an angle-dependent "
+                    "bias term would be needed for that.\n")
             r.w("## NIST PTFE, leave one incidence out\n")
             if not os.path.exists(PTFE_CSV):
                 r.w(f"Skipped: {PTFE_CSV} is absent.\n")
@@ -258,13 +262,17 @@ def main(argv=None):
                     "six; target 90-99 %.\n")
                 r.table(["fit", "channel", "coverage (pooled)", "lowest incidence", "highest incidence"], rows)
                 r.w("")
-                r.w("Withholding 0 or 75 degrees extrapolates beyond the fitted incidences. The lowest "
-                    "coverage is at 75 degrees, where the fits' error exceeds noise plus coefficient "
-                    "uncertainty, which is model error the interval does not claim to cover; at 351 nm it drags "
-                    "the pooled coverage below the 90 % target. Withheld between two fitted incidences (15-60 "
-                    "degrees) every channel is covered 90-99 % (`fitter_tests --gtest_filter="
-                    "'PredictionInterval.Ptfe*'` asserts it, and the pooled 90-99 % for 532, 633 and 1064 "
-                    "nm).\n")
+                r.w("Each of the six zernike-iso 6 fits found model error in its own held-out incidences (phi > "
+                    "1 on at least one channel, up to 15; `hshfit info m_K.h5` shows it; the test asserts it). Withholding 0 "
+                    "or 75 degrees extrapolates beyond the fitted incidences. The lowest coverage is at 75 "
+                    "degrees. At 351 nm the measurements there sit systematically above the prediction (zernike-iso "
+                    "6: mean +0.0085 sr^-1, about 3 %, at theta_o < 20 degrees, where the other incidences pin the "
+                    "fit: se 0.0004 sr^-1), an offset that none of the held-out incidences 0-60 shows, so no "
+                    "interval estimated from them covers it (46.2 % covered; before held-out residuals 34.8 %); "
+                    "it keeps the pooled 351 nm coverage below the 90 % target (89.4 %, before 85.0 %). Withheld "
+                    "between two fitted incidences (15-60 degrees) every channel is covered 90-99 % "
+                    "(`fitter_tests --gtest_filter='PredictionInterval.Ptfe*'` asserts it, and the pooled 90-99 % "
+                    "for 532, 633 and 1064 nm).\n")
                 if per_incidence:
                     r.w(f"{PTFE_FITS[0][0]} {PTFE_FITS[0][1]}, 532 nm, per withheld incidence:\n")
                     r.table(["withheld theta_i (deg)", "coverage"], per_incidence)

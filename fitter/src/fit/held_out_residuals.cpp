@@ -24,6 +24,25 @@ Eigen::MatrixXd TargetDesign(const Model& model, const hsh::DirectionPairs& x, E
   return ModelDesignMatrix(model, x.Slice(begin, n));
 }
 
+// Calls fn(f, rows, A_f) for the samples of each fold f in each block of
+// kChunk samples: their indices (into x) and design rows, unweighted.
+template <typename Fn>
+void ForEachFoldBlock(const Model& model, const hsh::DirectionPairs& x, const std::vector<int>& fold, int F,
+                      const Fn& fn) {
+  const Eigen::Index S = x.size();
+  for (Eigen::Index begin = 0; begin < S; begin += kChunk) {
+    const Eigen::Index n = std::min(kChunk, S - begin);
+    const Eigen::MatrixXd A = TargetDesign(model, x, begin, n);
+    std::vector<std::vector<Eigen::Index>> local(F), rows(F);
+    for (Eigen::Index r = 0; r < n; ++r) {
+      local[fold[begin + r]].push_back(r);
+      rows[fold[begin + r]].push_back(begin + r);
+    }
+    for (int f = 0; f < F; ++f)
+      if (!rows[f].empty()) fn(f, rows[f], Eigen::MatrixXd(A(local[f], Eigen::all)));
+  }
+}
+
 }  // namespace
 
 HeldOutResiduals CrossValidatedResiduals(const Measurements& data, const FitOptions& options, const Model& model) {
@@ -55,24 +74,16 @@ HeldOutResiduals CrossValidatedResiduals(const Measurements& data, const FitOpti
 
   // Per-fold sums G_f, B_f (weighted rows), one design block at a time.
   std::vector<Eigen::MatrixXd> G(F, Eigen::MatrixXd::Zero(K, K)), B(F, Eigen::MatrixXd::Zero(K, C));
-  for (Eigen::Index begin = 0; begin < S; begin += kChunk) {
-    const Eigen::Index n = std::min(kChunk, S - begin);
-    const Eigen::MatrixXd A = TargetDesign(model, data.x, begin, n);
-    std::vector<std::vector<Eigen::Index>> rows(F);
-    for (Eigen::Index r = 0; r < n; ++r) rows[fold[begin + r]].push_back(r);
-    for (int f = 0; f < F; ++f) {
-      if (rows[f].empty()) continue;
-      Eigen::MatrixXd Aw = A(rows[f], Eigen::all);
-      Eigen::MatrixXd Yw = Y.middleRows(begin, n)(rows[f], Eigen::all);
-      for (Eigen::Index r = 0; r < Aw.rows(); ++r) {
-        const double ws = weight(begin + rows[f][r]);
-        Aw.row(r) *= ws;
-        Yw.row(r) *= ws;
-      }
-      G[f].selfadjointView<Eigen::Lower>().rankUpdate(Aw.transpose());
-      B[f].noalias() += Aw.transpose() * Yw;
+  ForEachFoldBlock(model, data.x, fold, F, [&](int f, const std::vector<Eigen::Index>& rows, Eigen::MatrixXd Aw) {
+    Eigen::MatrixXd Yw = Y(rows, Eigen::all);
+    for (Eigen::Index r = 0; r < Aw.rows(); ++r) {
+      const double ws = weight(rows[r]);
+      Aw.row(r) *= ws;
+      Yw.row(r) *= ws;
     }
-  }
+    G[f].selfadjointView<Eigen::Lower>().rankUpdate(Aw.transpose());
+    B[f].noalias() += Aw.transpose() * Yw;
+  });
   Eigen::MatrixXd Gall = Eigen::MatrixXd::Zero(K, K), Ball = Eigen::MatrixXd::Zero(K, C);
   for (int f = 0; f < F; ++f) {
     Gall += G[f];
@@ -98,23 +109,14 @@ HeldOutResiduals CrossValidatedResiduals(const Measurements& data, const FitOpti
   // Held-out residuals and leverages (1).
   out.residual.resize(S, C);
   out.leverage.resize(S);
-  for (Eigen::Index begin = 0; begin < S; begin += kChunk) {
-    const Eigen::Index n = std::min(kChunk, S - begin);
-    const Eigen::MatrixXd A = TargetDesign(model, data.x, begin, n);
-    std::vector<std::vector<Eigen::Index>> rows(F);
-    for (Eigen::Index r = 0; r < n; ++r) rows[fold[begin + r]].push_back(r);
-    for (int f = 0; f < F; ++f) {
-      if (rows[f].empty()) continue;
-      const Eigen::MatrixXd Af = A(rows[f], Eigen::all);
-      const Eigen::MatrixXd pred = Af * B[f];
-      const Eigen::VectorXd h = ((Af * G[f]).cwiseProduct(Af)).rowwise().sum();
-      for (std::size_t r = 0; r < rows[f].size(); ++r) {
-        const Eigen::Index s = begin + rows[f][r];
-        out.residual.row(s) = Y.row(s) - pred.row(Eigen::Index(r));
-        out.leverage[s] = std::max(0.0, h[Eigen::Index(r)]);
-      }
+  ForEachFoldBlock(model, data.x, fold, F, [&](int f, const std::vector<Eigen::Index>& rows, Eigen::MatrixXd Af) {
+    const Eigen::MatrixXd pred = Af * B[f];
+    const Eigen::VectorXd h = ((Af * G[f]).cwiseProduct(Af)).rowwise().sum();
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      out.residual.row(rows[r]) = Y.row(rows[r]) - pred.row(Eigen::Index(r));
+      out.leverage[rows[r]] = std::max(0.0, h[Eigen::Index(r)]);
     }
-  }
+  });
   return out;
 }
 

@@ -133,6 +133,52 @@ Affine FitAffine(const Eigen::VectorXd& z, const Eigen::VectorXd& g, double floo
 
 std::string KindOf(const Affine& m) { return m.b == 0 ? "constant" : m.a == 0 ? "relative" : "affine"; }
 
+// Records `chosen` in *out. A term below 1e-9 of the other over the samples'
+// range (g) is rounding (exact constant or relative sigmas): dropped, so the
+// kind says what the data are.
+void SetChosen(Affine chosen, const Eigen::VectorXd& g, ChannelNoise* out) {
+  const double gmax = g.maxCoeff();
+  if (chosen.b * gmax < kNegligible * chosen.a) chosen.b = 0;
+  if (chosen.a < kNegligible * chosen.b * gmax) chosen.a = 0;
+  out->a = chosen.a;
+  out->b = chosen.b;
+  out->kind = KindOf(chosen);
+}
+
+// FitChannelNoiseHeldOut with sigmas given: their model a + b y_hat^2 is
+// kept, and the held-out residuals choose by BIC (LL - k/2 log S) between
+// none, an excess a' + b' y_hat^2 (k = 2), phi (k = 1) and both (k = 3).
+ChannelNoise HeldOutWithSigma(const Eigen::VectorXd& z, const Eigen::VectorXd& g, const Eigen::VectorXd& h,
+                              double sigma2, const ChannelNoise& sigma, double floor) {
+  const Eigen::Index S = z.size();
+  const double logS = std::log(double(S));
+  const Eigen::VectorXd offset = (sigma.a + sigma.b * g.array()).matrix(), nominal = sigma2 * h;
+  const Eigen::MatrixXd Xe = Columns(g), Xp = h;
+  Eigen::MatrixXd Xb(S, 3);
+  Xb << Xe, h;
+  const Eigen::VectorXd e = FitMaxLikelihood(z, offset + nominal, Xe, Eigen::Vector2d::Zero(), floor);
+  const Eigen::VectorXd p = FitMaxLikelihood(z, offset, Xp, Eigen::VectorXd::Constant(1, sigma2), floor);
+  const Eigen::VectorXd b = FitMaxLikelihood(z, offset, Xb, Eigen::Vector3d(e[0], e[1], sigma2), floor);
+  const double ll_none = LogLikelihood(z, Variances(offset + nominal, Xe, Eigen::Vector2d::Zero(), floor));
+  const double ll_excess = LogLikelihood(z, Variances(offset + nominal, Xe, e, floor));
+  const bool p_ok = p[0] > sigma2, b_ok = b[2] > sigma2;  // phi > 1 only
+  const double ll_phi = p_ok ? LogLikelihood(z, Variances(offset, Xp, p, floor)) : ll_none;
+  const double ll_both = b_ok ? LogLikelihood(z, Variances(offset, Xb, b, floor)) : ll_excess;
+  const double score[4] = {ll_none, ll_excess - logS, ll_phi - 0.5 * logS, ll_both - 1.5 * logS};
+  const int best = int(std::max_element(score, score + 4) - score);
+  ChannelNoise out = sigma;
+  out.ll_nominal = std::max(ll_none, ll_excess);
+  out.ll_inflated = std::max(ll_phi, ll_both);
+  if (best == 1 || best == 3) {
+    out.a += best == 1 ? e[0] : b[0];
+    out.b += best == 1 ? e[1] : b[1];
+    out.kind += " + excess";
+  }
+  if (best == 2 && p_ok) out.inflation = p[0] / sigma2;
+  if (best == 3 && b_ok) out.inflation = b[2] / sigma2;
+  return out;
+}
+
 }  // namespace
 
 ChannelNoise FitChannelNoise(const Eigen::VectorXd& z, const Eigen::VectorXd& g, bool from_sigma, double dof) {
@@ -155,14 +201,7 @@ ChannelNoise FitChannelNoise(const Eigen::VectorXd& z, const Eigen::VectorXd& g,
     chosen.a *= scale;
     chosen.b *= scale;
   }
-  // A term below 1e-9 of the other over the samples' range is rounding (exact
-  // constant or relative sigmas): dropped, so the kind says what the data are.
-  const double gmax = g.maxCoeff();
-  if (chosen.b * gmax < kNegligible * chosen.a) chosen.b = 0;
-  if (chosen.a < kNegligible * chosen.b * gmax) chosen.a = 0;
-  out.a = chosen.a;
-  out.b = chosen.b;
-  out.kind = KindOf(chosen);
+  SetChosen(chosen, g, &out);
   return out;
 }
 
@@ -177,52 +216,35 @@ ChannelNoise FitChannelNoiseHeldOut(const Eigen::VectorXd& z, const Eigen::Vecto
     return out;
   }
   const double floor = kVarianceFloor * mean;
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(S), nominal = sigma2 * h;
+  if (from_sigma) return HeldOutWithSigma(z, g, h, sigma2, *from_sigma, floor);
+  const Eigen::VectorXd nominal = sigma2 * h;
   ChannelNoise out;
-  // The fitted noise columns X (with theta) of the chosen noise model, on
-  // top of `offset` (the sigma model when given).
-  Eigen::MatrixXd X(S, 0);
-  Eigen::VectorXd theta(0), offset = zero;
-  bool affine = false;
-  if (from_sigma) {
-    out = *from_sigma;
-    offset = (from_sigma->a + from_sigma->b * g.array()).matrix();
-  } else {
-    // Constant vs affine at the nominal coefficient variance (sigma2 h), by
-    // the BIC test as for training residuals.
-    const Eigen::MatrixXd X1 = Eigen::MatrixXd::Ones(S, 1), X2 = Columns(g);
-    const Eigen::VectorXd c1 =
-        FitMaxLikelihood(z, nominal, X1, Eigen::VectorXd::Constant(1, std::max((z - nominal).mean(), floor)), floor);
-    const Eigen::VectorXd c2 = FitMaxLikelihood(z, nominal, X2, Eigen::Vector2d(c1[0], 0), floor);
-    out.ll_constant = LogLikelihood(z, Variances(nominal, X1, c1, floor));
-    out.ll_affine = LogLikelihood(z, Variances(nominal, X2, c2, floor));
-    affine = 2 * (out.ll_affine - out.ll_constant) > std::log(double(S));
-    X = affine ? X2 : X1;
-    theta = affine ? c2 : c1;
-  }
-  // The model-error alternative: the factor d on h free (nominal: d = sigma2).
+  // Constant vs affine noise at the nominal coefficient variance (sigma2 h),
+  // by the BIC test as for training residuals.
+  const Eigen::MatrixXd X1 = Eigen::MatrixXd::Ones(S, 1), X2 = Columns(g);
+  const Eigen::VectorXd c1 =
+      FitMaxLikelihood(z, nominal, X1, Eigen::VectorXd::Constant(1, std::max((z - nominal).mean(), floor)), floor);
+  const Eigen::VectorXd c2 = FitMaxLikelihood(z, nominal, X2, Eigen::Vector2d(c1[0], 0), floor);
+  out.ll_constant = LogLikelihood(z, Variances(nominal, X1, c1, floor));
+  out.ll_affine = LogLikelihood(z, Variances(nominal, X2, c2, floor));
+  const bool affine = 2 * (out.ll_affine - out.ll_constant) > std::log(double(S));
+  const Eigen::MatrixXd& X = affine ? X2 : X1;
+  Eigen::VectorXd theta = affine ? c2 : c1;
+  // The model-error alternative: the factor on h free (nominal: sigma2).
   Eigen::MatrixXd Xd(S, X.cols() + 1);
   Xd << X, h;
   Eigen::VectorXd start(theta.size() + 1);
   start << theta, sigma2;
-  const Eigen::VectorXd td = FitMaxLikelihood(z, offset, Xd, start, floor);
-  out.ll_nominal = LogLikelihood(z, Variances(offset + nominal, X, theta, floor));
-  out.ll_inflated = LogLikelihood(z, Variances(offset, Xd, td, floor));
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(S);
+  const Eigen::VectorXd td = FitMaxLikelihood(z, zero, Xd, start, floor);
+  out.ll_nominal = affine ? out.ll_affine : out.ll_constant;
+  out.ll_inflated = LogLikelihood(z, Variances(zero, Xd, td, floor));
   const double d = td[td.size() - 1];
-  const bool inflate = 2 * (out.ll_inflated - out.ll_nominal) > std::log(double(S)) && d > sigma2;
-  if (inflate) {
+  if (2 * (out.ll_inflated - out.ll_nominal) > std::log(double(S)) && d > sigma2) {
     out.inflation = d / sigma2;
     theta = td.head(theta.size());
   }
-  if (!from_sigma) {
-    Affine chosen{theta[0], affine ? theta[1] : 0.0};
-    const double gmax = g.maxCoeff();
-    if (chosen.b * gmax < kNegligible * chosen.a) chosen.b = 0;
-    if (chosen.a < kNegligible * chosen.b * gmax) chosen.a = 0;
-    out.a = chosen.a;
-    out.b = chosen.b;
-    out.kind = KindOf(chosen);
-  }
+  SetChosen({theta[0], affine ? theta[1] : 0.0}, g, &out);
   return out;
 }
 

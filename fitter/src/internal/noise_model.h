@@ -38,11 +38,13 @@
 // uncertainty as stated covers the prediction error away from the training
 // data; phi > 1 is model error that grows where the prediction is poorly
 // constrained (extrapolation), where h is large. Fitted by maximum
-// likelihood: first phi = 1 (constant vs affine by the BIC test above), then
-// a, b, phi sigma2 free (a, b from sigma kept when given); phi is kept only
-// when 2 (LL_phi - LL_1) > log S and phi > 1 (never below the stated
-// uncertainty). No leverage scaling: held-out residuals are new-sample
-// errors. Stored as Model::se_inflation; the interval's variance is then
+// likelihood: first phi = 1 (constant vs affine by the BIC test above),
+// then a, b, phi sigma2 free; phi is kept only when 2 (LL_phi - LL_1) >
+// log S and phi > 1 (never below the stated uncertainty). With sigmas given,
+// a + b y_hat^2 from them is kept, and the held-out residuals choose by BIC
+// (LL - k/2 log S) between nothing more, an excess a' + b' y_hat^2 (a', b'
+// >= 0: e.g. bias the sigmas do not carry, k = 2), phi (k = 1) and both
+// (k = 3). No leverage scaling: held-out residuals are new-sample errors. Stored as Model::se_inflation; the interval's variance is then
 // phi se^2 + var_noise.
 #pragma once
 
@@ -73,8 +75,8 @@ ChannelNoise FitChannelNoise(const Eigen::VectorXd& z, const Eigen::VectorXd& g,
 // Model (3) of one channel from held-out residuals: z_s their squares, g_s =
 // y_hat_s^2 (the full fit's), h_s the fold leverages (held_out_residuals.h),
 // sigma2 the fit's residual variance (Model::sigma2). `from_sigma`: the
-// noise model (1) already fitted to the given sigmas (a, b kept), else
-// a, b are fitted here.
+// noise model (1) already fitted to the given sigmas (a, b kept, plus an
+// excess when the held-out residuals call for one), else a, b are fitted here.
 ChannelNoise FitChannelNoiseHeldOut(const Eigen::VectorXd& z, const Eigen::VectorXd& g, const Eigen::VectorXd& h,
                                     double sigma2, const ChannelNoise* from_sigma);
 

@@ -158,5 +158,21 @@ TEST(NoiseModel, HeldOutWithSigmaKeepsTheSigmaModel) {
   EXPECT_NEAR(n.inflation, 10.0, 2.5);  // as above
 }
 
+// Given sigmas that understate the noise (1e-4 of a true 3e-4): the excess
+// 2e-4 is added to their model (estimated to ~1 %, as a variance from 2e4
+// squares; 5 % is 5 sd), phi stays 1.
+TEST(NoiseModel, HeldOutNoiseBeyondTheSigmasIsAdded) {
+  Eigen::VectorXd z, g, h;
+  DrawHeldOut(3e-4, 1e-4, 6, &z, &g, &h);
+  ChannelNoise sigma;
+  sigma.a = 1e-4;
+  sigma.kind = "constant";
+  const ChannelNoise n = FitChannelNoiseHeldOut(z, g, h, 1e-4, &sigma);
+  EXPECT_EQ(n.kind, "constant + excess");
+  EXPECT_NEAR(n.a, 3e-4, kRel * 3e-4);
+  EXPECT_LT(n.b * g.maxCoeff(), 0.1 * n.a);  // no relative term found
+  EXPECT_EQ(n.inflation, 1.0);
+}
+
 }  // namespace
 }  // namespace hshfit::internal

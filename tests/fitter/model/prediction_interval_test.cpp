@@ -266,10 +266,10 @@ TEST(PredictionInterval, RefusesBadLevelsAndModelsWithoutWhatItNeeds) {
 // Each fold's fit finds model error in its own held-out incidences (phi > 1
 // on some channel, noise_model.h). Not asserted: 351 nm over all six,
 // measured 89.4 %: withholding 75 degrees extrapolates beyond the fitted
-// incidences, and at 351 nm the measurements there sit ~2 % above what the
-// other incidences predict (by reciprocity, even where the model is pinned
-// by them), more than the held-out incidences 0-60 show (46.2 % covered;
-// docs/INTERVALS.md).
+// incidences, and at 351 nm the measurements there sit systematically above
+// the prediction (mean +0.0085 sr^-1, ~3 %, at theta_o < 20 deg, where the
+// other incidences pin the fit: se 0.0004), an offset the held-out
+// incidences 0-60 do not show (46.2 % covered; docs/INTERVALS.md).
 // Six fits of 1520 x 30: well under a second.
 TEST(PredictionInterval, PtfeLeaveOneIncidenceOutCoverage) {
   const std::string path = std::string(HSH_SHARED_DATA) + "/ptfe-nist/PTFE.data.csv";

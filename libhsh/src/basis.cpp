@@ -27,6 +27,8 @@ std::string Basis::name() const {
   os << ToString(family_) << (part_ == Part::kComplement ? " complement" : "") << " order "
      << order_ << " (" << size() << " functions)";
   if (theta_h_warp_ != 1.0) os << " warp " << theta_h_warp_;
+  if (caps_.theta_d >= 0) os << " theta_d order " << caps_.theta_d;
+  if (caps_.phi_d >= 0) os << " phi_d order " << caps_.phi_d;
   return os.str();
 }
 
@@ -179,7 +181,14 @@ class IsotropicBasis final : public Basis {
 
 }  // namespace
 
-std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part, double theta_h_warp) {
+DegreeCaps NormalizedCaps(int order, DegreeCaps caps) {
+  if (caps.theta_d >= order) caps.theta_d = -1;
+  const int p_max = caps.theta_d >= 0 ? caps.theta_d : order;  // |q| <= p <= p_max anyway
+  if (caps.phi_d >= p_max) caps.phi_d = -1;
+  return caps;
+}
+
+std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part, double theta_h_warp, DegreeCaps caps) {
   if (order < 0 || order > kMaxOrder) {
     throw PreconditionError("basis order " + std::to_string(order) + " out of range [0, " +
                             std::to_string(kMaxOrder) + "]");
@@ -189,6 +198,12 @@ std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part, double the
   if (theta_h_warp != 1.0 && !IsHalfDiff(family))
     throw PreconditionError("basis " + ToString(family) + " has no half angle to warp (theta_h warp " +
                             std::to_string(theta_h_warp) + ")");
+  if (caps.theta_d < -1 || caps.phi_d < -1)
+    throw PreconditionError("degree caps " + std::to_string(caps.theta_d) + ", " + std::to_string(caps.phi_d) +
+                            " out of range (-1 = none, else >= 0)");
+  if (caps.any() && !IsHalfDiff(family))
+    throw PreconditionError("basis " + ToString(family) + " has no theta_d or phi_d to cap");
+  caps = NormalizedCaps(order, caps);
   switch (family) {
     case Family::kHelmholtzHsh:
     case Family::kZernikeAniso:
@@ -197,14 +212,15 @@ std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part, double the
     case Family::kZernikeIso:
       return std::make_unique<IsotropicBasis>(family, order, part);
     case Family::kHalfDiffHsh:
-      return internal::MakeHalfDiffBasis(order, part, theta_h_warp);
+      return internal::MakeHalfDiffBasis(order, part, theta_h_warp, caps);
     case Family::kHalfDiffHshAniso:
-      return internal::MakeHalfDiffAnisoBasis(order, part, theta_h_warp);
+      return internal::MakeHalfDiffAnisoBasis(order, part, theta_h_warp, caps);
   }
   throw PreconditionError("unknown basis family");
 }
 
-int BasisSize(Family family, int order, Part part) {
+int BasisSize(Family family, int order, Part part, DegreeCaps caps) {
+  if (NormalizedCaps(order, caps).any()) return MakeBasis(family, order, part, 1.0, caps)->size();
   const long long n = order;
   switch (family) {
     case Family::kHelmholtzHsh: {

@@ -55,6 +55,11 @@ double ReferenceWarp(double theta_h, double gamma) {
   return gamma == 1.0 ? theta_h : std::exp(gamma * std::log(2 * theta_h / kPi)) * kPi / 2;
 }
 
+// Whether (p, q) passes the degree caps (basis.h; -1 = none).
+bool WithinCaps(const DegreeCaps& caps, int p, int q) {
+  return (caps.theta_d < 0 || p <= caps.theta_d) && (caps.phi_d < 0 || (q < 0 ? -q : q) <= caps.phi_d);
+}
+
 // Fills prefix[n] (functions of order <= n) from an index sorted by order.
 std::vector<int> Prefix(const std::vector<BasisIndex>& index, int order) {
   std::vector<int> prefix(order + 1, 0);
@@ -67,8 +72,8 @@ std::vector<int> Prefix(const std::vector<BasisIndex>& index, int order) {
 // q even (reciprocal part) or odd (complement).
 class HalfDiffBasis final : public Basis {
  public:
-  HalfDiffBasis(int order, Part part, double theta_h_warp)
-      : Basis(Family::kHalfDiffHsh, part, order, theta_h_warp) {
+  HalfDiffBasis(int order, Part part, double theta_h_warp, DegreeCaps caps)
+      : Basis(Family::kHalfDiffHsh, part, order, theta_h_warp, caps) {
     const int parity = part == Part::kReciprocal ? 0 : 1;
     // Functions of order k = max(n, p), k = 0, 1, ...: the order-N list is a
     // prefix of the order-(N+1) one.
@@ -77,6 +82,7 @@ class HalfDiffBasis final : public Basis {
         for (int p = 0; p <= k; ++p) {
           if (std::max(n, p) != k) continue;
           for (int q = parity; q <= p; q += 2) {
+            if (!WithinCaps(caps, p, q)) continue;
             index_.push_back({n, 0, p, q});
             slot_h_.push_back(LegendreIndex(n, 0));
             slot_d_.push_back(LegendreIndex(p, q));
@@ -143,8 +149,8 @@ class HalfDiffBasis final : public Basis {
 // azimuths (eq. 5 signs).
 class HalfDiffAnisoBasis final : public Basis {
  public:
-  HalfDiffAnisoBasis(int order, Part part, double theta_h_warp)
-      : Basis(Family::kHalfDiffHshAniso, part, order, theta_h_warp), single_(SingleFamily::Make(SingleKind::kHsh, order)) {
+  HalfDiffAnisoBasis(int order, Part part, double theta_h_warp, DegreeCaps caps)
+      : Basis(Family::kHalfDiffHshAniso, part, order, theta_h_warp, caps), single_(SingleFamily::Make(SingleKind::kHsh, order)) {
     const int parity = part == Part::kReciprocal ? 0 : 1;
     // Order k = max(n, p), k = 0, 1, ...; within an order the list does not
     // depend on N, so the order-N list is a prefix of the order-(N+1) one.
@@ -154,7 +160,7 @@ class HalfDiffAnisoBasis final : public Basis {
           if (std::max(n, p) != k) continue;
           for (int m = -n; m <= n; ++m) {
             for (int q = -p; q <= p; ++q) {
-              if ((q < 0 ? -q : q) % 2 != parity) continue;
+              if ((q < 0 ? -q : q) % 2 != parity || !WithinCaps(caps, p, q)) continue;
               index_.push_back({n, m, p, q});
               slot_h_.push_back(HshIndex(n, m));
               slot_d_.push_back(HshIndex(p, q));
@@ -218,8 +224,8 @@ class HalfDiffAnisoBasis final : public Basis {
 };
 }  // namespace
 
-std::unique_ptr<Basis> MakeHalfDiffBasis(int order, Part part, double theta_h_warp) {
-  return std::make_unique<HalfDiffBasis>(order, part, theta_h_warp);
+std::unique_ptr<Basis> MakeHalfDiffBasis(int order, Part part, double theta_h_warp, DegreeCaps caps) {
+  return std::make_unique<HalfDiffBasis>(order, part, theta_h_warp, caps);
 }
 
 int HalfDiffBasisSize(int order, Part part) {
@@ -228,8 +234,8 @@ int HalfDiffBasisSize(int order, Part part) {
   return static_cast<int>((order + 1) * per_n);
 }
 
-std::unique_ptr<Basis> MakeHalfDiffAnisoBasis(int order, Part part, double theta_h_warp) {
-  return std::make_unique<HalfDiffAnisoBasis>(order, part, theta_h_warp);
+std::unique_ptr<Basis> MakeHalfDiffAnisoBasis(int order, Part part, double theta_h_warp, DegreeCaps caps) {
+  return std::make_unique<HalfDiffAnisoBasis>(order, part, theta_h_warp, caps);
 }
 
 int HalfDiffAnisoBasisSize(int order, Part part) {

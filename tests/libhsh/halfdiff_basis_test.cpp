@@ -1,4 +1,4 @@
-// The theta_h warp of the half/difference families (basis.h, halfdiff_basis.cpp)
+// The theta_h warp and the degree caps of the half/difference families (basis.h, halfdiff_basis.cpp)
 // beyond the invariant checks basis_test runs on the warped families too
 // (orthonormality under sin(u) du d omega_d, bit-exact reciprocity, prefix,
 // isotropy, fast vs reference, block evaluation): gamma = 1 is today's family
@@ -8,8 +8,10 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <vector>
 
 #include "hsh/basis.h"
+#include "hsh/error.h"
 #include "hsh/halfdiff.h"
 #include "test_util.h"
 
@@ -82,5 +84,113 @@ TEST(HalfDiffBasisWarp, WarpedFunctionIsTheUnwarpedOneAtTheWarpedHalfAngle) {
   }
 }
 
+
+// ---------------------------------------------------------------------------
+// Degree caps (basis.h, DegreeCaps): p <= P in theta_d, |q| <= Q in phi_d.
+
+namespace caps {
+
+using hsh::DegreeCaps;
+
+// The caps the fitter scores (model_selection.h) and edge cases: P only, Q
+// only, P = 0 (no theta_d at all), Q = 0 (no phi_d harmonic).
+const DegreeCaps kCaps[] = {{4, 2}, {5, 2}, {6, 4}, {2, -1}, {-1, 2}, {0, -1}, {3, 0}};
+
+bool Within(const DegreeCaps& c, const BasisIndex& b) {
+  return (c.theta_d < 0 || b.p <= c.theta_d) && (c.phi_d < 0 || std::abs(b.q) <= c.phi_d);
+}
+
+// Each kept function is the uncapped one of the same (n, m, p, q), bit for
+// bit (same code path, only the list is shorter); every uncapped function
+// within the caps is kept, in the uncapped order; the size is BasisSize's
+// and size_at_order counts the kept functions of order <= n.
+TEST(HalfDiffDegreeCaps, KeptFunctionsAreTheUncappedOnesBitForBit) {
+  const auto x = test::RandomPairs(200, 907);
+  for (Family f : kHalfDiffFamilies)
+    for (Part part : kParts)
+      for (const DegreeCaps& c : kCaps) {
+        const int order = f == Family::kHalfDiffHsh ? 9 : 6;
+        const auto full = MakeBasis(f, order, part, 0.5);
+        const auto capped = MakeBasis(f, order, part, 0.5, c);
+        const Eigen::MatrixXd vf = full->Evaluate(x), vc = capped->Evaluate(x);
+        std::vector<int> prefix(order + 1, 0);
+        int k = 0;
+        for (int j = 0; j < full->size(); ++j) {
+          const BasisIndex& b = full->index()[j];
+          if (!Within(c, b)) continue;
+          ASSERT_LT(k, capped->size()) << Str(*capped);
+          EXPECT_EQ(capped->index()[k], b) << Str(*capped) << " function " << k;
+          EXPECT_EQ((vc.col(k) - vf.col(j)).cwiseAbs().maxCoeff(), 0.0) << Str(*capped) << " function " << k;
+          ++prefix[b.order()];
+          ++k;
+        }
+        EXPECT_EQ(k, capped->size()) << Str(*capped);
+        EXPECT_EQ(BasisSize(f, order, part, c), capped->size()) << Str(*capped);
+        for (int n = 0, sum = 0; n <= order; ++n) {
+          sum += prefix[n];
+          EXPECT_EQ(capped->size_at_order(n), sum) << Str(*capped) << " order " << n;
+        }
+        EXPECT_EQ(capped->degree_caps(), NormalizedCaps(order, c)) << Str(*capped);
+        EXPECT_NE(capped->name(), full->name()) << "the caps are part of the name";
+      }
+}
+
+// Swapping u_i and u_o leaves every capped reciprocal function unchanged and
+// negates every capped complement function, exactly.
+TEST(HalfDiffDegreeCaps, ReciprocityIsExact) {
+  const auto x = test::RandomPairs(300, 911);
+  const DirectionPairs swapped = x.Swapped();
+  for (Family f : kHalfDiffFamilies)
+    for (Part part : kParts)
+      for (const DegreeCaps& c : {DegreeCaps{4, 2}, DegreeCaps{5, 2}}) {
+        const auto b = MakeBasis(f, f == Family::kHalfDiffHsh ? 14 : 6, part, 0.35, c);
+        const double sign = part == Part::kReciprocal ? 1.0 : -1.0;
+        const Eigen::MatrixXd v = b->Evaluate(x), vs = b->Evaluate(swapped);
+        EXPECT_EQ((v - sign * vs).cwiseAbs().maxCoeff(), 0.0) << Str(*b);
+      }
+}
+
+// Fast evaluation against the reference evaluators, capped: rounding only
+// (the tolerance of the uncapped fast-vs-reference check, basis_test).
+TEST(HalfDiffDegreeCaps, FastMatchesReference) {
+  const auto x = test::RandomPairs(20, 913);
+  for (Family f : kHalfDiffFamilies) {
+    const auto b = MakeBasis(f, f == Family::kHalfDiffHsh ? 12 : 5, Part::kReciprocal, 0.5, {4, 2});
+    const Eigen::MatrixXd v = b->Evaluate(x);
+    for (int j = 0; j < b->size(); ++j)
+      for (Eigen::Index s = 0; s < x.size(); ++s)
+        EXPECT_NEAR(v(s, j), b->EvaluateReference(j, x.in(s), x.out(s)), 1e-9 * std::max(1.0, std::abs(v(s, j))))
+            << Str(*b) << " function " << j;
+  }
+}
+
+// No caps, and caps that remove nothing (P >= N, Q >= min(P, N)), are the
+// uncapped family: normalised to none, same index, same values bit for bit,
+// same name.
+TEST(HalfDiffDegreeCaps, NoOpCapsAreTheUncappedFamily) {
+  const auto x = test::RandomPairs(100, 917);
+  for (Family f : kHalfDiffFamilies)
+    for (const DegreeCaps& c : {DegreeCaps{}, DegreeCaps{4, -1}, DegreeCaps{9, 9}, DegreeCaps{-1, 4}, DegreeCaps{4, 4}}) {
+      const auto plain = MakeBasis(f, 4, Part::kReciprocal, 0.5);
+      const auto same = MakeBasis(f, 4, Part::kReciprocal, 0.5, c);
+      EXPECT_FALSE(same->degree_caps().any()) << Str(*same);
+      EXPECT_EQ(same->index(), plain->index()) << Str(*same);
+      EXPECT_EQ((same->Evaluate(x) - plain->Evaluate(x)).cwiseAbs().maxCoeff(), 0.0) << Str(*same);
+      EXPECT_EQ(same->name(), plain->name());
+      EXPECT_EQ(BasisSize(f, 4, Part::kReciprocal, c), BasisSize(f, 4));
+    }
+  EXPECT_EQ(NormalizedCaps(6, {3, 3}), (DegreeCaps{3, -1})) << "|q| <= p <= 3 already";
+  EXPECT_EQ(NormalizedCaps(6, {3, 2}), (DegreeCaps{3, 2}));
+}
+
+TEST(HalfDiffDegreeCaps, InvalidCapsThrow) {
+  EXPECT_THROW(MakeBasis(Family::kIsotropicHsh, 3, Part::kReciprocal, 1.0, {2, -1}), PreconditionError);
+  EXPECT_THROW(MakeBasis(Family::kHelmholtzHsh, 3, Part::kReciprocal, 1.0, {-1, 0}), PreconditionError);
+  EXPECT_THROW(MakeBasis(Family::kHalfDiffHsh, 3, Part::kReciprocal, 1.0, {-2, -1}), PreconditionError);
+  EXPECT_THROW(MakeBasis(Family::kHalfDiffHshAniso, 3, Part::kReciprocal, 1.0, {1, -3}), PreconditionError);
+  EXPECT_NO_THROW(MakeBasis(Family::kIsotropicHsh, 3, Part::kReciprocal, 1.0, {}));
+}
+
+}  // namespace caps
 }  // namespace
 }  // namespace hsh

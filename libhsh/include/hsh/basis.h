@@ -55,6 +55,16 @@
 //   reciprocity (even q) and anti-reciprocity (odd q) stay bit-exact.
 //   gamma = 1 is the unwarped family, bit for bit; other families accept
 //   only gamma = 1.
+// - degree caps (both half/difference families, DegreeCaps): the order N
+//   bounds n (the degree in theta_h); optional caps P and Q keep only the
+//   functions above with p <= P (degree in theta_d) and |q| <= Q (harmonic
+//   of phi_d). A microfacet lobe is sharp in theta_h and smooth in theta_d
+//   and phi_d, so at equal size N = 14, P = 4, Q = 2 (120 functions) fits a
+//   sharp lobe where N = 6 (112) cannot (docs/HALFDIFF_AUTO.md). Each kept
+//   function is exactly the uncapped one, so measure, reciprocity and
+//   anti-reciprocity are as above; the functions of order <= n are still a
+//   prefix. No caps (the default) is the uncapped family, bit for bit; other
+//   families accept no caps only.
 //
 // The first four are orthonormal on Omega x Omega (d omega_i d omega_o).
 // halfdiff-hsh is orthonormal w.r.t. sin(theta_h) d theta_h d omega_d, and
@@ -86,6 +96,16 @@ struct BasisIndex {
   }
 };
 
+// Caps of the half/difference families (above): -1 = none (the order).
+// MakeBasis stores them normalised: a cap that removes nothing is -1.
+struct DegreeCaps {
+  int theta_d = -1;  // P: largest p, the degree in theta_d
+  int phi_d = -1;    // Q: largest |q|, the harmonic of phi_d
+  bool any() const { return theta_d >= 0 || phi_d >= 0; }
+  bool operator==(const DegreeCaps& o) const { return theta_d == o.theta_d && phi_d == o.phi_d; }
+  bool operator!=(const DegreeCaps& o) const { return !(*this == o); }
+};
+
 class Basis {
  public:
   virtual ~Basis() = default;
@@ -95,6 +115,8 @@ class Basis {
   int order() const { return order_; }
   // Warp exponent gamma of theta_h (half/difference families; 1 = none).
   double theta_h_warp() const { return theta_h_warp_; }
+  // Degree caps (half/difference families; none = -1, normalised).
+  const DegreeCaps& degree_caps() const { return caps_; }
   int size() const { return static_cast<int>(index_.size()); }
   const std::vector<BasisIndex>& index() const { return index_; }
   // Number of functions of order <= n (a prefix of index()); n <= order().
@@ -114,8 +136,8 @@ class Basis {
   std::string name() const;  // e.g. "isotropic-hsh order 4 (35 functions)", "... warp 0.5"
 
  protected:
-  Basis(Family family, Part part, int order, double theta_h_warp = 1.0)
-      : family_(family), part_(part), order_(order), theta_h_warp_(theta_h_warp) {}
+  Basis(Family family, Part part, int order, double theta_h_warp = 1.0, DegreeCaps caps = {})
+      : family_(family), part_(part), order_(order), theta_h_warp_(theta_h_warp), caps_(caps) {}
   std::vector<BasisIndex> index_;
   std::vector<int> prefix_;  // prefix_[n] = size_at_order(n)
 
@@ -124,6 +146,7 @@ class Basis {
   Part part_;
   int order_;
   double theta_h_warp_;
+  DegreeCaps caps_;
 };
 
 // Largest order accepted by MakeBasis (recurrences are tested to this order).
@@ -131,16 +154,21 @@ constexpr int kMaxOrder = 100;
 
 // The basis of `family` and `part` with all functions of order <= `order`;
 // `theta_h_warp` is the warp exponent gamma of the half/difference families
-// (above). Throws PreconditionError for an order out of range, a gamma
-// outside (0, 1], or gamma != 1 for a family without a half angle.
+// (above), `caps` their degree caps. Throws PreconditionError for an order
+// out of range, a gamma outside (0, 1], a cap below -1, or gamma != 1 or caps
+// for a family without a half angle.
 std::unique_ptr<Basis> MakeBasis(Family family, int order, Part part = Part::kReciprocal,
-                                 double theta_h_warp = 1.0);
+                                 double theta_h_warp = 1.0, DegreeCaps caps = {});
+// `caps` normalised for `order` (a cap that removes no function becomes -1),
+// as MakeBasis stores them.
+DegreeCaps NormalizedCaps(int order, DegreeCaps caps);
 
 // Number of functions without building the basis (dimension formulas:
 // helmholtz-hsh K(K+1)/2 with K = (N+1)^2; isotropic-hsh (N+1)(N+2)(N+3)/6;
 // halfdiff-hsh (N+1) sum_{p<=N} (floor(p/2)+1), complement odd q instead;
 // halfdiff-hsh-aniso (N+1)^2 [(N+1)(N+2)/2 - floor((N+1)/2)], complement
 // (N+1)^2 [N(N+1)/2 + floor((N+1)/2)]).
-int BasisSize(Family family, int order, Part part = Part::kReciprocal);
+// With caps (half/difference families): the functions counted directly.
+int BasisSize(Family family, int order, Part part = Part::kReciprocal, DegreeCaps caps = {});
 
 }  // namespace hsh

@@ -2,11 +2,11 @@
 //   [--lambda L | --lambda-rule gcv|cv] [--regulariser ridge|smoothness]
 //   [--folds K] [--fold-kind random|incidence] [--target brdf|brdf-coscos]
 //   [--loss none|huber|cauchy] [--loss-scale X] [--rcond R] [--no-sigma]
-//   [--theta-h-warp G] [--link identity|log]
+//   [--theta-h-warp G] [--theta-d-order P] [--phi-d-order Q] [--link identity|log]
 //   [--channel NAME] [--seed S] [--no-checks] [--no-complement] [--no-covariance]
 //   [--quiet] [--json]
 //   [--auto [--families F,...] [--max-order N] [--max-coefficients K] [--score-max-theta-deg T] [--no-prune]
-//           [--warps G,...] [--links identity[,log]] [--log-link-candidates N]]
+//           [--warps G,...] [--degree-caps none|P:Q,...] [--links identity[,log]] [--log-link-candidates N]]
 // CONVENTIONS 7: JSON keys basis, order, n_coefficients, lambda, solver,
 // train.{rms,nrmse,rel_rms}, time_s (mean over channels) and per channel.
 #include <algorithm>
@@ -57,21 +57,35 @@ struct FitCliOptions {
     score_max_theta_deg = a.score_max_theta * 180 / hsh::kPi;
     prune_tolerance_se = a.pruning.tolerance_se;
     warps = a.theta_h_warps;
+    for (const hsh::DegreeCaps& c : a.halfdiff_caps)
+      degree_caps.push_back(c.any() ? std::to_string(c.theta_d) + ":" + std::to_string(c.phi_d) : "none");
     for (Link l : a.links) links.push_back(ToString(l));
     log_link_candidates = a.log_link_candidates;
   }
   std::string input, output, basis, solver, lambda_rule, regulariser, fold_kind, target, loss, link, channel;
   ImportFlags import;
-  int order = 0, folds = 0;
+  int order = 0, folds = 0, theta_d_order = -1, phi_d_order = -1;
   double lambda = 0, loss_scale = 0, rcond = 0, theta_h_warp = 0, max_albedo = 0;
   std::uint64_t seed = 0;
   bool no_sigma = false, no_checks = false, no_prune = false, no_complement = false, no_covariance = false,
        quiet = false, json = false, validate = false, autoselect = false, plausible = false, no_plausible = false;
-  std::vector<std::string> families, links;
+  std::vector<std::string> families, links, degree_caps;
   std::vector<double> warps;
   int max_order = 0, max_coefficients = 0, log_link_candidates = 0;
   double score_max_theta_deg = 0, prune_tolerance_se = 0;
 };
+
+// "none" or "P:Q" (each -1 or >= 0) of --degree-caps; a usage error otherwise.
+hsh::DegreeCaps DegreeCapsFromString(const std::string& text) {
+  if (text == "none") return {};
+  hsh::DegreeCaps c;
+  char colon = 0, extra = 0;
+  std::istringstream in(text);
+  if (!(in >> c.theta_d >> colon >> c.phi_d) || colon != ':' || (in >> extra) || c.theta_d < -1 || c.phi_d < -1)
+    throw CLI::ValidationError("--degree-caps", "'" + text + "' is not none or P:Q (theta_d order P, phi_d order Q, "
+                                                "each -1 = none or >= 0)");
+  return c;
+}
 
 FitOptions ToFitOptions(const FitCliOptions& o) {
   FitOptions f;
@@ -79,6 +93,7 @@ FitOptions ToFitOptions(const FitCliOptions& o) {
   f.order = o.order;
   f.target = TargetFromString(o.target);
   f.theta_h_warp = o.theta_h_warp;
+  f.caps = {o.theta_d_order, o.phi_d_order};
   f.link = LinkFromString(o.link);
   f.solver.solver = SolverFromString(o.solver);
   f.solver.loss = LossFromString(o.loss);
@@ -115,6 +130,8 @@ AutoOptions ToAutoOptions(const FitCliOptions& o) {
   a.check_stability = !o.no_checks;
   a.plausible = !o.no_plausible;
   a.theta_h_warps = o.warps;
+  a.halfdiff_caps.clear();
+  for (const auto& text : o.degree_caps) a.halfdiff_caps.push_back(DegreeCapsFromString(text));
   a.links.clear();
   for (const auto& name : o.links) a.links.push_back(LinkFromString(name));
   a.log_link_candidates = o.log_link_candidates;
@@ -175,6 +192,12 @@ int RunFit(const FitCliOptions& o) {
   if (o.autoselect && (o.theta_h_warp != 1.0 || o.link != "identity"))
     throw CLI::ValidationError("--auto", "chooses the warp and the link: restrict them with --warps and --links, "
                                          "not --theta-h-warp or --link");
+  if (o.autoselect && (o.theta_d_order != -1 || o.phi_d_order != -1))
+    throw CLI::ValidationError("--auto", "chooses the degree caps: restrict them with --degree-caps, "
+                                         "not --theta-d-order or --phi-d-order");
+  if (const std::string why = DegreeCapsProblem(hsh::FamilyFromString(o.basis), o.order, {o.theta_d_order, o.phi_d_order});
+      !why.empty())
+    throw CLI::ValidationError("--theta-d-order/--phi-d-order", why);
   if (const std::string why = ThetaHWarpProblem(hsh::FamilyFromString(o.basis), o.theta_h_warp); !why.empty())
     throw CLI::ValidationError("--theta-h-warp", why);
   FitOptions f = ToFitOptions(o);
@@ -245,6 +268,13 @@ void RegisterFit(CLI::App& app, Runner* run) {
                   "halfdiff-hsh(-aniso): theta_h enters the basis as (pi/2) (theta_h / (pi/2))^G, 0 < G <= 1 "
                   "(1: unwarped; 0.5: MERL's theta_h spacing, for sharp specular lobes)")
       ->capture_default_str();
+  sub->add_option("--theta-d-order", o->theta_d_order,
+                  "halfdiff-hsh(-aniso): keep only functions of degree <= P in theta_d (-1: the order); with a high "
+                  "--order for theta_h, for sharp lobes")
+      ->capture_default_str();
+  sub->add_option("--phi-d-order", o->phi_d_order,
+                  "halfdiff-hsh(-aniso): keep only harmonics |q| <= Q of phi_d (-1: no cap)")
+      ->capture_default_str();
   sub->add_option("--link", o->link,
                   "identity (target = B c) or log (target = exp(B c): positive, fitted by Levenberg-Marquardt "
                   "from the linear fit of log target)")
@@ -291,6 +321,11 @@ void RegisterFit(CLI::App& app, Runner* run) {
       ->delimiter(',')
       ->capture_default_str()
       ->check(CLI::Range(1e-6, 1.0));
+  sub->add_option("--degree-caps", o->degree_caps,
+                  "--auto: degree caps scored for the half/difference families: none or P:Q (theta_d order P, "
+                  "phi_d order Q; -1 = no cap)")
+      ->delimiter(',')
+      ->capture_default_str();
   sub->add_option("--links", o->links, "--auto: links to score (identity must be among them; log: Levenberg-Marquardt "
                                        "for the --log-link-candidates best candidates)")
       ->delimiter(',')

@@ -117,6 +117,8 @@ int DescribeModel(const InfoOptions& o, const Model& m) {
                       {"channels", m.channels},
                       {"target", ToString(m.target)},
                       {"theta_h_warp", m.theta_h_warp},
+                      {"theta_d_order", m.caps.theta_d},
+                      {"phi_d_order", m.caps.phi_d},
                       {"link", ToString(m.link)},
                       {"lambda", m.lambda},
                       {"solver", m.solver},

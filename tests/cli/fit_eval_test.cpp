@@ -226,6 +226,31 @@ TEST_F(FitEval, AutoChoosesTheWarpAndTheLinkAndRecordsThem) {
   EXPECT_NE(choice.find("CV rel_rms"), std::string::npos) << choice;
 }
 
+// Degree caps (basis.h) through fit, info and eval: --theta-d-order and
+// --phi-d-order keep (N + 1) x #{(p, q): p <= P, q even <= min(p, Q)}
+// functions, the model file carries them, eval reproduces the fit.
+TEST_F(FitEval, DegreeCappedFitThroughTheCommandLine) {
+  const std::string model = dir_ / "capped.h5";
+  const auto r = RunHshfit({"fit", data_, "-o", model, "--basis", "halfdiff-hsh", "--order", "9", "--theta-d-order",
+                            "4", "--phi-d-order", "2", "--theta-h-warp", "0.5", "--target", "brdf-coscos", "--json"},
+                           dir_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["n_coefficients"], 10 * 8);
+  EXPECT_EQ(j["theta_d_order"], 4);
+  EXPECT_EQ(j["phi_d_order"], 2);
+  const auto i = RunHshfit({"info", model, "--json"}, dir_);
+  ASSERT_EQ(i.status, 0) << i.err;
+  const auto ji = nlohmann::json::parse(i.out);
+  EXPECT_EQ(ji["theta_d_order"], 4);
+  EXPECT_EQ(ji["phi_d_order"], 2);
+  const auto e = RunHshfit({"eval", model, data_, "--json"}, dir_);
+  ASSERT_EQ(e.status, 0) << e.err;
+  // The same predictions as the fit's training error (JSON prints full precision).
+  EXPECT_NEAR(nlohmann::json::parse(e.out)["rms"].get<double>(), j["train"]["rms"].get<double>(),
+              1e-12 * j["train"]["rms"].get<double>());
+}
+
 TEST_F(FitEval, WarpAndLinkUsageErrors) {
   const std::string model = dir_ / "m.h5";
   struct Bad {
@@ -241,6 +266,10 @@ TEST_F(FitEval, WarpAndLinkUsageErrors) {
       {{"--auto", "--links", "log"}, 2, "links must include identity"},
       {{"--auto", "--warps", "1,0"}, 2, "--warps"},
       {{"--auto", "--links", "identity,logit"}, 2, "unknown link 'logit'"},
+      {{"--basis", "isotropic-hsh", "--theta-d-order", "1"}, 2, "half/difference"},
+      {{"--basis", "halfdiff-hsh", "--phi-d-order", "-2"}, 2, "out of range (-1: none"},
+      {{"--auto", "--theta-d-order", "1"}, 2, "restrict them with --degree-caps"},
+      {{"--auto", "--degree-caps", "none,4-2"}, 2, "is not none or P:Q"},
       // Option values and combinations the fit cannot take are usage errors (exit 2).
       {{"--basis", "halfdiff-hsh", "--link", "logit"}, 2, "unknown link 'logit'"},
       {{"--basis", "halfdiff-hsh", "--link", "log", "--lambda-rule", "gcv"}, 2, "fixed --lambda"},

@@ -44,6 +44,7 @@ struct PruningOptions {
   bool use_sigma = true;
   double score_max_theta = 85.0 * 3.14159265358979323846 / 180.0;  // radians, as AutoOptions
   double theta_h_warp = 1.0;  // the basis' warp exponent (half/difference families, basis.h)
+  hsh::DegreeCaps caps;       // the basis' degree caps (half/difference families, basis.h)
 };
 
 struct PruningStep {

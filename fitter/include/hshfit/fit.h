@@ -36,6 +36,9 @@ struct FitOptions {
   Target target = Target::kBrdf;
   // Warp exponent gamma of theta_h, half/difference families only (basis.h).
   double theta_h_warp = 1.0;
+  // Degree caps in theta_d and phi_d, half/difference families only
+  // (basis.h; -1 = none).
+  hsh::DegreeCaps caps;
   // Log link (model.h): y = exp(B c), fitted by Levenberg-Marquardt from
   // the linear fit of log y (log_link_fit.h); fixed lambda only.
   Link link = Link::kIdentity;

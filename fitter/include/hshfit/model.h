@@ -31,6 +31,10 @@ Link LinkFromString(const std::string& name);  // throws hsh::Error
 // Empty when gamma is a valid theta_h warp for `family` (0 < gamma <= 1,
 // and gamma = 1 unless a half/difference family), else why not.
 std::string ThetaHWarpProblem(hsh::Family family, double gamma);
+// Empty when `caps` are valid degree caps for `family` at `order` (none, or
+// a half/difference family with caps -1 or >= 0; caps above the order
+// remove nothing), else why not.
+std::string DegreeCapsProblem(hsh::Family family, int order, hsh::DegreeCaps caps);
 
 struct Model {
   hsh::Family family = hsh::Family::kIsotropicHsh;
@@ -39,6 +43,10 @@ struct Model {
   // Warp exponent gamma of theta_h (half/difference families, basis.h;
   // attribute theta_h_warp, absent = 1 = unwarped).
   double theta_h_warp = 1.0;
+  // Degree caps in theta_d and phi_d (half/difference families, basis.h;
+  // attributes theta_d_order, phi_d_order, absent = -1 = none), normalised
+  // as hsh::MakeBasis stores them.
+  hsh::DegreeCaps caps;
   Link link = Link::kIdentity;
   std::vector<hsh::BasisIndex> index;  // K entries, (n, m, p, q)
   Eigen::MatrixXd coefficients;        // K x C

@@ -58,6 +58,17 @@
 // resolution, docs/HALFDIFF.md), each warp one more variant of the family
 // with its own order scan; other families have gamma = 1 only. Equal size
 // and equal score: the larger gamma (the less warped) first.
+// Each halfdiff-hsh warp is scored with every degree cap pair (P, Q) of
+// AutoOptions::halfdiff_caps too (basis.h: p <= P in theta_d, |q| <= Q in
+// phi_d, the order N bounding theta_h alone; default none, (4, 2), (5, 2),
+// (6, 4)): within 120 coefficients they reach order 14, 11 and 7 in
+// theta_h where the uncapped family stops at 6, which a sharp lobe needs
+// (docs/HALFDIFF_AUTO.md). halfdiff-hsh-aniso is scored uncapped only: its
+// size grows as (N + 1)^2 in the order, so caps buy it little theta_h
+// resolution and would add units of up to ~540 columns at the default size
+// cap. Orders at which the caps remove nothing are the
+// uncapped variant's and not scored twice; equal size and score: uncapped
+// first.
 //
 // The link: with Link::kLog among AutoOptions::links, the
 // log_link_candidates best half/difference identity candidates (by score;
@@ -133,6 +144,8 @@ struct AutoOptions {
   // theta_h warp exponents of the half/difference families (header comment);
   // each in (0, 1].
   std::vector<double> theta_h_warps = {1.0, 0.5, 0.35};
+  // Degree caps of the half/difference families (header comment); {} = none.
+  std::vector<hsh::DegreeCaps> halfdiff_caps = {{}, {4, 2}, {5, 2}, {6, 4}};
   // Links to score; kLog scores the log_link_candidates best identity
   // candidates with the log link too (header comment). The log link is
   // asked for, not the default: its per-fold Levenberg-Marquardt fits cost
@@ -154,6 +167,7 @@ struct Candidate {
   double score = 0;    // CV rel_rms
   double score_se = 0;
   double theta_h_warp = 1.0;     // gamma of the half/difference families (basis.h)
+  hsh::DegreeCaps caps = {};     // their degree caps (basis.h), normalised at `order`
   Link link = Link::kIdentity;
 };
 
@@ -220,7 +234,7 @@ std::string VariantText(const Candidate& c);
 std::string AutoChoiceText(const AutoReport& report);
 
 // The options of a fit of candidate `c`: `base` (solver, sigma, checks, ...)
-// with c's family, order, theta_h warp, link, target and smoothness lambda; the default qr
+// with c's family, order, theta_h warp, degree caps, link, target and smoothness lambda; the default qr
 // becomes the rank-revealing cod for more than one coefficient.
 FitOptions CandidateFitOptions(const Candidate& c, FitOptions base);
 // The options of the final fit of a selection: its chosen candidate as

@@ -34,9 +34,9 @@ class SubsetBasis final : public hsh::Basis {
   std::vector<int> columns_;
 };
 
-// The reciprocal basis of `family` at `order` (theta_h warp gamma, basis.h)
-// restricted to `keep`.
+// The reciprocal basis of `family` at `order` (theta_h warp gamma and
+// degree caps, basis.h) restricted to `keep`.
 std::unique_ptr<hsh::Basis> MakeSubsetBasis(hsh::Family family, int order, const std::vector<hsh::BasisIndex>& keep,
-                                            double theta_h_warp = 1.0);
+                                            double theta_h_warp = 1.0, hsh::DegreeCaps caps = {});
 
 }  // namespace hshfit

@@ -60,6 +60,7 @@ LambdaRule LambdaRuleFromString(const std::string& name) {
 std::string FitOptions::Invalid() const {
   if (order < 0 || order > hsh::kMaxOrder) return "order must be in [0, " + std::to_string(hsh::kMaxOrder) + "]";
   if (const std::string why = ThetaHWarpProblem(family, theta_h_warp); !why.empty()) return why;
+  if (const std::string why = DegreeCapsProblem(family, order, caps); !why.empty()) return why;
   if (link == Link::kLog && lambda_rule != LambdaRule::kFixed)
     return "the log link takes a fixed --lambda (no gcv or cv lambda rule)";
   if (!(lambda >= 0) || !std::isfinite(lambda)) return "lambda must be finite and >= 0";
@@ -79,13 +80,13 @@ namespace {
 // The functions a fit uses: the whole order, or options.columns of it.
 std::unique_ptr<hsh::Basis> FitBasis(const FitOptions& options) {
   if (options.columns.empty())
-    return hsh::MakeBasis(options.family, options.order, hsh::Part::kReciprocal, options.theta_h_warp);
-  return MakeSubsetBasis(options.family, options.order, options.columns, options.theta_h_warp);
+    return hsh::MakeBasis(options.family, options.order, hsh::Part::kReciprocal, options.theta_h_warp, options.caps);
+  return MakeSubsetBasis(options.family, options.order, options.columns, options.theta_h_warp, options.caps);
 }
 
-// The non-reciprocal complement of the fit's family (same warp).
+// The non-reciprocal complement of the fit's family (same warp and caps).
 std::unique_ptr<hsh::Basis> ComplementBasis(const FitOptions& options) {
-  return hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement, options.theta_h_warp);
+  return hsh::MakeBasis(options.family, options.order, hsh::Part::kComplement, options.theta_h_warp, options.caps);
 }
 
 // Size of the complement the non-reciprocal check fits beside the basis
@@ -418,9 +419,11 @@ void RecordModel(const FitOptions& options, const hsh::Basis& basis, Solver solv
   m.family = options.family;
   m.order = options.order;
   m.theta_h_warp = options.theta_h_warp;
+  m.caps = basis.degree_caps();
   m.target = options.target;
   m.index = basis.index();
-  if (!options.columns.empty()) m.numbers["pruned_from"] = hsh::BasisSize(options.family, options.order);
+  if (!options.columns.empty())
+    m.numbers["pruned_from"] = hsh::BasisSize(options.family, options.order, hsh::Part::kReciprocal, options.caps);
   m.coefficients = std::move(coefficients);
   m.channels = channels;
   m.lambda = rep->lambda;

@@ -35,6 +35,8 @@ std::string Attribute(const Model& m, const std::string& key) {
 std::string Variant(const Model& m) {
   std::string v;
   if (m.theta_h_warp != 1.0) v += " (theta_h warp " + std::to_string(m.theta_h_warp) + ")";
+  if (m.caps.theta_d >= 0) v += " theta_d order " + std::to_string(m.caps.theta_d);
+  if (m.caps.phi_d >= 0) v += " phi_d order " + std::to_string(m.caps.phi_d);
   if (m.link != Link::kIdentity) v += " " + ToString(m.link) + " link";
   return v;
 }

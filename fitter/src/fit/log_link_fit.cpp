@@ -106,8 +106,8 @@ Eigen::VectorXd ConstantStart(const Eigen::MatrixXd& A, const Eigen::VectorXd& y
 // The whole fit's basis: every function of the order, or options.columns.
 std::unique_ptr<hsh::Basis> LogLinkBasis(const FitOptions& options) {
   if (options.columns.empty())
-    return hsh::MakeBasis(options.family, options.order, hsh::Part::kReciprocal, options.theta_h_warp);
-  return MakeSubsetBasis(options.family, options.order, options.columns, options.theta_h_warp);
+    return hsh::MakeBasis(options.family, options.order, hsh::Part::kReciprocal, options.theta_h_warp, options.caps);
+  return MakeSubsetBasis(options.family, options.order, options.columns, options.theta_h_warp, options.caps);
 }
 
 }  // namespace
@@ -255,10 +255,12 @@ FitReport FitLogLink(const Measurements& data, const FitOptions& options) {
   m.family = options.family;
   m.order = options.order;
   m.theta_h_warp = options.theta_h_warp;
+  m.caps = basis->degree_caps();
   m.target = options.target;
   m.link = Link::kLog;
   m.index = basis->index();
-  if (!options.columns.empty()) m.numbers["pruned_from"] = hsh::BasisSize(options.family, options.order);
+  if (!options.columns.empty())
+    m.numbers["pruned_from"] = hsh::BasisSize(options.family, options.order, hsh::Part::kReciprocal, options.caps);
   m.coefficients = coef;
   m.channels = data.channels;
   m.lambda = options.lambda;

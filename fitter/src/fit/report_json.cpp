@@ -26,6 +26,8 @@ nlohmann::json FitReportJson(const FitReport& r) {
   j["solver_reason"] = r.solver_reason;
   j["target"] = ToString(m.target);
   j["theta_h_warp"] = m.theta_h_warp;
+  j["theta_d_order"] = m.caps.theta_d;
+  j["phi_d_order"] = m.caps.phi_d;
   j["link"] = ToString(m.link);
   j["status"] = ToString(r.status);
   j["condition"] = r.condition;
@@ -83,6 +85,7 @@ nlohmann::json AutoReportJson(const AutoReport& ar) {
     return nlohmann::json{{"basis", hsh::ToString(c.family)}, {"target", ToString(c.target)}, {"order", c.order},
                           {"n_coefficients", c.n_coefficients}, {"lambda", c.lambda}, {"cv_rel_rms", c.score},
                           {"cv_rel_rms_se", c.score_se}, {"theta_h_warp", c.theta_h_warp},
+                          {"theta_d_order", c.caps.theta_d}, {"phi_d_order", c.caps.phi_d},
                           {"link", ToString(c.link)}};
   };
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };

@@ -20,7 +20,8 @@ constexpr int kFormatVersion = 1;
 // Root attributes with a field of their own in Model; every other root
 // attribute is a Model::numbers or Model::strings entry.
 const std::set<std::string> kReserved = {"format", "format_version", "basis",        "order", "target",
-                                         "channels", "lambda",         "solver",       "link",  "theta_h_warp"};
+                                         "channels", "lambda",         "solver",       "link",  "theta_h_warp",
+                                         "theta_d_order", "phi_d_order"};
 // Models whose full basis is larger than this are rejected on reading: the
 // index check builds the basis (helmholtz-hsh order 40 has 1.4e6 functions).
 constexpr long long kMaxBasisSize = 5'000'000;
@@ -97,6 +98,17 @@ void ReadModelAttributes(const h5::File& f, Model* out) {
     if (const std::string why = ThetaHWarpProblem(m.family, m.theta_h_warp); !why.empty())
       f.Fail("attribute theta_h_warp", why);
   }
+  for (const auto& [name, cap] : {std::pair<const char*, int*>{"theta_d_order", &m.caps.theta_d},
+                                   std::pair<const char*, int*>{"phi_d_order", &m.caps.phi_d}}) {
+    if (!f.HasAttribute("/", name)) continue;
+    const long long v = f.ReadInteger("/", name);
+    if (v < 0 || v > m.order)
+      f.Fail(std::string("attribute ") + name, std::to_string(v) + " out of range [0, order " + std::to_string(m.order) + "]");
+    *cap = static_cast<int>(v);
+  }
+  if (const std::string why = DegreeCapsProblem(m.family, m.order, m.caps); !why.empty())
+    f.Fail("attribute theta_d_order/phi_d_order", why);
+  m.caps = hsh::NormalizedCaps(m.order, m.caps);
   if (f.HasAttribute("/", "link"))
     m.link = Parse(f, "attribute link", LinkFromString, f.ReadString("/", "link"));
   if (!f.HasAttribute("/", "channels")) f.Fail("attribute channels", "missing");
@@ -176,6 +188,8 @@ void WriteModelAttributes(h5::File& f, const Model& m, const std::string& format
   // Written only when not the default, so that unwarped identity-link
   // models are the files they always were.
   if (m.theta_h_warp != 1.0) f.WriteDouble("/", "theta_h_warp", m.theta_h_warp);
+  if (m.caps.theta_d >= 0) f.WriteInteger("/", "theta_d_order", m.caps.theta_d);
+  if (m.caps.phi_d >= 0) f.WriteInteger("/", "phi_d_order", m.caps.phi_d);
   if (m.link != Link::kIdentity) f.WriteString("/", "link", ToString(m.link));
   f.WriteStrings("/", "channels", m.channels);
   f.WriteDouble("/", "lambda", m.lambda);

@@ -32,12 +32,23 @@ std::string ThetaHWarpProblem(hsh::Family family, double gamma) {
   return "";
 }
 
+std::string DegreeCapsProblem(hsh::Family family, int order, hsh::DegreeCaps caps) {
+  (void)order;  // caps above the order remove nothing (hsh::NormalizedCaps)
+  for (const int c : {caps.theta_d, caps.phi_d})
+    if (c < -1) return "degree cap " + std::to_string(c) + " out of range (-1: none, else >= 0)";
+  if (caps.any() && !hsh::IsHalfDiff(family))
+    return "degree caps (theta_d order, phi_d order) need a half/difference basis (halfdiff-hsh, "
+           "halfdiff-hsh-aniso), not " + hsh::ToString(family);
+  return "";
+}
+
 std::unique_ptr<hsh::Basis> Model::MakeBasis() const {
   if (order < 0 || order > hsh::kMaxOrder)
     throw hsh::Error("model order " + std::to_string(order) + " out of range [0, " +
                      std::to_string(hsh::kMaxOrder) + "]");
   if (const std::string why = ThetaHWarpProblem(family, theta_h_warp); !why.empty()) throw hsh::Error("model " + why);
-  auto basis = hsh::MakeBasis(family, order, hsh::Part::kReciprocal, theta_h_warp);
+  if (const std::string why = DegreeCapsProblem(family, order, caps); !why.empty()) throw hsh::Error("model " + why);
+  auto basis = hsh::MakeBasis(family, order, hsh::Part::kReciprocal, theta_h_warp, caps);
   using Key = std::tuple<int, int, int, int>;
   std::set<Key> known;
   for (const auto& b : basis->index()) known.insert({b.n, b.m, b.p, b.q});

@@ -8,13 +8,13 @@
 namespace hshfit {
 namespace {
 
-// The unwarped identity-linked candidate of c's family, order and target,
+// The unwarped, uncapped identity-linked candidate of c's family, order and target,
 // if it was scored and c is not it.
 const Candidate* PlainOf(const std::vector<Candidate>& all, const Candidate& c) {
-  if (c.theta_h_warp == 1.0 && c.link == Link::kIdentity) return nullptr;
+  if (c.theta_h_warp == 1.0 && !c.caps.any() && c.link == Link::kIdentity) return nullptr;
   for (const Candidate& x : all)
     if (x.family == c.family && x.order == c.order && x.target == c.target && x.theta_h_warp == 1.0 &&
-        x.link == Link::kIdentity)
+        !x.caps.any() && x.link == Link::kIdentity)
       return &x;
   return nullptr;
 }
@@ -51,7 +51,7 @@ std::string AutoReport::FullReport() const {
     << chosen.n_coefficients << " coefficients, target " << ToString(chosen.target) << ", lambda " << chosen.lambda
     << "), CV rel_rms " << chosen.score << " +- " << chosen.score_se;
   if (const Candidate* p = PlainOf(candidates, chosen))
-    h << " (unwarped, identity link: " << p->score << " +- " << p->score_se << ")";
+    h << " (unwarped, uncapped, identity link: " << p->score << " +- " << p->score_se << ")";
   h << "\n";
   if (st.checked) {
     h << "  stability: " << (st.supported ? "supported" : "not supported") << " (f = 0 scores " << st.zero_score
@@ -80,6 +80,8 @@ std::string AutoReport::FullReport() const {
 std::string VariantText(const Candidate& c) {
   std::ostringstream os;
   if (c.theta_h_warp != 1.0) os << " warp " << c.theta_h_warp;
+  if (c.caps.theta_d >= 0) os << " theta_d order " << c.caps.theta_d;
+  if (c.caps.phi_d >= 0) os << " phi_d order " << c.caps.phi_d;
   if (c.link != Link::kIdentity) os << " link " << ToString(c.link);
   return os.str();
 }
@@ -92,7 +94,7 @@ std::string AutoChoiceText(const AutoReport& r) {
      << r.pruning.n_after << " of " << c.n_coefficients << " coefficients, CV rel_rms " << c.score << " +- "
      << c.score_se;
   if (const Candidate* p = PlainOf(r.candidates, c))
-    os << " (unwarped, identity link: " << p->score << " +- " << p->score_se << ")";
+    os << " (unwarped, uncapped, identity link: " << p->score << " +- " << p->score_se << ")";
   return os.str();
 }
 
@@ -101,6 +103,7 @@ FitOptions CandidateFitOptions(const Candidate& c, FitOptions base) {
   base.order = c.order;
   base.target = c.target;
   base.theta_h_warp = c.theta_h_warp;
+  base.caps = c.caps;
   base.link = c.link;
   base.regulariser = Regulariser::kSmoothness;
   base.lambda_rule = LambdaRule::kFixed;

@@ -20,7 +20,7 @@ Pruning PruneCoefficients(const Measurements& data, hsh::Family family, int orde
                           const std::vector<int>& fold, int n_folds, const PruningOptions& options) {
   HSH_CHECK(options.drop_fraction > 0 && options.drop_fraction < 1, "drop_fraction must be in (0, 1)");
   const internal::ScoreSetup setup = internal::MakeScoreSetup(data, fold, n_folds, options.score_max_theta);
-  const auto basis = hsh::MakeBasis(family, order, hsh::Part::kReciprocal, options.theta_h_warp);
+  const auto basis = hsh::MakeBasis(family, order, hsh::Part::kReciprocal, options.theta_h_warp, options.caps);
   const internal::CvProblem cv(data, *basis, target, setup, options.use_sigma);
   const int C = data.n_channels();
 

@@ -53,12 +53,18 @@ std::string Name(const Candidate& c) {
 // The same model (family, basis variant, link, order, target).
 bool SameModel(const Candidate& a, const Candidate& b) {
   return a.family == b.family && a.order == b.order && a.target == b.target && a.theta_h_warp == b.theta_h_warp &&
-         a.link == b.link;
+         a.caps == b.caps && a.link == b.link;
 }
 
 // The theta_h warps a family is scored at (model_selection.h).
 std::vector<double> WarpsOf(hsh::Family family, const AutoOptions& options) {
   return hsh::IsHalfDiff(family) ? options.theta_h_warps : std::vector<double>{1.0};
+}
+
+// The degree caps a family is scored at (model_selection.h): halfdiff-hsh's
+// only.
+std::vector<hsh::DegreeCaps> CapsOf(hsh::Family family, const AutoOptions& options) {
+  return family == hsh::Family::kHalfDiffHsh ? options.halfdiff_caps : std::vector<hsh::DegreeCaps>{{}};
 }
 
 // The candidate fitted on all samples, as a model for the physical checks:
@@ -70,13 +76,14 @@ std::vector<double> WarpsOf(hsh::Family family, const AutoOptions& options) {
 // constrained: positive by construction).
 Model FitCandidate(const Measurements& data, const internal::ScoreSetup& setup, const Candidate& c, bool use_sigma,
                    bool plausible = false, double max_albedo = 1.0, const std::vector<hsh::BasisIndex>& keep = {}) {
-  const auto basis = keep.empty() ? hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp)
-                                  : MakeSubsetBasis(c.family, c.order, keep, c.theta_h_warp);
+  const auto basis = keep.empty() ? hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp, c.caps)
+                                  : MakeSubsetBasis(c.family, c.order, keep, c.theta_h_warp, c.caps);
   Model m;
   m.family = c.family;
   m.order = c.order;
   m.target = c.target;
   m.theta_h_warp = c.theta_h_warp;
+  m.caps = basis->degree_caps();
   m.link = c.link;
   m.index = basis->index();
   m.channels = data.channels;
@@ -170,27 +177,32 @@ Candidate BestLambda(const internal::CvProblem& cv, const internal::ScoreSetup& 
 }
 
 // One unit of the order scan, scored on one thread: a basis variant
-// (family x theta_h warp, issue 17) with its nested orders for every
+// (family x theta_h warp x degree caps, issue 17) with its nested orders for every
 // target, sharing one evaluation of the largest basis at the samples
 // (CvProblem::ForTargets).
 struct ScoringUnit {
   hsh::Family family;
   double theta_h_warp = 1.0;
+  hsh::DegreeCaps caps;
   int max_order = -1;  // the largest order within the size cap
 };
 
-// The units of `families` x their warps, in that order (families with no
-// order within the cap are left out).
+// The units of `families` x their caps x their warps, in that order
+// (variants with no order within the cap are left out, and so are capped
+// variants whose caps remove nothing up to their largest order: the
+// uncapped variant has their candidates).
 std::vector<ScoringUnit> ScoringUnits(const std::vector<hsh::Family>& families, const AutoOptions& options, int cap) {
   std::vector<ScoringUnit> units;
   for (hsh::Family family : families) {
-    int max_order = -1;
-    for (int n = 0; n <= options.max_order; ++n) {
-      if (hsh::BasisSize(family, n) > cap) break;
-      max_order = n;
+    for (const hsh::DegreeCaps& caps : CapsOf(family, options)) {
+      int max_order = -1;
+      for (int n = 0; n <= options.max_order; ++n) {
+        if (hsh::BasisSize(family, n, hsh::Part::kReciprocal, caps) > cap) break;
+        max_order = n;
+      }
+      if (max_order < 0 || (caps.any() && !hsh::NormalizedCaps(max_order, caps).any())) continue;
+      for (double warp : WarpsOf(family, options)) units.push_back({family, warp, caps, max_order});
     }
-    if (max_order < 0) continue;
-    for (double warp : WarpsOf(family, options)) units.push_back({family, warp, max_order});
   }
   return units;
 }
@@ -201,16 +213,19 @@ std::vector<ScoringUnit> ScoringUnits(const std::vector<hsh::Family>& families, 
 std::vector<Candidate> ScoreUnit(const Measurements& data, const ScoringUnit& unit, const internal::ScoreSetup& setup,
                                  const AutoOptions& options) {
   std::vector<Candidate> out;
-  const auto basis = hsh::MakeBasis(unit.family, unit.max_order, hsh::Part::kReciprocal, unit.theta_h_warp);
+  const auto basis = hsh::MakeBasis(unit.family, unit.max_order, hsh::Part::kReciprocal, unit.theta_h_warp, unit.caps);
   const std::vector<internal::CvProblem> problems =
       internal::CvProblem::ForTargets(data, *basis, options.targets, setup, options.use_sigma);
   for (size_t t = 0; t < options.targets.size(); ++t) {
     double family_best = std::numeric_limits<double>::infinity();
     int misses = 0;
     for (int order = 0; order <= unit.max_order && misses < kPatience; ++order) {
+      // Orders where the caps remove nothing are the uncapped variant's.
+      if (unit.caps.any() && !hsh::NormalizedCaps(order, unit.caps).any()) continue;
       Candidate best = BestLambda(problems[t], setup, data.n_channels(), unit.family, options.targets[t], order,
                                   basis->size_at_order(order));
       best.theta_h_warp = unit.theta_h_warp;
+      best.caps = hsh::NormalizedCaps(order, unit.caps);
       out.push_back(best);
       if (best.score < family_best) {
         family_best = best.score;
@@ -234,7 +249,8 @@ std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vect
   std::vector<size_t> by_cost(units.size());
   std::iota(by_cost.begin(), by_cost.end(), size_t{0});
   std::stable_sort(by_cost.begin(), by_cost.end(), [&](size_t a, size_t b) {
-    return hsh::BasisSize(units[a].family, units[a].max_order) > hsh::BasisSize(units[b].family, units[b].max_order);
+    return hsh::BasisSize(units[a].family, units[a].max_order, hsh::Part::kReciprocal, units[a].caps) >
+           hsh::BasisSize(units[b].family, units[b].max_order, hsh::Part::kReciprocal, units[b].caps);
   });
   std::vector<std::vector<Candidate>> per_unit(units.size());
   std::vector<std::exception_ptr> errors(units.size());
@@ -279,7 +295,7 @@ std::vector<Candidate> ScoreLogLinks(const Measurements& data, const std::vector
     if (rep->n_log_link_scored >= options.log_link_candidates) break;
     if (c.n_coefficients < 2) continue;  // exp of a constant is a constant: nothing to gain
     if (!hsh::IsHalfDiff(c.family)) continue;  // the link is for lobes in theta_h (model_selection.h)
-    const auto basis = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp);
+    const auto basis = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp, c.caps);
     Candidate l = c;
     l.link = Link::kLog;
     l.lambda = 0;
@@ -305,6 +321,7 @@ std::vector<Candidate> BySize(std::vector<Candidate> c) {
     if (a.n_coefficients != b.n_coefficients) return a.n_coefficients < b.n_coefficients;
     if (a.score != b.score) return a.score < b.score;
     if (a.theta_h_warp != b.theta_h_warp) return a.theta_h_warp > b.theta_h_warp;
+    if (a.caps.any() != b.caps.any()) return !a.caps.any();
     return a.link == Link::kIdentity && b.link != Link::kIdentity;
   });
   return c;
@@ -446,9 +463,9 @@ Stability CheckStability(const Measurements& data, const internal::ScoreSetup& s
 // under the plausibility constraints in every fold, as the final fit is.
 internal::CvScore PlausibleScore(const Measurements& data, const internal::ScoreSetup& setup, const Candidate& c,
                                  const std::vector<hsh::BasisIndex>& keep, bool use_sigma, double max_albedo) {
-  const auto full = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp);
+  const auto full = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp, c.caps);
   const internal::CvProblem cv(data, *full, c.target, setup, use_sigma);
-  const auto used = MakeSubsetBasis(c.family, c.order, keep, c.theta_h_warp);
+  const auto used = MakeSubsetBasis(c.family, c.order, keep, c.theta_h_warp, c.caps);
   const FoldCoefficientAdjust constrain = [&](const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty,
                                               Eigen::MatrixXd* coef) {
     internal::ConstrainToPlausible(G, penalty, *used, c.target, max_albedo, 1.0, coef);
@@ -458,7 +475,7 @@ internal::CvScore PlausibleScore(const Measurements& data, const internal::Score
 
 // Undoes a pruning: every function of c.
 void KeepAll(const Candidate& c, Pruning* p) {
-  p->kept = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp)->index();
+  p->kept = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp, c.caps)->index();
   p->n_after = p->n_before;
   p->score_after = p->score_before;
   p->score_se_after = p->score_se_before;
@@ -479,6 +496,7 @@ void PruneChoice(const Measurements& data, const internal::ScoreSetup& setup, co
     po.use_sigma = options.use_sigma;
     po.score_max_theta = options.score_max_theta;
     po.theta_h_warp = c.theta_h_warp;
+    po.caps = c.caps;
     rep->pruning = PruneCoefficients(data, c.family, c.order, c.target, c.lambda, rep->fold, rep->n_folds, po);
     rep->pruned = true;
     const Stability& st = rep->stability;
@@ -486,7 +504,7 @@ void PruneChoice(const Measurements& data, const internal::ScoreSetup& setup, co
     if (p.n_after == p.n_before) return;
     if (rep->plausible) {
       const internal::CvScore all =
-          PlausibleScore(data, setup, c, hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp)->index(),
+          PlausibleScore(data, setup, c, hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp, c.caps)->index(),
                          options.use_sigma, rep->max_albedo);
       const internal::CvScore pruned = PlausibleScore(data, setup, c, p.kept, options.use_sigma, rep->max_albedo);
       const std::string scores = "constrained CV rel_rms " + internal::Percent(pruned.score) + " +- " +
@@ -516,7 +534,7 @@ void PruneChoice(const Measurements& data, const internal::ScoreSetup& setup, co
     }
     return;
   }
-  const auto basis = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp);
+  const auto basis = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp, c.caps);
   rep->pruning.kept = basis->index();
   rep->pruning.n_before = rep->pruning.n_after = basis->size();
   rep->pruning.score_before = rep->pruning.score_after = c.score;
@@ -537,6 +555,9 @@ std::string AutoOptions::Invalid() const {
   if (theta_h_warps.empty()) return "theta_h_warps is empty";
   for (double g : theta_h_warps)
     if (!(g > 0 && g <= 1)) return "theta_h_warps must be in (0, 1] (got " + std::to_string(g) + ")";
+  if (halfdiff_caps.empty()) return "halfdiff_caps is empty (no caps: {{-1, -1}})";
+  for (const hsh::DegreeCaps& c : halfdiff_caps)
+    if (c.theta_d < -1 || c.phi_d < -1) return "halfdiff_caps must be -1 (none) or >= 0";
   if (std::find(links.begin(), links.end(), Link::kIdentity) == links.end())
     return "links must include identity (the log-linked candidates are the best identity ones)";
   if (log_link_candidates < 0) return "log_link_candidates must be >= 0";

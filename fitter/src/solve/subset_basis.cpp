@@ -9,7 +9,7 @@
 namespace hshfit {
 
 SubsetBasis::SubsetBasis(std::unique_ptr<hsh::Basis> full, const std::vector<hsh::BasisIndex>& keep)
-    : hsh::Basis(full->family(), full->part(), full->order(), full->theta_h_warp()), full_(std::move(full)) {
+    : hsh::Basis(full->family(), full->part(), full->order(), full->theta_h_warp(), full->degree_caps()), full_(std::move(full)) {
   if (keep.empty()) throw hsh::Error("subset of " + full_->name() + ": no function kept");
   std::map<std::tuple<int, int, int, int>, int> where;
   for (int j = 0; j < full_->size(); ++j) {
@@ -49,8 +49,9 @@ double SubsetBasis::EvaluateReference(int j, const hsh::Direction& in, const hsh
 }
 
 std::unique_ptr<hsh::Basis> MakeSubsetBasis(hsh::Family family, int order, const std::vector<hsh::BasisIndex>& keep,
-                                            double theta_h_warp) {
-  return std::make_unique<SubsetBasis>(hsh::MakeBasis(family, order, hsh::Part::kReciprocal, theta_h_warp), keep);
+                                            double theta_h_warp, hsh::DegreeCaps caps) {
+  return std::make_unique<SubsetBasis>(hsh::MakeBasis(family, order, hsh::Part::kReciprocal, theta_h_warp, caps),
+                                       keep);
 }
 
 }  // namespace hshfit

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <tuple>
 
 #include "internal/hdf5_util.h"
@@ -180,22 +181,88 @@ TEST(ModelFile, WarpAndLinkRoundTrip) {
   EXPECT_EQ(r.strings.count("link"), 0u) << "a reserved attribute, not a free string";
 }
 
+// The optional attributes theta_d_order and phi_d_order (degree caps,
+// basis.h): absent from an uncapped model's file, read back as written, and
+// the basis of the read model is the capped one.
+TEST(ModelFile, DegreeCapsRoundTrip) {
+  ScratchDir dir;
+  Model m = SmallModel();
+  m.family = hsh::Family::kHalfDiffHsh;
+  m.order = 10;
+  m.theta_h_warp = 0.5;
+  m.index = hsh::MakeBasis(m.family, m.order, hsh::Part::kReciprocal, 0.5)->index();
+  m.coefficients = Eigen::MatrixXd::Random(m.n_coefficients(), 2);
+  m.covariance.resize(0, 0);
+  WriteModel(dir / "plain.h5", m);
+  {
+    const h5::File f = h5::File::OpenRead(dir / "plain.h5");
+    EXPECT_FALSE(f.HasAttribute("/", "theta_d_order"));
+    EXPECT_FALSE(f.HasAttribute("/", "phi_d_order"));
+  }
+  EXPECT_FALSE(ReadModel(dir / "plain.h5").caps.any());
+
+  m.caps = {4, 2};
+  m.index = hsh::MakeBasis(m.family, m.order, hsh::Part::kReciprocal, 0.5, m.caps)->index();
+  m.coefficients = Eigen::MatrixXd::Random(m.n_coefficients(), 2);
+  WriteModel(dir / "capped.h5", m);
+  const Model r = ReadModel(dir / "capped.h5");
+  EXPECT_EQ(r.caps, (hsh::DegreeCaps{4, 2}));
+  EXPECT_EQ(r.index, m.index);
+  EXPECT_EQ(r.coefficients, m.coefficients);
+  const auto basis = r.MakeBasis();
+  EXPECT_EQ(basis->degree_caps(), r.caps);
+  EXPECT_EQ(basis->size(), 11 * 8) << "(N + 1) x #{(p, q): p <= 4, q even <= min(p, 2)}";
+  EXPECT_EQ(r.numbers.count("theta_d_order"), 0u) << "a reserved attribute, not a statistic";
+  EXPECT_EQ(r.numbers.count("phi_d_order"), 0u);
+
+  // A capped model whose index has a function the caps exclude is refused.
+  m.index = hsh::MakeBasis(m.family, m.order, hsh::Part::kReciprocal, 0.5)->index();
+  m.coefficients = Eigen::MatrixXd::Random(m.n_coefficients(), 2);
+  ExpectError([&] { m.MakeBasis(); }, {"is not a function of", "theta_d order 4"});
+}
+
+// A model file of the constant function alone, `basis` at `order`, with the
+// root attributes `attributes` writes (those under test).
+std::string WriteConstantModel(const std::string& path, const std::string& basis, int order,
+                               const std::function<void(h5::File&)>& attributes) {
+  h5::WriteAtomically(path, [&](h5::File& f) {
+    h5::WriteFormat(f, "hsh-model", 1);
+    f.WriteString("/", "basis", basis);
+    f.WriteInteger("/", "order", order);
+    f.WriteStrings("/", "channels", {"v"});
+    attributes(f);
+    f.CreateGroup("/model");
+    f.WriteIntegers("/model/index", Eigen::Vector4i(0, 0, 0, 0).transpose());
+    f.WriteDoubles("/model/coefficients", Eigen::MatrixXd::Ones(1, 1), 2);
+  });
+  return path;
+}
+
+TEST(ModelFile, BadDegreeCapsAreReported) {
+  ScratchDir dir;
+  auto write = [&](const std::string& name, const std::string& basis, int theta_d, int phi_d) {
+    return WriteConstantModel(dir / name, basis, 3, [&](h5::File& f) {
+      f.WriteInteger("/", "theta_d_order", theta_d);
+      if (phi_d != -1) f.WriteInteger("/", "phi_d_order", phi_d);
+    });
+  };
+  const std::string negative = write("negative.h5", "halfdiff-hsh", -1, -1);
+  ExpectError([&] { ReadModel(negative); }, {negative, "attribute theta_d_order", "out of range"});
+  const std::string big = write("big.h5", "halfdiff-hsh", 2, 7);
+  ExpectError([&] { ReadModel(big); }, {big, "attribute phi_d_order", "out of range [0, order 3]"});
+  const std::string iso = write("iso.h5", "isotropic-hsh", 2, -1);
+  ExpectError([&] { ReadModel(iso); }, {iso, "theta_d_order", "half/difference basis"});
+  EXPECT_EQ(ReadModel(write("ok.h5", "halfdiff-hsh-aniso", 2, 0)).caps, (hsh::DegreeCaps{2, 0}));
+  EXPECT_FALSE(ReadModel(write("noop.h5", "halfdiff-hsh", 3, -1)).caps.any()) << "P = N removes nothing";
+}
+
 TEST(ModelFile, BadWarpOrLinkIsReported) {
   ScratchDir dir;
   auto write = [&](const std::string& name, const std::string& basis, double warp, const std::string& link) {
-    const std::string path = dir / name;
-    h5::WriteAtomically(path, [&](h5::File& f) {
-      h5::WriteFormat(f, "hsh-model", 1);
-      f.WriteString("/", "basis", basis);
-      f.WriteInteger("/", "order", 1);
-      f.WriteStrings("/", "channels", {"v"});
+    return WriteConstantModel(dir / name, basis, 1, [&](h5::File& f) {
       f.WriteDouble("/", "theta_h_warp", warp);
       if (!link.empty()) f.WriteString("/", "link", link);
-      f.CreateGroup("/model");
-      f.WriteIntegers("/model/index", Eigen::Vector4i(0, 0, 0, 0).transpose());
-      f.WriteDoubles("/model/coefficients", Eigen::MatrixXd::Ones(1, 1), 2);
     });
-    return path;
   };
   const std::string zero = write("zero.h5", "halfdiff-hsh", 0.0, "");
   ExpectError([&] { ReadModel(zero); }, {zero, "attribute theta_h_warp", "out of range (0, 1]"});

@@ -118,6 +118,7 @@ AutoOptions SharpLobeOptions() {
   o.test_anisotropy = false;
   o.check_stability = false;
   o.prune = false;
+  o.halfdiff_caps = {{}};  // the warp and link tests compare uncapped bases
   return o;
 }
 
@@ -196,6 +197,45 @@ TEST(ModelSelection, LogLinkIsScoredForTheBestCandidatesOnTheSameFolds) {
   EXPECT_LT(log->score + log->score_se + identity->score_se, identity->score)
       << "log " << log->score << " +- " << log->score_se << ", identity " << identity->score << " +- "
       << identity->score_se;
+}
+
+// Degree caps (basis.h): within 120 coefficients the capped family reaches
+// order 14 in theta_h (p <= 4, |q| <= 2), which a sharp lobe needs; it is
+// chosen, scores better than every uncapped candidate by more than the two
+// standard errors together, and its caps reach the final fit and the model.
+TEST(ModelSelection, SharpLobeGetsDegreeCapsThatScoreBetterThanTheUncapped) {
+  AutoOptions o = SharpLobeOptions();
+  o.links = {Link::kIdentity};
+  o.theta_h_warps = {0.5};
+  o.max_coefficients = 120;
+  o.halfdiff_caps = {{}, {4, 2}};
+  o.plausible = false;  // the choice is the subject here, not the constrained final fit
+  const AutoReport r = SelectModel(SharpLobe(), o);
+  EXPECT_EQ(r.chosen.caps, (hsh::DegreeCaps{4, 2})) << "chosen order " << r.chosen.order;
+  EXPECT_GT(r.chosen.order, 6) << "the uncapped family stops at order 6 within 120 coefficients";
+  EXPECT_LE(r.chosen.n_coefficients, 120);
+  const Candidate* plain = nullptr;
+  for (const Candidate& c : r.candidates) {
+    if (c.caps.any()) {
+      EXPECT_TRUE(hsh::NormalizedCaps(c.order, c.caps) == c.caps) << "stored normalised";
+      continue;
+    }
+    if (!plain || c.score < plain->score) plain = &c;
+  }
+  ASSERT_NE(plain, nullptr);
+  EXPECT_LT(r.chosen.score + r.chosen.score_se + plain->score_se, plain->score)
+      << "capped " << r.chosen.score << " +- " << r.chosen.score_se << ", best uncapped (order " << plain->order
+      << "): " << plain->score << " +- " << plain->score_se;
+  EXPECT_NE(VariantText(r.chosen).find("theta_d order 4 phi_d order 2"), std::string::npos) << VariantText(r.chosen);
+  FitOptions base;
+  base.physical_checks = false;
+  base.nonreciprocal_check = false;
+  const FitOptions fo = ChosenFitOptions(r, base);
+  EXPECT_EQ(fo.caps, r.chosen.caps);
+  const FitReport fit = Fit(SharpLobe(), fo);
+  EXPECT_EQ(fit.model.caps, r.chosen.caps);
+  EXPECT_EQ(fit.model.n_coefficients(), r.chosen.n_coefficients);
+  EXPECT_EQ(fit.model.MakeBasis()->degree_caps(), r.chosen.caps);
 }
 
 // A Lambertian surface: the constant is the same function at every warp, so

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates docs/HALFDIFF_AUTO.md: issue 17's targets measured exactly as
 # the issue states them, now that `fit --auto` chooses the theta_h warp and
-# the link (model_selection.h, "Basis variants" and "The link").
+# the link and the degree caps (model_selection.h, "Basis variants" and "The
+# link").
 #
 #   BUILD_DIR=build tools/halfdiff_auto_targets.sh     # default BUILD_DIR=build
 #
@@ -9,11 +10,13 @@
 # m 0.3032): 30 000 uniform training pairs with 1 % noise (seed 1), `fit
 # --auto --max-coefficients 120`, scored as rel_rms of f against the analytic
 # truth at fresh noise-free uniform pairs (seed 2) with theta_i, theta_o <= 80
-# degrees; the same with `--links identity` (what the log link adds, and what
+# degrees (the default command: identity link, degree caps scored); the same
+# with `--no-plausible` (an unconstrained final fit), with `--degree-caps
+# none` (the uncapped family alone, the selection before the caps) and with `--links identity,log` (what the log link adds, and what
 # it costs: CPU seconds from /usr/bin/time, the machine is shared); then the
-# rel_rms against size of the variant --auto chose (its warp and link, lambda
-# 0, orders 6-9), to show what size a target needs. Needs jq and awk. Takes
-# ~15 minutes of CPU.
+# rel_rms against size of the variant the default command chose (its warp,
+# caps and link, lambda 0), to show what size a target needs. Needs jq and
+# awk. Takes ~15 minutes of CPU.
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -29,10 +32,13 @@ trap 'rm -rf "$work"' EXIT
 pct() { awk -v x="$1" 'BEGIN { printf "%.3g %%", 100 * x }'; }
 
 # score MODEL TEST: rel_rms of f over the samples with theta_i, theta_o <= 80
-# degrees (eval's CSV: value_pred is column 5, value_measured column 7).
+# degrees (eval's CSV columns value_pred and value_measured, found by name:
+# models with a covariance add value_se, value_lo and value_hi between them).
 score() {
   "$HSHFIT" eval "$1" "$2" --max-theta-deg 80 -o "$work/pred.csv" >/dev/null
-  awk -F, 'NR > 1 && $7 > 0 { r = ($5 - $7) / $7; a += r * r; n++ } END { printf "%.6g\n", sqrt(a / n) }' \
+  awk -F, 'NR == 1 { for (k = 1; k <= NF; k++) { if ($k == "value_pred") p = k; if ($k == "value_measured") m = k }
+                     if (!p || !m) { print "no value_pred/value_measured column" > "/dev/stderr"; exit 1 } next }
+           $m > 0 { r = ($p - $m) / $m; a += r * r; n++ } END { if (n) printf "%.6g\n", sqrt(a / n) }' \
     "$work/pred.csv"
 }
 
@@ -52,44 +58,57 @@ target() {
   "$HSHFIT" synth -o "$work/$name.test.h5" --samples 29400 --seed 2 "$@" >/dev/null
   echo "| --auto run | chosen | coefficients | CV rel_rms (<= 85 deg) | fresh rel_rms (<= 80 deg) | target | CPU s (selection + fit) | of which log-link CV s (wall) | peak MB |"
   echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
-  local links cpu wall rss j
-  for links in identity,log identity; do
-    read -r cpu wall rss < <(timed "$work/$name.$links.json" fit "$work/$name.train.h5" -o "$work/$name.$links.h5" \
-      --auto --max-coefficients 120 --links "$links")
-    j=$work/$name.$links.json
+  local run cpu wall rss j args
+  for run in default no-plausible caps-none identity-log; do
+    case $run in
+      default) args=() ;;
+      no-plausible) args=(--no-plausible) ;;
+      caps-none) args=(--degree-caps none) ;;
+      identity-log) args=(--links identity,log) ;;
+    esac
+    read -r cpu wall rss < <(timed "$work/$name.$run.json" fit "$work/$name.train.h5" -o "$work/$name.$run.h5" \
+      --auto --max-coefficients 120 "${args[@]}")
+    j=$work/$name.$run.json
     local e
-    e=$(score "$work/$name.$links.h5" "$work/$name.test.h5")
-    echo "| --links $links | $(jq -r '.auto.chosen | "\(.basis) order \(.order), warp \(.theta_h_warp), \(.link) link, \(.target)"' "$j")" \
+    e=$(score "$work/$name.$run.h5" "$work/$name.test.h5")
+    echo "| \`--auto --max-coefficients 120${args[*]:+ ${args[*]}}\` |" \
+      "$(jq -r '.auto.chosen | "\(.basis) order \(.order), warp \(.theta_h_warp), caps \(if .theta_d_order < 0 and .phi_d_order < 0 then "none" else "\(.theta_d_order):\(.phi_d_order)" end), \(.link) link, \(.target)"' "$j")" \
       "| $(jq -r .auto.chosen.n_kept "$j") | $(pct "$(jq -r .auto.chosen.cv_rel_rms "$j")") | $(pct "$e") | $goal" \
       "| $cpu | $(jq -r '.auto.log_link.time_s' "$j" | awk '{ printf "%.1f", $1 }') | $rss |"
   done
   echo
-  echo "The unwarped identity-linked candidate of the same order scored $(jq -r --arg o \
-    "$(jq -r .auto.chosen.order "$work/$name.identity,log.json")" \
-    '[.auto.candidates[] | select(.basis == "halfdiff-hsh" and .theta_h_warp == 1 and .link == "identity" and (.order | tostring) == $o and .target == "brdf-coscos")][0].cv_rel_rms // "n/a"' \
-    "$work/$name.identity,log.json" | awk '{ if ($1 == "n/a") print $1; else printf "%.3g %%", 100 * $1 }') CV rel_rms in the first run."
+  echo "The unwarped, uncapped identity-linked candidate of the same order scored $(jq -r --arg o \
+    "$(jq -r .auto.chosen.order "$work/$name.default.json")" \
+    '[.auto.candidates[] | select(.basis == "halfdiff-hsh" and .theta_h_warp == 1 and .theta_d_order == -1 and .phi_d_order == -1 and .link == "identity" and (.order | tostring) == $o and .target == "brdf-coscos")][0].cv_rel_rms // "n/a"' \
+    "$work/$name.default.json" | awk '{ if ($1 == "n/a") print $1; else printf "%.3g %%", 100 * $1 }') CV rel_rms in the default run."
   echo
-  # The chosen variant at larger sizes (explicit options, lambda 0).
-  local fam gamma link tgt
-  fam=$(jq -r .auto.chosen.basis "$work/$name.identity,log.json")
-  gamma=$(jq -r .auto.chosen.theta_h_warp "$work/$name.identity,log.json")
-  link=$(jq -r .auto.chosen.link "$work/$name.identity,log.json")
-  tgt=$(jq -r .auto.chosen.target "$work/$name.identity,log.json")
-  echo "The chosen variant ($fam, warp $gamma, $link link, $tgt, lambda 0) against size, same data:"
+  # The chosen variant at other sizes (explicit options, lambda 0).
+  local fam gamma link tgt pd qd order
+  j=$work/$name.default.json
+  fam=$(jq -r .auto.chosen.basis "$j")
+  gamma=$(jq -r .auto.chosen.theta_h_warp "$j")
+  link=$(jq -r .auto.chosen.link "$j")
+  tgt=$(jq -r .auto.chosen.target "$j")
+  pd=$(jq -r .auto.chosen.theta_d_order "$j")
+  qd=$(jq -r .auto.chosen.phi_d_order "$j")
+  order=$(jq -r .auto.chosen.order "$j")
+  echo "The default run's variant ($fam, warp $gamma, theta_d order $pd, phi_d order $qd (-1: none), $link link, $tgt, lambda 0) against size, same data:"
   echo
   echo "| order | coefficients | fresh rel_rms (<= 80 deg) | CPU s |"
   echo "| --- | --- | --- | --- |"
-  local n
-  for n in 6 7 8 9; do
+  local n orders
+  if [ "$pd" = -1 ] && [ "$qd" = -1 ]; then orders="6 7 8 9"; else orders="$((order - 2)) $order $((order + 3)) $((order + 6))"; fi
+  for n in $orders; do
     read -r cpu wall rss < <(timed "$work/fit.json" fit "$work/$name.train.h5" -o "$work/m.h5" --basis "$fam" \
-      --order "$n" --theta-h-warp "$gamma" --link "$link" --target "$tgt" --no-complement --no-checks)
+      --order "$n" --theta-h-warp "$gamma" --theta-d-order "$pd" --phi-d-order "$qd" --link "$link" --target "$tgt" \
+      --no-complement --no-checks)
     echo "| $n | $(jq -r .n_coefficients "$work/fit.json") | $(pct "$(score "$work/m.h5" "$work/$name.test.h5")") | $cpu |"
   done
 }
 
 {
   cat <<EOF
-# Issue 17 targets with \`fit --auto\` (warp and link chosen)
+# Issue 17 targets with \`fit --auto\` (warp, degree caps and link chosen)
 
 Generated by \`tools/halfdiff_auto_targets.sh\` (do not edit by hand; rerun
 it) on $(date -u +%Y-%m-%d) ($(nproc) cores, shared: CPU seconds are the
@@ -97,10 +116,15 @@ cost measure, wall time depends on the load). The targets (issue 17):
 \`fit --auto --max-coefficients 120\` on 30 000 uniform samples with 1 %
 noise, scored on fresh noise-free samples with theta_i, theta_o <= 80
 degrees against the analytic truth. \`--auto\` scores the half/difference
-families at theta_h warps 1, 0.5 and 0.35 and the best identity candidate
-with the log link too (model_selection.h); \`--links identity\` turns the
-log link off. "CV rel_rms" is the selection's own score (5 random folds,
-theta <= 85 degrees); "coefficients" those the final model keeps.
+families at theta_h warps 1, 0.5 and 0.35, each uncapped and with the
+degree caps P:Q = 4:2, 5:2 and 6:4 (functions with p <= P in theta_d and
+|q| <= Q in phi_d only, the order N bounding theta_h; basis.h), with the
+identity link; \`--no-plausible\` fits the choice unconstrained,
+\`--degree-caps none\` scores the uncapped family alone (the
+selection before the caps), \`--links identity,log\` adds the log link for
+the best identity candidate (model_selection.h). The final fit is the
+default plausible (constrained) one. "CV rel_rms" is the selection's own
+score (5 random folds, theta <= 85 degrees); "coefficients" those the final model keeps.
 
 ## Sharp lobe (rho_s 0.458, m 0.125)
 

@@ -88,7 +88,7 @@ def synth_rows(h, work):
         h.run("synth", "-o", train, "--samples", TRAIN_SAMPLES, "--seed", 1, *synth)
         fresh_args = [a for a in synth if a != "--with-sigma"]
         h.run("synth", "-o", fresh, "--samples", FRESH_SAMPLES, "--seed", 2, *fresh_args)
-        fj = h.json("fit", train, "-o", model, *fit, "--no-complement")
+        fj = h.json("fit", train, "-o", model, *fit, "--no-complement", "--held-out-noise")
         noise = h.json("info", model).get("strings", {}).get("noise_model", "")
         e_all = h.json("eval", model, fresh, "--level", LEVEL)
         e_80 = h.json("eval", model, fresh, "--level", LEVEL, "--max-theta-deg", SCORE_MAX_THETA_DEG)
@@ -108,7 +108,7 @@ def ptfe_rows(h, work):
         for k in incidences:
             model = os.path.join(work, f"m_{k}.h5")
             h.run("fit", os.path.join(work, f"train_{k}.h5"), "-o", model, "--basis", basis, "--order", order,
-                  "--no-complement", "-q", *extra)
+                  "--no-complement", "--held-out-noise", "-q", *extra)
             e = h.json("eval", model, os.path.join(work, f"test_{k}.h5"), "--level", LEVEL)
             for ch, v in e["channels"].items():
                 by_channel.setdefault(ch, {})[k] = v["coverage"]
@@ -149,8 +149,11 @@ An interval for **one new measurement** of f at direction pair x (not for the me
 
 **From held-out residuals, not in-sample ones.** A residual at a training sample is small where the fit was
 pulled to it; the question a user asks is how far a measurement the fit has *not* seen falls from the
-prediction. So for every linear fit with a covariance (all solvers, held, streamed, tsqr or cod; any target,
-penalty or pruned subset) the noise model is fitted to cross-validated residuals
+prediction. So with `fit --held-out-noise` (always on in `fit --auto`; off in a plain `fit`, whose default
+path it would make about 3x slower at S = 1e5, P = 455: it refits K folds and passes over the samples twice
+more, while the plain fit keeps the in-sample fallback below) every linear fit with a covariance (all solvers,
+held, streamed, tsqr or cod; any target, penalty or pruned subset) has its noise model fitted to
+cross-validated residuals
 (`fitter/src/fit/held_out_residuals.cpp`, `fitter/src/fit/noise_model.cpp`): the fit's own functions are
 refitted without each fold (from per-fold normal equations: two passes over the design, no S x K matrix
 held), and each sample s gets its held-out residual r_s and its leverage h_s = a_s^T Cov_fold a_s (sigma2 h_s:
@@ -221,7 +224,7 @@ def main(argv=None):
                 r.w("```")
                 r.w(f"hshfit synth -o train.h5 --samples {TRAIN_SAMPLES} --seed 1 SYNTH_ARGS")
                 r.w(f"hshfit synth -o fresh.h5 --samples {FRESH_SAMPLES} --seed 2 SYNTH_ARGS (without --with-sigma)")
-                r.w("hshfit fit train.h5 -o m.h5 --basis isotropic-hsh FIT_ARGS --no-complement")
+                r.w("hshfit fit train.h5 -o m.h5 --basis isotropic-hsh FIT_ARGS --no-complement --held-out-noise")
                 r.w(f"hshfit eval m.h5 fresh.h5 --level {LEVEL} --json [--max-theta-deg {SCORE_MAX_THETA_DEG:g}]")
                 r.w("```\n")
                 r.w(f"Coverage of the {FRESH_SAMPLES} fresh samples (new seed, same noise) by the {LEVEL:g} "
@@ -254,7 +257,7 @@ def main(argv=None):
                 r.w("```")
                 r.w("# PTFE.data.csv split by |thetai| into train_K.csv (five incidences) and test_K.csv (incidence K)")
                 r.w("hshfit convert train_K.csv -o train_K.h5; hshfit convert test_K.csv -o test_K.h5")
-                r.w("hshfit fit train_K.h5 -o m_K.h5 --basis B --order N --no-complement [FIT_ARGS]")
+                r.w("hshfit fit train_K.h5 -o m_K.h5 --basis B --order N --no-complement --held-out-noise [FIT_ARGS]")
                 r.w(f"hshfit eval m_K.h5 test_K.h5 --level {LEVEL} --json")
                 r.w("```\n")
                 rows, per_incidence = ptfe_rows(h, work)

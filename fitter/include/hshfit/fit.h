@@ -36,6 +36,9 @@ struct FitOptions {
   Target target = Target::kBrdf;
   // Warp exponent gamma of theta_h, half/difference families only (basis.h).
   double theta_h_warp = 1.0;
+  // Degree caps in theta_d and phi_d, half/difference families only
+  // (basis.h; -1 = none).
+  hsh::DegreeCaps caps;
   // Log link (model.h): y = exp(B c), fitted by Levenberg-Marquardt from
   // the linear fit of log y (log_link_fit.h); fixed lambda only.
   Link link = Link::kIdentity;
@@ -58,6 +61,12 @@ struct FitOptions {
   // construction).
   bool plausible = false;
   double max_albedo = 1.0;
+  // The prediction-interval noise model (noise_model.h) from cross-validated
+  // residuals with a model-error factor on the coefficient variance (K
+  // refits from fold normal equations, about two more passes over the
+  // design: --auto's choice, where the selection costs more), instead of the
+  // in-sample residuals (linear fits; the log link always uses in-sample).
+  bool held_out_noise = false;
   // Held-out validation at the chosen lambda (folds as fold_kind / folds):
   // every sample predicted by the fit without its fold.
   bool validate = false;

@@ -261,7 +261,8 @@ void FitNoiseModel(const Measurements& data, const FitOptions& options, FitRepor
   // coefficient uncertainty is known.
   HeldOutResiduals held;
   const bool has_covariance = m.covariance.rows() == m.n_coefficients() && m.sigma2.size() == C;
-  if (options.link != Link::kLog && has_covariance) held = CrossValidatedResiduals(data, options, m);
+  if (options.held_out_noise && options.link != Link::kLog && has_covariance)
+    held = CrossValidatedResiduals(data, options, m);
   const bool use_held = held.residual.size() > 0;
   m.noise.resize(C, 2);
   if (use_held) m.se_inflation = Eigen::VectorXd::Ones(C);

@@ -75,6 +75,7 @@ double Coverage(const PredictionInterval& iv, const Measurements& fresh) {
 FitOptions Order3() {
   FitOptions o;
   o.order = 3;
+  o.held_out_noise = true;
   o.physical_checks = false;
   o.nonreciprocal_check = false;
   return o;
@@ -115,6 +116,8 @@ TEST_P(Calibration, NinetyFivePercentIntervalsCoverFreshSamples) {
   o.solver.solver = k.solver;
   o.target = k.target;
   if (k.log_link) o.link = Link::kLog;
+  const bool in_sample = std::string(k.kind) == "from residuals";  // the default path, and the log link's
+  o.held_out_noise = !in_sample;
   const FitReport rep = Fit(train, o);
   ASSERT_NE(rep.status, FitStatus::kFailed) << rep.message;
   ASSERT_EQ(rep.model.noise.rows(), 1);
@@ -128,7 +131,7 @@ TEST_P(Calibration, NinetyFivePercentIntervalsCoverFreshSamples) {
   } else {
     EXPECT_LT(a, 0.1 * b_f2) << chosen;
   }
-  if (k.log_link) {
+  if (in_sample) {
     EXPECT_EQ(rep.model.se_inflation.size(), 0);
   } else {
     ASSERT_EQ(rep.model.se_inflation.size(), 1);
@@ -157,6 +160,9 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         // Unweighted linear fits: the noise model from held-out residuals.
         Case{"additive_auto", Noise::kAdditive, 0.02, Solver::kAuto, Target::kBrdf, false, false, kHeldOut},
+        // The default fit (FitOptions::held_out_noise off): in-sample residuals.
+        Case{"relative_auto_in_sample", Noise::kRelative, 0.05, Solver::kAuto, Target::kBrdf, false, false,
+             "from residuals"},
         Case{"relative_auto", Noise::kRelative, 0.05, Solver::kAuto, Target::kBrdf, false, false, kHeldOut},
         Case{"relative_tsqr", Noise::kRelative, 0.05, Solver::kTsqr, Target::kBrdf, false, false, kHeldOut},
         Case{"additive_qr", Noise::kAdditive, 0.02, Solver::kQr, Target::kBrdf, false, false, kHeldOut},
@@ -281,6 +287,7 @@ TEST(PredictionInterval, PtfeLeaveOneIncidenceOutCoverage) {
   FitOptions o;
   o.family = hsh::Family::kZernikeIso;
   o.order = 6;
+  o.held_out_noise = true;
   o.physical_checks = false;
   o.nonreciprocal_check = false;
   const int C = m.n_channels();

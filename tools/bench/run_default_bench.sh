@@ -46,8 +46,10 @@ run() {
 import json, sys
 t, rss = open(sys.argv[1]).read().split()[-2:]
 j = json.load(open(sys.argv[2]))
+p = j.get("plausible", {})
 print(t, round(int(rss) / 1024), j["solver"], repr(j["train"]["nrmse"]), j.get("order", ""), j.get("basis", ""),
-      j.get("lambda", ""))
+      j.get("lambda", ""), j.get("target", "brdf"), j.get("theta_h_warp", 1), j.get("theta_d_order", -1),
+      j.get("phi_d_order", -1), int("plausible" in j), p.get("max_albedo", 1))
 PY
 }
 
@@ -72,10 +74,20 @@ say "| ---: | --- | ---: | ---: | --- | ---: |"
 for S in "${auto_sizes[@]}"; do
   f="$work/ct-$S.h5"
   [ -s "$f" ] || "$hshfit" synth --model cook-torrance --samples "$(count "$S")" --noise 0.01 --seed 1 -o "$f" --json >/dev/null
-  read -r ta ma sa na order basis lambda < <(run "$f" -o "$work/auto.h5" --auto)
-  read -r t1 m1 s1 n1 _ < <(run "$f" -o "$work/one.h5" --basis "$basis" --order "$order" --lambda "$lambda" \
-    --regulariser smoothness)
-  say "| $S | fit --auto | $ta | $ma | $basis $order, lambda $lambda ($sa) | $(python3 -c "print(f'{$ta / $t1:.1f}x')") |"
-  say "| $S | fit --basis $basis --order $order --lambda $lambda --regulariser smoothness | $t1 | $m1 | $s1 | 1.0x |"
+  read -r ta ma sa na order basis lambda target warp tdo pdo plaus albedo < <(run "$f" -o "$work/auto.h5" --auto)
+  # One fit of the model --auto chose: its basis, order, lambda, target, warp
+  # and degree caps (not its pruning: all functions of the order), without
+  # and with its plausibility constraints.
+  one=(--basis "$basis" --order "$order" --lambda "$lambda" --regulariser smoothness --target "$target")
+  [ "$basis" = halfdiff-hsh ] || [ "$basis" = halfdiff-hsh-aniso ] && one+=(--theta-h-warp "$warp")
+  [ "$tdo" -ge 0 ] && one+=(--theta-d-order "$tdo")
+  [ "$pdo" -ge 0 ] && one+=(--phi-d-order "$pdo")
+  read -r t1 m1 s1 n1 _ < <(run "$f" -o "$work/one.h5" "${one[@]}")
+  say "| $S | fit --auto | $ta | $ma | $basis $order, warp $warp, caps $tdo:$pdo, $target, lambda $lambda ($sa), plausible $plaus | $(python3 -c "print(f'{$ta / $t1:.1f}x')") |"
+  say "| $S | fit ${one[*]} | $t1 | $m1 | $s1 | 1.0x |"
+  if [ "$plaus" = 1 ]; then
+    read -r tp mp sp np _ < <(run "$f" -o "$work/one.h5" "${one[@]}" --plausible --max-albedo "$albedo")
+    say "| $S | the same --plausible --max-albedo $albedo | $tp | $mp | $sp | auto $(python3 -c "print(f'{$ta / $tp:.1f}x')") this |"
+  fi
 done
 say "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"

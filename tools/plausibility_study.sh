@@ -16,9 +16,9 @@ build="${BUILD_DIR:-$repo/build}"
 work="${WORK:-/tmp/hshfit-plausibility}"
 mkdir -p "$work"
 H="$build/fitter/hshfit"
-"$H" synth -o "$work/skin.h5" --samples 10000 --noise 0.01 --seed 5 >/dev/null
-"$H" synth -o "$work/sharp.h5" --samples 10000 --noise 0.01 --seed 6 --rho-s 0.458 --m 0.125 >/dev/null
-cp "$repo/data/default.h5" "$work/default.h5"
+# shellcheck source=/dev/null
+source "$here/plausibility_data.sh"
+make_plausibility_data "$H" "$work" "$repo"
 models=()
 for d in default skin sharp; do
   for v in new old; do

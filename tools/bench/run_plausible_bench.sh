@@ -19,9 +19,9 @@ build="${BUILD_DIR:-$repo/build}"
 work="${WORK:-/tmp/hshfit-plausible-bench}"
 mkdir -p "$work"
 H="$build/fitter/hshfit"
-"$H" synth -o "$work/skin.h5" --samples 10000 --noise 0.01 --seed 5 >/dev/null
-"$H" synth -o "$work/sharp.h5" --samples 10000 --noise 0.01 --seed 6 --rho-s 0.458 --m 0.125 >/dev/null
-cp "$repo/data/default.h5" "$work/default.h5"
+# shellcheck source=/dev/null
+source "$repo/tools/plausibility_data.sh"
+make_plausibility_data "$H" "$work" "$repo"
 bins=("new:$H")
 [ -n "${OLD:-}" ] && bins+=("old:$OLD")
 echo "machine: $(nproc) CPUs; OPENBLAS_CORETYPE=${OPENBLAS_CORETYPE-<unset>}; load average before: $(cut -d' ' -f1-3 /proc/loadavg)"

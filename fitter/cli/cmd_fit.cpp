@@ -1,6 +1,6 @@
 // hshfit fit MEASUREMENTS.h5 -o MODEL.h5 [--basis F] [--order N] [--solver S]
 //   [--lambda L | --lambda-rule gcv|cv] [--regulariser ridge|smoothness]
-//   [--folds K] [--fold-kind random|incidence] [--target brdf|brdf-coscos]
+//   [--folds K] [--fold-kind random|incidence] [--target brdf|brdf-coscos|brdf-coscos-soft]
 //   [--loss none|huber|cauchy] [--loss-scale X] [--rcond R] [--no-sigma]
 //   [--theta-h-warp G] [--theta-d-order P] [--phi-d-order Q] [--link identity|log]
 //   [--channel NAME] [--seed S] [--no-checks] [--no-complement] [--no-covariance]
@@ -257,7 +257,7 @@ void RegisterFit(CLI::App& app, Runner* run) {
   sub->add_option("--fold-kind", o->fold_kind, "random or incidence (group folds by incidence direction)")
       ->capture_default_str()
       ->check(NameOf(FoldKindFromString));
-  sub->add_option("--target", o->target, "fitted quantity: brdf or brdf-coscos")->capture_default_str()->check(NameOf(TargetFromString));
+  sub->add_option("--target", o->target, "fitted quantity: brdf, brdf-coscos or brdf-coscos-soft (f sqrt(cos^2 + 0.02^2) per direction: brdf-coscos with a finite f at the horizon)")->capture_default_str()->check(NameOf(TargetFromString));
   sub->add_option("--loss", o->loss, "robust loss for Ceres solvers: none, huber, cauchy")
       ->capture_default_str()
       ->check(NameOf(LossFromString));

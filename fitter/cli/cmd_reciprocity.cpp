@@ -198,7 +198,10 @@ int RunReciprocity(const ReciprocityCliOptions& o) {
   h << "reciprocity of " << o.input << ": " << r.n_samples << " samples x " << data.n_channels() << " channel(s), "
     << o.basis << " order " << o.order << " (" << m.n_reciprocal << " reciprocal + " << m.n_complement
     << " complement functions, rank " << m.rank_full << "), tested quantity "
-    << (ro.target == Target::kBrdf ? "f" : "f cos theta_i cos theta_o") << ", "
+    << (ro.target == Target::kBrdf         ? "f"
+        : ro.target == Target::kBrdfCosCos ? "f cos theta_i cos theta_o"
+                                           : "f sqrt(cos^2 theta_i + eps^2) sqrt(cos^2 theta_o + eps^2)")
+    << ", "
     << (m.weighted ? "weighted by 1/sigma^2" : "unweighted") << "\n";
   h << "  model test: violation_l2 " << Pct(m.violation_l2) << ", F " << Gen(m.f_statistic) << " (df " << m.df1
     << ", " << m.df2 << "), p-value " << Gen(m.p_value);

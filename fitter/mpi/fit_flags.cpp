@@ -28,7 +28,7 @@ void AddFitFlags(CLI::App* sub, FitFlags* o, const std::string& default_solver) 
   sub->add_option("--lambda", o->lambda, "Tikhonov weight (0 = none) with --lambda-rule fixed")->capture_default_str();
   sub->add_option("--lambda-rule", o->lambda_rule, "fixed or gcv")->capture_default_str();
   sub->add_option("--regulariser", o->regulariser, "ridge or smoothness")->capture_default_str();
-  sub->add_option("--target", o->target, "fitted quantity: brdf or brdf-coscos")->capture_default_str();
+  sub->add_option("--target", o->target, "fitted quantity: brdf, brdf-coscos or brdf-coscos-soft (f sqrt(cos^2 + 0.02^2) per direction: brdf-coscos with a finite f at the horizon)")->capture_default_str();
   sub->add_option("--rcond", o->rcond, "relative singular value threshold of rank-revealing solvers")->capture_default_str();
   sub->add_option("--channel", o->channel, "fit only this channel");
   sub->add_option("--threads", o->threads, "worker threads per rank (default: HSHFIT_THREADS, else 1)")

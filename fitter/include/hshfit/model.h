@@ -13,10 +13,20 @@
 
 namespace hshfit {
 
-// The quantity the coefficients represent (CONVENTIONS 3, "Fitted quantity"):
-// f itself, or f cos theta_i cos theta_o. Evaluation always returns f.
-enum class Target { kBrdf, kBrdfCosCos };
-std::string ToString(Target t);                     // "brdf" | "brdf-coscos"
+// The quantity y = k(u_i, u_o) f the coefficients represent (CONVENTIONS 3,
+// "Fitted quantity"; TargetFactor in model_evaluation.h gives k):
+//   brdf              k = 1
+//   brdf-coscos       k = cos theta_i cos theta_o
+//   brdf-coscos-soft  k = c(theta_i) c(theta_o), c(theta) = sqrt(cos^2 theta + eps^2),
+//                     eps = kSoftCosEps: brdf-coscos away from the horizon (at
+//                     80 degrees c / cos = 1.0066), but f = y / k stays finite there,
+//                     so a bounded y has a bounded directional albedo at every
+//                     incidence, theta_i = 90 degrees included. The model file
+//                     records eps (attribute coscos_eps).
+// Evaluation always returns f.
+enum class Target { kBrdf, kBrdfCosCos, kBrdfCosCosSoft };
+inline constexpr double kSoftCosEps = 0.02;
+std::string ToString(Target t);                     // "brdf" | "brdf-coscos" | "brdf-coscos-soft"
 Target TargetFromString(const std::string& name);   // throws hsh::Error
 
 // How the fitted quantity y (the target) follows from the linear combination

@@ -10,9 +10,9 @@
 
 namespace hshfit {
 
-// f(u_i, u_o) per channel: S x C (the log link's exp applied). For target brdf-coscos the fitted
-// quantity is divided by cos theta_i cos theta_o (clamped at 1e-6 so the
-// horizon stays finite).
+// f(u_i, u_o) per channel: S x C (the log link's exp applied). The fitted
+// quantity is divided by the target factor (TargetFactor: cos theta_i cos
+// theta_o for brdf-coscos, clamped at 1e-6 so the horizon stays finite).
 Eigen::MatrixXd PredictBrdf(const Model& model, const hsh::DirectionPairs& x);
 
 // Standard error of PredictBrdf: sqrt(a^T Cov_c a) per sample and channel,
@@ -57,5 +57,10 @@ Eigen::MatrixXd ModelDesignMatrix(const Model& model, const hsh::DirectionPairs&
 
 // cos theta_i cos theta_o per sample, clamped below at 1e-6.
 Eigen::VectorXd CosCos(const hsh::DirectionPairs& x);
+
+// The target factor k per sample, y = k f (model.h, Target): 1 for brdf,
+// CosCos(x) for brdf-coscos, sqrt(cos^2 theta_i + eps^2) sqrt(cos^2 theta_o +
+// eps^2) for brdf-coscos-soft.
+Eigen::VectorXd TargetFactor(const hsh::DirectionPairs& x, Target target);
 
 }  // namespace hshfit

@@ -1,8 +1,13 @@
 // Model selection: the smallest model the data supports (`hshfit fit --auto`).
 //
 // Candidates are every family (all isotropic families; anisotropic ones too
-// unless the data are declared isotropic), both fitted quantities (brdf,
-// brdf-coscos) and every order up to a size cap, each with the smoothness
+// unless the data are declared isotropic), the fitted quantities of
+// AutoOptions::targets (brdf and brdf-coscos-soft by default: brdf-coscos
+// with a finite f at the horizon, model.h; brdf-coscos's albedo grows as
+// 1 / cos theta_i there unless the fit ties g to 0 on the horizon, which
+// cost a constrained fit 2.5-3x in held-out error on Cook-Torrance lobes,
+// docs/FITTER.md "The soft cosine target") and every order up to a size
+// cap, each with the smoothness
 // penalty at the best lambda of a grid (lambda = 0 included). Each candidate
 // is scored by cross-validation:
 //   score = held-out rel_rms = sqrt(mean_s ((f_hat_s - f_s) / d_s)^2),
@@ -121,7 +126,7 @@ namespace hshfit {
 
 struct AutoOptions {
   std::vector<hsh::Family> families;  // empty: every family in hsh::AllFamilies()
-  std::vector<Target> targets = {Target::kBrdf, Target::kBrdfCosCos};
+  std::vector<Target> targets = {Target::kBrdf, Target::kBrdfCosCosSoft};
   int max_order = 16;                  // per family, also capped by max_coefficients
   int max_coefficients = 600;          // and by S / 4
   int max_folds = 10;

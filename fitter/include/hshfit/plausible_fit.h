@@ -8,7 +8,7 @@
 //     the anisotropic ones, theta up to the horizon, grazing included; as
 //     f cos theta_i cos theta_o >= 0 for the brdf_cos_cos target),
 //   a(u_i) = int f cos theta_o d omega_o <= max_albedo  at every incidence
-//     of AlbedoIncidences (theta_i up to 89 degrees; Gauss-Legendre 32 x 64).
+//     of AlbedoIncidences (theta_i up to 89 degrees; the rule of internal/plausibility_set.h).
 // Both are linear in c, so this is a convex QP; the model stays in the
 // reciprocal basis, so reciprocity stays exact. It is solved by constraint
 // generation: the least-distance problem

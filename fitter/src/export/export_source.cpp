@@ -17,7 +17,8 @@
 //   halfdiff-hsh: scale T_a(theta_h) T_b(theta_d) cos(q phi_d),
 //   halfdiff-hsh-aniso: S_a(theta_h, phi_h) S_b(theta_d, phi_d),
 // with the scales of basis.cpp / halfdiff_basis.cpp. brdf-coscos models are
-// divided by max(cos t_i, 1e-6) max(cos t_o, 1e-6) as PredictBrdf does.
+// divided by max(cos t_i, 1e-6) max(cos t_o, 1e-6) as PredictBrdf does,
+// brdf-coscos-soft ones by the soft factor of model.h (TargetFactor).
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -254,7 +255,7 @@ HSHFIT_FN void hshfit_halfdiff(HSHFIT_REAL theta_i, HSHFIT_REAL phi_i, HSHFIT_RE
 )";
 
 // The body of hshfit_model_eval after the tables (RESULT: the output array).
-std::string EvalBody(Shape shape, bool coscos) {
+std::string EvalBody(Shape shape, Target target) {
   std::ostringstream os;
   os << "  int j, c;\n  HSHFIT_REAL v;\n";
   switch (shape) {
@@ -303,13 +304,31 @@ std::string EvalBody(Shape shape, bool coscos) {
   }
   os << "    for (c = 0; c < HSHFIT_C; ++c) RESULT[c] += v * hshfit_coef[HSHFIT_C * j + c];\n"
         "  }\n";
-  if (coscos)
+  if (target == Target::kBrdfCosCos)
     os << "  {\n"
           "    /* fitted f cos theta_i cos theta_o: back to f (cosines clamped at 1e-6) */\n"
           "    HSHFIT_REAL ci = cos(theta_i), co = cos(theta_o);\n"
           "    HSHFIT_REAL cc = (ci > 1e-6 ? ci : 1e-6) * (co > 1e-6 ? co : 1e-6);\n"
           "    for (c = 0; c < HSHFIT_C; ++c) RESULT[c] /= cc;\n"
           "  }\n";
+  if (target == Target::kBrdfCosCosSoft) {
+    std::ostringstream eps;
+    eps.precision(17);
+    eps << kSoftCosEps;
+    os << "  {\n"
+          "    /* fitted f sqrt(cos^2 theta_i + e^2) sqrt(cos^2 theta_o + e^2), e = "
+       << eps.str()
+       << ": back to f */\n"
+          "    HSHFIT_REAL ci = cos(theta_i), co = cos(theta_o), e = HSHFIT_CAST("
+       << eps.str()
+       << ");\n"
+          "    HSHFIT_REAL k;\n"
+          "    ci = ci > 0.0 ? ci : 0.0;\n"
+          "    co = co > 0.0 ? co : 0.0;\n"
+          "    k = sqrt(ci * ci + e * e) * sqrt(co * co + e * e);\n"
+          "    for (c = 0; c < HSHFIT_C; ++c) RESULT[c] /= k;\n"
+          "  }\n";
+  }
   return os.str();
 }
 
@@ -368,7 +387,7 @@ std::string Source(const Model& model, Language lang, const std::string& source)
   if (shape == Shape::kAnisotropic || shape == Shape::kHalfDiffAniso) os << kSingles;
   if (shape == Shape::kHalfDiff || shape == Shape::kHalfDiffAniso) os << kHalfDiff;
 
-  std::string body = EvalBody(shape, model.target == Target::kBrdfCosCos);
+  std::string body = EvalBody(shape, model.target);
   os << "\n/* f(u_i, u_o) per channel, sr^-1. */\n";
   if (lang == Language::kC) {
     os << "void hshfit_model_eval(double theta_i, double phi_i, double theta_o, double phi_o, double* out) {\n";

@@ -135,8 +135,8 @@ ResidualSums ResidualsOf(Eigen::MatrixXd fit_target, const FitProblem& p) {
   ResidualSums r;
   r.rss = (p.Yw - fit_target).colwise().squaredNorm().transpose();
   if (p.weighted()) fit_target = p.w.cwiseInverse().asDiagonal() * fit_target;
-  if (p.options.target == Target::kBrdfCosCos)
-    fit_target = CosCos(p.data.x).cwiseInverse().asDiagonal() * fit_target;
+  if (p.options.target != Target::kBrdf)
+    fit_target = TargetFactor(p.data.x, p.options.target).cwiseInverse().asDiagonal() * fit_target;
   r.errors.resize(p.f.cols());
   for (Eigen::Index c = 0; c < p.f.cols(); ++c) r.errors[c].Add(fit_target.col(c), p.f.col(c));
   return r;
@@ -739,7 +739,7 @@ void ValidateHeldOut(const FitProblem& p, const hsh::Basis& basis, internal::Pla
     };
   Eigen::MatrixXd held = CrossValidatedPredictions(basis, p.data.x, p.Y, p.w, fold, n_folds, R,
                                                    rep->lambda * double(p.data.size()), constrain);
-  if (options.target == Target::kBrdfCosCos) held = CosCos(p.data.x).cwiseInverse().asDiagonal() * held;
+  if (options.target != Target::kBrdf) held = TargetFactor(p.data.x, options.target).cwiseInverse().asDiagonal() * held;
   const int C = static_cast<int>(p.f.cols());
   for (int c = 0; c < C; ++c) rep->validation.push_back(MeasureErrors(held.col(c), p.f.col(c)));
   rep->validation_folds = std::to_string(n_folds) + " " + ToString(options.fold_kind) + " folds";

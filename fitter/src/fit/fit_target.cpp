@@ -8,7 +8,7 @@ namespace hshfit {
 
 Eigen::MatrixXd TargetValues(const Measurements& data, Target target) {
   Eigen::MatrixXd y = data.BrdfValues();
-  if (target == Target::kBrdfCosCos) y = CosCos(data.x).asDiagonal() * y;
+  if (target != Target::kBrdf) y = TargetFactor(data.x, target).asDiagonal() * y;
   return y;
 }
 
@@ -16,7 +16,7 @@ Eigen::VectorXd TargetRowWeights(const Measurements& data, Target target, bool u
   Eigen::VectorXd w;
   if (!use_sigma || data.sigma.size() == 0) return w;
   w = data.sigma.col(data.sigma.cols() == 1 ? 0 : channel).cwiseInverse();
-  if (target == Target::kBrdfCosCos) w = w.cwiseQuotient(CosCos(data.x));
+  if (target != Target::kBrdf) w = w.cwiseQuotient(TargetFactor(data.x, target));
   if (data.quantity == Quantity::kBrdfCos) {
     // sigma is in the units of the stored values (f cos theta_o).
     for (Eigen::Index s = 0; s < data.size(); ++s) w[s] *= std::cos(data.x.theta_o[s]);

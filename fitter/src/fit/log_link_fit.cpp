@@ -270,7 +270,7 @@ FitReport FitLogLink(const Measurements& data, const FitOptions& options) {
   m.sigma2.resize(C);
   const Eigen::MatrixXd f = data.BrdfValues();
   Eigen::MatrixXd fhat = Yhat;
-  if (options.target == Target::kBrdfCosCos) fhat = CosCos(data.x).cwiseInverse().asDiagonal() * fhat;
+  if (options.target != Target::kBrdf) fhat = TargetFactor(data.x, options.target).cwiseInverse().asDiagonal() * fhat;
   double rss_total = 0, yy_total = 0;
   for (int c = 0; c < C; ++c) {
     Eigen::VectorXd r = Yhat.col(c) - Y.col(c), yw = Y.col(c);
@@ -324,7 +324,7 @@ FitReport FitLogLink(const Measurements& data, const FitOptions& options) {
       }
       progress("validating", double(k + 1) / n_folds);
     }
-    if (options.target == Target::kBrdfCosCos) held = CosCos(data.x).cwiseInverse().asDiagonal() * held;
+    if (options.target != Target::kBrdf) held = TargetFactor(data.x, options.target).cwiseInverse().asDiagonal() * held;
     for (int c = 0; c < C; ++c) rep.validation.push_back(MeasureErrors(held.col(c), f.col(c)));
     rep.validation_folds = std::to_string(n_folds) + " " + ToString(options.fold_kind) + " folds";
     m.numbers["validation_rel_rms"] = 0;

@@ -251,11 +251,11 @@ ChannelNoise FitChannelNoiseHeldOut(const Eigen::VectorXd& z, const Eigen::Vecto
 void FitNoiseModel(const Measurements& data, const FitOptions& options, FitReport* rep) {
   Model& m = rep->model;
   const bool from_sigma = options.use_sigma && data.sigma.size() > 0;
-  // In the fitted target's units (y = f, or f cos theta_i cos theta_o), where
-  // the fit's residuals and sigmas live (fit_target.h).
+  // In the fitted target's units (y = k f, fit_target.h), where the fit's
+  // residuals and sigmas live.
   const Eigen::MatrixXd y = TargetValues(data, options.target);
   Eigen::MatrixXd yhat = PredictBrdf(m, data.x);
-  if (options.target == Target::kBrdfCosCos) yhat = CosCos(data.x).asDiagonal() * yhat;
+  if (options.target != Target::kBrdf) yhat = TargetFactor(data.x, options.target).asDiagonal() * yhat;
   const int C = m.n_channels();
   // Held-out residuals (held_out_residuals.h) for a linear fit whose
   // coefficient uncertainty is known.

@@ -164,8 +164,9 @@ PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& covera
   r.min_dphi = grid.phi_o[arg_r] - grid.phi_i[arg_r];
   r.negative_fraction = double((f.array() < 0).count()) / double(f.size());
 
-  // Albedo by quadrature over u_o (plausibility_set.h: Gauss-Legendre
-  // 32 x 64) at the incidences where a plausible fit enforces it (theta_i up
+  // Albedo by quadrature over u_o (plausibility_set.h: 32 Gauss-Legendre
+  // nodes in cos theta_o x 56 / 112 azimuths graded toward the forward
+  // direction) at the incidences where a plausible fit enforces it (theta_i up
   // to 89 degrees; 12 azimuths when anisotropic).
   const std::vector<hsh::Direction> incidences = internal::AlbedoIncidences(iso);
   // The operator evaluates one incidence's quadrature design at a time: the
@@ -186,12 +187,12 @@ PhysicalCheck CheckPhysics(const Model& model, const hsh::DirectionPairs& covera
     // f itself (not linear in the coefficients): the operator of a one-column "design" f.
     const internal::DesignRows values = [&](const hsh::DirectionPairs& x) {
       Eigen::MatrixXd v = PredictBrdf(model, x);
-      if (model.target == Target::kBrdfCosCos) v = CosCos(x).asDiagonal() * v;  // BrdfRows divides it again
+      if (model.target != Target::kBrdf) v = TargetFactor(x, model.target).asDiagonal() * v;  // BrdfRows divides it again
       return v;
     };
-    albedo = internal::AlbedoOperator(values, model.target, incidences);
+    albedo = internal::AlbedoOperator(values, model.target, incidences, iso);
   } else if (!cached) {
-    made->albedo = internal::AlbedoOperator(design, model.target, incidences);
+    made->albedo = internal::AlbedoOperator(design, model.target, incidences, iso);
     ops = made;
     Remember(made);
   }

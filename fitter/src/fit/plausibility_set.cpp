@@ -118,26 +118,76 @@ std::vector<hsh::Direction> AlbedoIncidences(bool isotropic) {
   return in;
 }
 
-const hsh::HemisphereQuadrature& AlbedoQuadrature() {
-  static const hsh::HemisphereQuadrature q = hsh::MakeHemisphereQuadrature(32, 64);
+namespace {
+
+// The albedo rule, azimuths relative to the incidence's: 32 Gauss-Legendre
+// nodes in mu = cos theta_o on [0, 1] times a composite Gauss-Legendre rule
+// in the azimuth graded toward the forward direction phi = pi: panels
+// between the distances pi 2^-k from it (k = 0..6) and 0, 8 nodes each, on
+// both sides (one side, weights doubled, for the isotropic families, whose
+// models depend on |phi_o - phi_i| only). Where both directions graze and
+// face each other, u_i + u_o -> 0 and the half vector turns fast, so a
+// half/difference model changes within a fraction of a degree of azimuth
+// there: a uniform 64-point azimuth rule put a sharp lobe's albedo at
+// theta_i = 89.5 degrees at 1.000 where 4096 points give 1.174; this rule
+// (56 or 112 azimuths) agrees with 4096 to 3e-4 at every incidence
+// (tools/model_albedo.py's reference, the measurement in docs/FITTER.md).
+hsh::HemisphereQuadrature MakeAlbedoQuadrature(bool isotropic) {
+  std::vector<double> mu, wmu;
+  hsh::GaussLegendre(32, 0.0, 1.0, &mu, &wmu);
+  std::vector<double> phi, wphi;
+  double far = hsh::kPi;
+  for (int k = 1; k <= 7; ++k) {
+    const double near = k < 7 ? hsh::kPi * std::ldexp(1.0, -k) : 0.0;
+    std::vector<double> x, w;
+    hsh::GaussLegendre(8, near, far, &x, &w);
+    for (size_t j = 0; j < x.size(); ++j) {
+      phi.push_back(hsh::kPi - x[j]);
+      wphi.push_back(isotropic ? 2 * w[j] : w[j]);
+      if (!isotropic) {
+        phi.push_back(hsh::kPi + x[j]);
+        wphi.push_back(w[j]);
+      }
+    }
+    far = near;
+  }
+  hsh::HemisphereQuadrature q;
+  q.weights.resize(static_cast<Eigen::Index>(mu.size() * phi.size()));
+  Eigen::Index k = 0;
+  for (size_t t = 0; t < mu.size(); ++t)
+    for (size_t p = 0; p < phi.size(); ++p, ++k) {
+      q.directions.push_back({std::acos(mu[t]), phi[p]});
+      q.weights[k] = wmu[t] * wphi[p];
+    }
   return q;
+}
+
+}  // namespace
+
+const hsh::HemisphereQuadrature& AlbedoQuadrature(bool isotropic) {
+  static const hsh::HemisphereQuadrature iso = MakeAlbedoQuadrature(true), aniso = MakeAlbedoQuadrature(false);
+  return isotropic ? iso : aniso;
 }
 
 Eigen::MatrixXd BrdfRows(const DesignRows& design, Target target, const hsh::DirectionPairs& x) {
   Eigen::MatrixXd d = design(x);
-  if (target == Target::kBrdfCosCos) d = CosCos(x).cwiseInverse().asDiagonal() * d;
+  if (target != Target::kBrdf) d = TargetFactor(x, target).cwiseInverse().asDiagonal() * d;
   return d;
 }
 
-Eigen::MatrixXd AlbedoOperator(const DesignRows& design, Target target, const std::vector<hsh::Direction>& incidences) {
-  const hsh::HemisphereQuadrature& q = AlbedoQuadrature();
+Eigen::MatrixXd AlbedoOperator(const DesignRows& design, Target target, const std::vector<hsh::Direction>& incidences,
+                               bool isotropic) {
+  const hsh::HemisphereQuadrature& q = AlbedoQuadrature(isotropic);
   const Eigen::Index nq = static_cast<Eigen::Index>(q.directions.size());
   Eigen::VectorXd wcos(nq);
   for (Eigen::Index j = 0; j < nq; ++j) wcos[j] = q.weights[j] * std::cos(q.directions[j].theta);
   Eigen::MatrixXd op;
   for (size_t b = 0; b < incidences.size(); ++b) {
     hsh::DirectionPairs block(nq);
-    for (Eigen::Index j = 0; j < nq; ++j) block.set(j, incidences[b], q.directions[j]);
+    for (Eigen::Index j = 0; j < nq; ++j) {
+      const hsh::Direction& d = q.directions[static_cast<size_t>(j)];
+      block.set(j, incidences[b], {d.theta, std::fmod(incidences[b].phi + d.phi, 2 * hsh::kPi)});
+    }
     const Eigen::RowVectorXd row = wcos.transpose() * BrdfRows(design, target, block);
     if (b == 0) op.resize(static_cast<Eigen::Index>(incidences.size()), row.size());
     op.row(static_cast<Eigen::Index>(b)) = row;

@@ -207,12 +207,21 @@ struct PlausibleSolver::Sets {
       const DesignRows over_cos_o = [&](const hsh::DirectionPairs& x) {
         return Eigen::MatrixXd(x.theta_o.array().cos().inverse().matrix().asDiagonal() * design(x));
       };
-      albedo = AlbedoOperator(over_cos_o, Target::kBrdf, albedo_at);  // sum_q w_q cos_q (g / cos_q)
+      albedo = AlbedoOperator(over_cos_o, Target::kBrdf, albedo_at, iso);  // sum_q w_q cos_q (g / cos_q)
       albedo_bound.resize(static_cast<Eigen::Index>(albedo_at.size()));
       for (size_t b = 0; b < albedo_at.size(); ++b)
         albedo_bound[static_cast<Eigen::Index>(b)] = max_albedo * std::max(0.0, std::cos(albedo_at[b].theta));
     } else {
-      albedo = AlbedoOperator(design, target, albedo_at);
+      // brdf and brdf-coscos-soft: f = y / k is finite up to the horizon, so
+      // the albedo row is, too; brdf-coscos-soft's is checked there as well
+      // (89.5 degrees on, the fitted y is not tied to the horizon: its bound
+      // is that of a(u_i), not of int g d omega_o -> 0 as for brdf-coscos).
+      if (target == Target::kBrdfCosCosSoft) {
+        const int n_az = iso ? 1 : 12;
+        for (double d : {89.5, 89.8, 90.0})
+          for (int a = 0; a < n_az; ++a) albedo_at.push_back({d * hsh::kDegree, 2 * hsh::kPi * a / n_az});
+      }
+      albedo = AlbedoOperator(design, target, albedo_at, iso);
       albedo_bound = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(albedo_at.size()), max_albedo);
     }
     albedo_norms = albedo.rowwise().norm();

@@ -112,7 +112,7 @@ class CvProblem {
   const ScoreSetup* setup_;
   Target target_;
   bool weighted_ = false;
-  Eigen::VectorXd cc_;  // cos theta_i cos theta_o (clamped)
+  Eigen::VectorXd cc_;  // the target factor k (TargetFactor), y = k f
   Eigen::VectorXd R_;   // smoothness weights of every column
   std::vector<hsh::BasisIndex> index_;
   std::shared_ptr<const std::vector<Eigen::MatrixXd>> A_;  // unweighted design rows of each fold

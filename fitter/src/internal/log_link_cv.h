@@ -42,7 +42,7 @@ class LogLinkCv {
   bool use_sigma_;
   Eigen::MatrixXd A_;   // unweighted design, S x P
   Eigen::MatrixXd Y_;   // target values, S x C
-  Eigen::VectorXd cc_;  // cos theta_i cos theta_o (clamped)
+  Eigen::VectorXd cc_;  // the target factor k (TargetFactor), y = k f
   Eigen::VectorXd R_;   // smoothness weights
 };
 

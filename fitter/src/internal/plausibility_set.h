@@ -17,8 +17,9 @@
 // - AlbedoIncidences: incidences u_i, theta_i in [0, 89] degrees (every 2
 //   degrees; anisotropic: every 5 degrees at 12 azimuths), at which the
 //   directional albedo a(u_i) = int f(u_i, u_o) cos theta_o d omega_o is
-//   enforced and checked, by the product Gauss-Legendre rule over u_o of
-//   AlbedoQuadrature (32 x 64 points).
+//   enforced and checked, by the product rule over u_o of AlbedoQuadrature
+//   (32 Gauss-Legendre nodes in cos theta_o x 56 azimuths, 112 when
+//   anisotropic, graded toward the forward direction; plausibility_set.cpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -39,7 +40,9 @@ hsh::DirectionPairs PlausibilityPairs(bool isotropic, double top_deg);
 // plausible fit verifies its solution before it stops.
 hsh::DirectionPairs VerificationPairs(bool isotropic);
 std::vector<hsh::Direction> AlbedoIncidences(bool isotropic);
-const hsh::HemisphereQuadrature& AlbedoQuadrature();
+// Azimuths relative to the incidence's (AlbedoOperator adds phi_i); the
+// isotropic rule covers [0, pi] with doubled weights.
+const hsh::HemisphereQuadrature& AlbedoQuadrature(bool isotropic);
 
 // Rows of a model's fitted quantity at pairs x: the design in the target's
 // units (f, or f cos theta_i cos theta_o), K columns.
@@ -52,6 +55,8 @@ Eigen::MatrixXd BrdfRows(const DesignRows& design, Target target, const hsh::Dir
 // Albedo operator (incidences x K): row b maps coefficients to
 // a(u_i^b) = sum_q w_q cos theta_q f(u_i^b, u_q), one incidence's
 // quadrature design at a time.
-Eigen::MatrixXd AlbedoOperator(const DesignRows& design, Target target, const std::vector<hsh::Direction>& incidences);
+// `isotropic`: the model depends on |phi_o - phi_i| only (the half-range rule).
+Eigen::MatrixXd AlbedoOperator(const DesignRows& design, Target target, const std::vector<hsh::Direction>& incidences,
+                               bool isotropic);
 
 }  // namespace hshfit::internal

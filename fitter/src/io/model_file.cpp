@@ -21,7 +21,7 @@ constexpr int kFormatVersion = 1;
 // attribute is a Model::numbers or Model::strings entry.
 const std::set<std::string> kReserved = {"format", "format_version", "basis",        "order", "target",
                                          "channels", "lambda",         "solver",       "link",  "theta_h_warp",
-                                         "theta_d_order", "phi_d_order"};
+                                         "theta_d_order", "phi_d_order", "coscos_eps"};
 // Models whose full basis is larger than this are rejected on reading: the
 // index check builds the basis (helmholtz-hsh order 40 has 1.4e6 functions).
 constexpr long long kMaxBasisSize = 5'000'000;
@@ -102,6 +102,15 @@ void ReadModelAttributes(const h5::File& f, Model* out) {
                                   std::to_string(order) + " is too large");
   if (f.HasAttribute("/", "target"))
     m.target = Parse(f, "attribute target", TargetFromString, f.ReadString("/", "target"));
+  if (m.target == Target::kBrdfCosCosSoft) {
+    // eps is fixed by the target's definition (model.h); the file states it
+    // for readers outside hshfit, and a different one is another quantity.
+    if (!f.HasAttribute("/", "coscos_eps")) f.Fail("attribute coscos_eps", "missing (needed by target brdf-coscos-soft)");
+    const double eps = f.ReadDouble("/", "coscos_eps");
+    if (eps != kSoftCosEps)
+      f.Fail("attribute coscos_eps", std::to_string(eps) + " is not " + std::to_string(kSoftCosEps) +
+                                         ", the eps of target brdf-coscos-soft");
+  }
   // Optional, added to format_version 1 (absent: unwarped, identity link).
   if (f.HasAttribute("/", "theta_h_warp")) {
     m.theta_h_warp = f.ReadDouble("/", "theta_h_warp");
@@ -195,6 +204,7 @@ void WriteModelAttributes(h5::File& f, const Model& m, const std::string& format
   f.WriteString("/", "basis", hsh::ToString(m.family));
   f.WriteInteger("/", "order", m.order);
   f.WriteString("/", "target", ToString(m.target));
+  if (m.target == Target::kBrdfCosCosSoft) f.WriteDouble("/", "coscos_eps", kSoftCosEps);
   // Written only when not the default, so that unwarped identity-link
   // models are the files they always were.
   if (m.theta_h_warp != 1.0) f.WriteDouble("/", "theta_h_warp", m.theta_h_warp);

@@ -8,12 +8,23 @@
 
 namespace hshfit {
 
-std::string ToString(Target t) { return t == Target::kBrdf ? "brdf" : "brdf-coscos"; }
+std::string ToString(Target t) {
+  switch (t) {
+    case Target::kBrdf:
+      return "brdf";
+    case Target::kBrdfCosCos:
+      return "brdf-coscos";
+    case Target::kBrdfCosCosSoft:
+      return "brdf-coscos-soft";
+  }
+  return "?";
+}
 
 Target TargetFromString(const std::string& name) {
   if (name == "brdf") return Target::kBrdf;
   if (name == "brdf-coscos") return Target::kBrdfCosCos;
-  throw hsh::Error("unknown target '" + name + "' (valid: brdf, brdf-coscos)");
+  if (name == "brdf-coscos-soft") return Target::kBrdfCosCosSoft;
+  throw hsh::Error("unknown target '" + name + "' (valid: brdf, brdf-coscos, brdf-coscos-soft)");
 }
 
 std::string ToString(Link l) { return l == Link::kIdentity ? "identity" : "log"; }

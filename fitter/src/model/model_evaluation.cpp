@@ -18,6 +18,24 @@ Eigen::VectorXd CosCos(const hsh::DirectionPairs& x) {
   return cc;
 }
 
+Eigen::VectorXd TargetFactor(const hsh::DirectionPairs& x, Target target) {
+  switch (target) {
+    case Target::kBrdf:
+      return Eigen::VectorXd::Ones(x.size());
+    case Target::kBrdfCosCos:
+      return CosCos(x);
+    case Target::kBrdfCosCosSoft:
+      break;
+  }
+  const auto soft = [](double theta) {
+    const double c = std::max(std::cos(theta), 0.0);
+    return std::sqrt(c * c + kSoftCosEps * kSoftCosEps);
+  };
+  Eigen::VectorXd k(x.size());
+  for (Eigen::Index s = 0; s < x.size(); ++s) k[s] = soft(x.theta_i[s]) * soft(x.theta_o[s]);
+  return k;
+}
+
 namespace {
 
 // Entry checks of the Predict functions (library users pass any Model):
@@ -84,7 +102,7 @@ Eigen::MatrixXd PredictBrdf(const Model& model, const hsh::DirectionPairs& x) {
   }
   Eigen::MatrixXd f = PredictRows(*basis, x, coefficients);
   if (model.link == Link::kLog) f = f.array().exp().matrix();
-  if (model.target == Target::kBrdfCosCos) f = CosCos(x).cwiseInverse().asDiagonal() * f;
+  if (model.target != Target::kBrdf) f = TargetFactor(x, model.target).cwiseInverse().asDiagonal() * f;
   return f;
 }
 
@@ -102,7 +120,7 @@ Eigen::MatrixXd PredictionStandardError(const Model& model, const hsh::Direction
   // Log link: the covariance is that of eta = A c; y = exp(eta), to first
   // order se(y) = y se(eta).
   if (model.link == Link::kLog) se = se.cwiseProduct(Eigen::MatrixXd((A * model.coefficients).array().exp().matrix()));
-  if (model.target == Target::kBrdfCosCos) se = CosCos(x).cwiseInverse().asDiagonal() * se;
+  if (model.target != Target::kBrdf) se = TargetFactor(x, model.target).cwiseInverse().asDiagonal() * se;
   return se;
 }
 

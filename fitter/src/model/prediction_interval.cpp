@@ -60,10 +60,9 @@ PredictionInterval PredictInterval(const Model& model, const hsh::DirectionPairs
   out.level = level;
   out.dof = ResidualDof(model);
   out.quantile = Quantile(0.5 * (1 + level), out.dof);
-  // Noise variances in the fitted target's units (y = f, or f cos cos, with
-  // y_hat = f_hat cos cos), then in BRDF units: var_f = var_y / (cos cos)^2.
-  const bool coscos = model.target == Target::kBrdfCosCos;
-  const Eigen::ArrayXd cc = coscos ? Eigen::ArrayXd(CosCos(x).array()) : Eigen::ArrayXd::Ones(x.size());
+  // Noise variances in the fitted target's units (y = k f with the target
+  // factor k, y_hat = k f_hat), then in BRDF units: var_f = var_y / k^2.
+  const Eigen::ArrayXd cc = TargetFactor(x, model.target).array();
   Eigen::MatrixXd var_noise(x.size(), C);
   if (model.noise.size()) {
     for (int c = 0; c < C; ++c) {

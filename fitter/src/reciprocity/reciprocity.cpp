@@ -147,8 +147,8 @@ ReciprocityReport MeasureReciprocity(const Measurements& data, const Reciprocity
   const bool iso = hsh::IsIsotropic(options.family);
 
   Eigen::MatrixXd q = y, q_sigma = sigma;  // the tested quantity
-  if (options.target == Target::kBrdfCosCos) {
-    const Eigen::VectorXd cc = CosCos(data.x);
+  if (options.target != Target::kBrdf) {
+    const Eigen::VectorXd cc = TargetFactor(data.x, options.target);
     q = cc.asDiagonal() * y;
     if (sigma.size()) q_sigma = cc.asDiagonal() * sigma;
   }

@@ -96,9 +96,9 @@ Diagnosis DiagnoseMixups(const hsh::DirectionPairs& x, const Eigen::MatrixXd& va
   for (const Variant& v : Variants(iso)) {
     hsh::DirectionPairs xv = xr;
     Eigen::MatrixXd yv = yr, sv = sr;
-    const Eigen::VectorXd cc = CosCos(xr);
+    const Eigen::VectorXd cc = TargetFactor(xr, options.target);
     for (Eigen::Index k = 0; k < n; ++k) {
-      double f = options.target == Target::kBrdfCosCos ? cc[k] : 1.0;
+      double f = cc[k];
       if (v.factor) f *= v.factor(xr.in(k), xr.out(k));
       else xv.phi_o[k] = v.phi_o(xr.phi_o[k]);
       yv.row(k) *= f;

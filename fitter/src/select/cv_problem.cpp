@@ -128,7 +128,7 @@ CvProblem::CvProblem(const Measurements& data, const hsh::Basis& basis, Target t
                      bool use_sigma, std::shared_ptr<const std::vector<Eigen::MatrixXd>> designs,
                      std::shared_ptr<const FoldGrams> grams)
     : setup_(&setup), target_(target), A_(std::move(designs)), grams_(std::move(grams)), S_(data.size()) {
-  cc_ = CosCos(data.x);
+  cc_ = TargetFactor(data.x, target);
   const Eigen::VectorXd w = TargetRowWeights(data, target, use_sigma);
   weighted_ = w.size() > 0;
   R_ = PenaltyWeights(basis.index(), Regulariser::kSmoothness);
@@ -143,8 +143,7 @@ double CvProblem::LambdaScale(int n) const {
 }
 
 double CvProblem::ToBrdf(double v, Eigen::Index s) const {
-  if (target_ == Target::kBrdfCosCos) v /= cc_[s];
-  return v;
+  return v / cc_[s];
 }
 
 Eigen::MatrixXd CvProblem::HeldOutPrediction(int k, const std::vector<int>& cols, const Eigen::MatrixXd& c) const {

@@ -16,7 +16,7 @@ LogLinkCv::LogLinkCv(const Measurements& data, const hsh::Basis& basis, Target t
     : data_(data), setup_(setup), target_(target), use_sigma_(use_sigma) {
   A_ = BuildDesignMatrix(basis, data.x);
   Y_ = TargetValues(data, target);
-  cc_ = CosCos(data.x);
+  cc_ = TargetFactor(data.x, target);
   R_ = PenaltyWeights(basis.index(), Regulariser::kSmoothness);
 }
 
@@ -50,7 +50,7 @@ std::vector<double> LogLinkCv::PrefixFoldErrors(int n, double lambda) const {
       const Eigen::RowVectorXd eta = A_.row(s).head(n) * c;
       for (Eigen::Index ch = 0; ch < c.cols(); ++ch) {
         double f_hat = std::exp(eta[ch]);
-        if (target_ == Target::kBrdfCosCos) f_hat /= cc_[s];
+        f_hat /= cc_[s];
         const double d = (f_hat - setup_.f(s, ch)) * setup_.inv_d(s, ch);
         err[k] += d * d;
       }

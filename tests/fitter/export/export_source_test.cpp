@@ -1,7 +1,8 @@
 // The C99 and GLSL exports (export_source.cpp): the C file compiled with
 // `cc -std=c99 -Wall -Wextra -pedantic -Werror` and run agrees with
 // PredictBrdf (what `hshfit eval` reports) for every basis family, a pruned
-// model and a brdf-coscos model; the GLSL file passes glslangValidator.
+// model, a brdf-coscos and a brdf-coscos-soft model; the GLSL file passes
+// glslangValidator.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -122,6 +123,8 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(ExportSource, CoscosTargetAndPrunedModelMatch) {
   Model coscos = ChosenModel(hsh::Family::kIsotropicHsh, 4, 1, 8, Target::kBrdfCosCos);
   ASSERT_NO_FATAL_FAILURE(ExpectCMatches(coscos, "brdf-coscos"));
+  Model soft = ChosenModel(hsh::Family::kHalfDiffHsh, 4, 1, 8, Target::kBrdfCosCosSoft);
+  ASSERT_NO_FATAL_FAILURE(ExpectCMatches(soft, "brdf-coscos-soft"));
   // A pruned model: every third function, in basis order.
   Model pruned = ChosenModel(hsh::Family::kHalfDiffHsh, 4, 3, 9);
   std::vector<hsh::BasisIndex> index;
@@ -153,7 +156,7 @@ TEST(ExportSource, GlslPassesGlslangValidator) {
   for (const FamilyCase fc : {FamilyCase{hsh::Family::kIsotropicHsh, 4}, FamilyCase{hsh::Family::kHelmholtzHsh, 2},
                               FamilyCase{hsh::Family::kZernikeIso, 4}, FamilyCase{hsh::Family::kZernikeAniso, 2},
                               FamilyCase{hsh::Family::kHalfDiffHsh, 3}, FamilyCase{hsh::Family::kHalfDiffHshAniso, 2}}) {
-    for (const Target target : {Target::kBrdf, Target::kBrdfCosCos}) {
+    for (const Target target : {Target::kBrdf, Target::kBrdfCosCos, Target::kBrdfCosCosSoft}) {
       ScratchDir dir;
       const Model model = ChosenModel(fc.family, fc.order, 3, 4, target);
       std::ofstream f(dir / "shader.frag");

@@ -114,15 +114,20 @@ void ExpectSame(const PhysicalCheck& a, const PhysicalCheck& b, const std::strin
 }
 
 // The largest albedo over the incidences the checks use
-// (AlbedoIncidences), computed from PredictBrdf on the same 32 x 64
-// quadrature: an independent path to the value.
+// (AlbedoIncidences), computed from PredictBrdf on the same quadrature
+// (AlbedoQuadrature, azimuths relative to the incidence's): an independent
+// path to the value.
 double ReferenceAlbedoMax(const Model& m) {
-  const auto q = hsh::MakeHemisphereQuadrature(32, 64);
+  const bool iso = hsh::IsIsotropic(m.family);
+  const auto& q = internal::AlbedoQuadrature(iso);
   const Eigen::Index nq = static_cast<Eigen::Index>(q.directions.size());
   double best = -1e300;
-  for (const hsh::Direction& in : internal::AlbedoIncidences(hsh::IsIsotropic(m.family))) {
+  for (const hsh::Direction& in : internal::AlbedoIncidences(iso)) {
     hsh::DirectionPairs x(nq);
-    for (Eigen::Index j = 0; j < nq; ++j) x.set(j, in, q.directions[static_cast<size_t>(j)]);
+    for (Eigen::Index j = 0; j < nq; ++j) {
+      const hsh::Direction& d = q.directions[static_cast<size_t>(j)];
+      x.set(j, in, {d.theta, std::fmod(in.phi + d.phi, 2 * hsh::kPi)});
+    }
     const Eigen::MatrixXd f = PredictBrdf(m, x);
     for (Eigen::Index c = 0; c < f.cols(); ++c) {
       double sum = 0;
@@ -136,7 +141,7 @@ double ReferenceAlbedoMax(const Model& m) {
 
 TEST(PhysicalChecks, ReusedOperatorsGiveTheFreshResults) {
   const Measurements data = SomeData();
-  for (Target target : {Target::kBrdf, Target::kBrdfCosCos}) {
+  for (Target target : {Target::kBrdf, Target::kBrdfCosCos, Target::kBrdfCosCosSoft}) {
     for (hsh::Family family : {hsh::Family::kIsotropicHsh, hsh::Family::kHelmholtzHsh}) {
       const int order = family == hsh::Family::kIsotropicHsh ? 5 : 2;
       const int k = hsh::MakeBasis(family, order)->size();

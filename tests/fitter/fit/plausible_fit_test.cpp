@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <map>
 #include <random>
 
 #include "fit_test_util.h"
@@ -33,22 +34,32 @@ hsh::DirectionPairs IndependentPairs(std::uint64_t seed) {
   return x;
 }
 
-// Largest albedo at 60 incidences (theta_i up to 89.5 degrees), by a 48 x 96
-// product Gauss rule (not the fit's 32 x 64 at 46 incidences).
-double AlbedoMax(const Model& m) {
-  const auto q = hsh::MakeHemisphereQuadrature(48, 96);
-  const Eigen::Index nq = static_cast<Eigen::Index>(q.directions.size());
-  double best = -1e300;
-  for (int t = 0; t < 60; ++t) {
-    hsh::DirectionPairs x(nq);
-    for (Eigen::Index j = 0; j < nq; ++j) x.set(j, {89.5 * hsh::kDegree * t / 59, 0.0}, q.directions[size_t(j)]);
-    const Eigen::MatrixXd f = PredictBrdf(m, x);
-    for (Eigen::Index c = 0; c < f.cols(); ++c) {
-      double a = 0;
-      for (Eigen::Index j = 0; j < nq; ++j) a += q.weights[j] * std::cos(q.directions[size_t(j)].theta) * f(j, c);
-      best = std::max(best, a);
+// The directional albedo at theta_i (phi_i = 0; channel 0) by a rule
+// independent of the fit's: 40 Gauss-Legendre nodes in cos theta_o times
+// 1536 equal azimuth steps (midpoints). Where both directions graze and face
+// each other a half/difference model turns within a fraction of a degree of
+// azimuth; this rule is within ~2e-4 of a 4096-step one there (measured on
+// a sharp-lobe model, plausibility_set.cpp).
+double AlbedoAt(const Model& m, double theta_i) {
+  std::vector<double> mu, wmu;
+  hsh::GaussLegendre(40, 0.0, 1.0, &mu, &wmu);
+  const int n_phi = 1536;
+  hsh::DirectionPairs x(static_cast<Eigen::Index>(mu.size()) * n_phi);
+  Eigen::VectorXd w(x.size());
+  Eigen::Index k = 0;
+  for (size_t t = 0; t < mu.size(); ++t)
+    for (int p = 0; p < n_phi; ++p, ++k) {
+      x.set(k, {theta_i, 0.0}, {std::acos(mu[t]), 2 * hsh::kPi * (p + 0.5) / n_phi});
+      w[k] = wmu[t] * mu[t] * 2 * hsh::kPi / n_phi;
     }
-  }
+  return w.dot(PredictBrdf(m, x).col(0));
+}
+
+// Largest albedo at 60 incidences, theta_i up to 89.5 degrees (not the
+// fit's 46 up to 89).
+double AlbedoMax(const Model& m) {
+  double best = -1e300;
+  for (int t = 0; t < 60; ++t) best = std::max(best, AlbedoAt(m, 89.5 * hsh::kDegree * t / 59));
   return best;
 }
 
@@ -104,7 +115,8 @@ TEST_P(PlausibleFitOf, ASharpLobeIsNonNegativeAndPassiveOffTheConstraintSet) {
   // Off the constraint set a polynomial can dip only between the set's
   // nodes (~3 degrees apart): second order in that spacing.
   EXPECT_GE(ep.min, -1e-4 * ep.max);
-  EXPECT_LE(AlbedoMax(plausible.model), 1.001);  // 1e-3: the two quadratures of a smooth polynomial
+  // 1e-3: the fit's rule and this one are each within ~3e-4 of a fine rule.
+  EXPECT_LE(AlbedoMax(plausible.model), 1.001);
   // The constraints cost training error (the unconstrained fit is the
   // least-squares minimum), and reported what they cost.
   EXPECT_GE(plausible.residual_energy_fraction, free.residual_energy_fraction);
@@ -119,7 +131,65 @@ INSTANTIATE_TEST_SUITE_P(Families, PlausibleFitOf,
                          ::testing::Values(std::make_tuple(hsh::Family::kIsotropicHsh, 8, Target::kBrdf),
                                            std::make_tuple(hsh::Family::kHalfDiffHsh, 6, Target::kBrdf),
                                            std::make_tuple(hsh::Family::kHalfDiffHsh, 6, Target::kBrdfCosCos),
+                                           std::make_tuple(hsh::Family::kHalfDiffHsh, 6, Target::kBrdfCosCosSoft),
                                            std::make_tuple(hsh::Family::kZernikeIso, 10, Target::kBrdf)));
+
+// rel_rms of f against the analytic truth at fresh uniform pairs with
+// theta_i, theta_o <= 80 degrees (issue 17's score).
+double FreshRelRms(const Model& m, double rho_s, double rough) {
+  const auto brdf = MakeAnalyticBrdf(BrdfModel::kCookTorrance, {{"rho_s", rho_s}, {"m", rough}});
+  const hsh::DirectionPairs all = testing::UniformPairs(40000, 77);
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index s = 0; s < all.size(); ++s)
+    if (all.theta_i[s] <= 80 * hsh::kDegree && all.theta_o[s] <= 80 * hsh::kDegree) keep.push_back(s);
+  const Eigen::Index n = static_cast<Eigen::Index>(keep.size());
+  hsh::DirectionPairs x(n);
+  for (Eigen::Index k = 0; k < n; ++k) x.set(k, all.in(keep[size_t(k)]), all.out(keep[size_t(k)]));
+  const Eigen::VectorXd f = brdf->Evaluate(x).col(0);
+  return std::sqrt((PredictBrdf(m, x).col(0) - f).cwiseQuotient(f).squaredNorm() / double(n));
+}
+
+// Why --auto fits brdf-coscos-soft rather than brdf-coscos (model.h): a
+// cos-cos model's albedo grows as 1 / cos theta_i at the horizon unless g is
+// tied to 0 there, and the plausible fit's albedo rows up to 89.95 degrees
+// do tie it, at a cost in accuracy everywhere; the soft factor keeps f
+// finite at the horizon, so the same constraints cost (almost) nothing.
+// Sharp lobe, halfdiff-hsh order 14, warp 0.5, caps 4:2 (120 functions,
+// --auto's choice at --max-coefficients 120, docs/HALFDIFF_AUTO.md).
+TEST(PlausibleFit, TheSoftCosineTargetKeepsItsAccuracyUnderTheConstraints) {
+  const double rho_s = 0.458, rough = 0.125;
+  const Measurements data = CookTorrance(rho_s, rough, 30000, 5);
+  FitOptions o;
+  o.family = hsh::Family::kHalfDiffHsh;
+  o.order = 14;
+  o.theta_h_warp = 0.5;
+  o.caps = {4, 2};
+  o.nonreciprocal_check = false;
+  o.physical_checks = false;
+  std::map<Target, std::pair<double, double>> err;  // free, plausible
+  Model soft_plausible;
+  for (const Target t : {Target::kBrdfCosCos, Target::kBrdfCosCosSoft}) {
+    o.target = t;
+    o.plausible = false;
+    const FitReport free = Fit(data, o);
+    o.plausible = true;
+    const FitReport plausible = Fit(data, o);
+    err[t] = {FreshRelRms(free.model, rho_s, rough), FreshRelRms(plausible.model, rho_s, rough)};
+    if (t == Target::kBrdfCosCosSoft) soft_plausible = plausible.model;
+  }
+  const auto [cc_free, cc_plausible] = err[Target::kBrdfCosCos];
+  const auto [soft_free, soft_plausible_err] = err[Target::kBrdfCosCosSoft];
+  // Measured (1 % noise, 30k samples): brdf-coscos 1.5 % free, 3.9 %
+  // constrained; soft 1.4 % both. The factors leave room for the noise of
+  // another seed and kernel, well clear of the 2.5x the cos-cos bound costs.
+  EXPECT_LE(soft_free, 1.2 * cc_free);
+  EXPECT_LE(soft_plausible_err, 1.1 * soft_free);
+  EXPECT_LT(soft_plausible_err, 0.6 * cc_plausible);
+  // ... and its albedo stays bounded up to the horizon itself (the
+  // constraint rows go to 90 degrees; 1e-3: the two rules, as above).
+  for (double deg : {85.0, 89.0, 89.9, 90.0}) EXPECT_LE(AlbedoAt(soft_plausible, deg * hsh::kDegree), 1.001) << deg;
+  EXPECT_GE(OnIndependentPairs(soft_plausible).min, -1e-4 * OnIndependentPairs(soft_plausible).max);
+}
 
 TEST(PlausibleFit, InactiveConstraintsLeaveTheFitUnchanged) {
   // Oren-Nayar is smooth and positive: its fit needs no constraint.

@@ -165,7 +165,8 @@ TEST(ModelFile, MalformedFilesAreReported) {
 }
 
 TEST(Model, TargetNamesAndMakeBasis) {
-  for (Target t : {Target::kBrdf, Target::kBrdfCosCos}) EXPECT_EQ(TargetFromString(ToString(t)), t);
+  for (Target t : {Target::kBrdf, Target::kBrdfCosCos, Target::kBrdfCosCosSoft})
+    EXPECT_EQ(TargetFromString(ToString(t)), t);
   ExpectError([] { TargetFromString("radiance"); }, {"unknown target 'radiance'"});
   Model m = SmallModel();
   EXPECT_EQ(m.MakeBasis()->size(), hsh::BasisSize(m.family, m.order));
@@ -277,6 +278,37 @@ TEST(ModelFile, BadDegreeCapsAreReported) {
   ExpectError([&] { ReadModel(iso); }, {iso, "theta_d_order", "half/difference basis"});
   EXPECT_EQ(ReadModel(write("ok.h5", "halfdiff-hsh-aniso", 2, 0)).caps, (hsh::DegreeCaps{2, 0}));
   EXPECT_FALSE(ReadModel(write("noop.h5", "halfdiff-hsh", 3, -1)).caps.any()) << "P = N removes nothing";
+}
+
+// Target brdf-coscos-soft: the file states its eps (attribute coscos_eps,
+// for readers outside hshfit), reads back, and a file with another eps or
+// none is refused by name: it would be another fitted quantity.
+TEST(ModelFile, SoftCosineTargetStatesItsEps) {
+  ScratchDir dir;
+  Model m = SmallModel();
+  m.target = Target::kBrdfCosCosSoft;
+  WriteModel(dir / "soft.h5", m);
+  {
+    const h5::File f = h5::File::OpenRead(dir / "soft.h5");
+    ASSERT_TRUE(f.HasAttribute("/", "coscos_eps"));
+    EXPECT_EQ(f.ReadDouble("/", "coscos_eps"), kSoftCosEps);
+  }
+  const Model r = ReadModel(dir / "soft.h5");
+  EXPECT_EQ(r.target, Target::kBrdfCosCosSoft);
+  EXPECT_EQ(r.numbers.count("coscos_eps"), 0u) << "a reserved attribute, not a statistic";
+  m.target = Target::kBrdfCosCos;
+  WriteModel(dir / "coscos.h5", m);
+  EXPECT_FALSE(h5::File::OpenRead(dir / "coscos.h5").HasAttribute("/", "coscos_eps"));
+
+  const std::string other = WriteConstantModel(dir / "other.h5", "isotropic-hsh", 1, [](h5::File& f) {
+    f.WriteString("/", "target", "brdf-coscos-soft");
+    f.WriteDouble("/", "coscos_eps", 0.05);
+  });
+  ExpectError([&] { ReadModel(other); }, {other, "attribute coscos_eps", "is not"});
+  const std::string none = WriteConstantModel(dir / "none.h5", "isotropic-hsh", 1, [](h5::File& f) {
+    f.WriteString("/", "target", "brdf-coscos-soft");
+  });
+  ExpectError([&] { ReadModel(none); }, {none, "attribute coscos_eps", "missing"});
 }
 
 TEST(ModelFile, BadWarpOrLinkIsReported) {

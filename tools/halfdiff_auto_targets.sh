@@ -15,8 +15,10 @@
 # none` (the uncapped family alone, the selection before the caps) and with `--links identity,log` (what the log link adds, and what
 # it costs: CPU seconds from /usr/bin/time, the machine is shared); then the
 # rel_rms against size of the variant the default command chose (its warp,
-# caps and link, lambda 0), to show what size a target needs. Needs jq and
-# awk. Takes ~15 minutes of CPU.
+# caps and link, lambda 0), to show what size a target needs; and that
+# variant with target brdf-coscos and brdf-coscos-soft, unconstrained and
+# plausible (what the constraints cost each). Needs jq, awk and python3
+# with numpy and the hshfit module (build/python). Takes ~15 minutes of CPU.
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -24,6 +26,7 @@ BUILD_DIR=${BUILD_DIR:-build}
 case $BUILD_DIR in /*) ;; *) BUILD_DIR=$ROOT/$BUILD_DIR ;; esac
 HSHFIT=$BUILD_DIR/fitter/hshfit
 OUT=${OUT:-$ROOT/docs/HALFDIFF_AUTO.md}
+PY=${PYTHON:-/usr/bin/python3}
 [ -x "$HSHFIT" ] || { echo "no $HSHFIT (build it, or set BUILD_DIR)" >&2; exit 1; }
 command -v jq >/dev/null || { echo "jq is needed" >&2; exit 1; }
 work=$(mktemp -d)
@@ -103,6 +106,26 @@ target() {
       --order "$n" --theta-h-warp "$gamma" --theta-d-order "$pd" --phi-d-order "$qd" --link "$link" --target "$tgt" \
       --no-complement --no-checks)
     echo "| $n | $(jq -r .n_coefficients "$work/fit.json") | $(pct "$(score "$work/m.h5" "$work/$name.test.h5")") | $cpu |"
+  done
+  # The same variant with brdf-coscos and brdf-coscos-soft (model.h),
+  # unconstrained and plausible: what the constraints cost each target.
+  echo
+  echo "The same variant at order $order with either cosine target, unconstrained and \`--plausible\` (docs/FITTER.md, \"The soft cosine target\"); albedo at the horizon by tools/model_albedo.py (64 x 128 rule at phi_i = 0):"
+  echo
+  echo "| target | fit | fresh rel_rms (<= 80 deg) | active constraints (f >= 0, albedo) | report: min f / albedo max (<= 89 deg) | albedo at 89.9 / 90 deg | CPU s |"
+  echo "| --- | --- | --- | --- | --- | --- | --- |"
+  local t pl
+  for t in brdf-coscos brdf-coscos-soft; do
+    for pl in "" --plausible; do
+      read -r cpu wall rss < <(timed "$work/fit.json" fit "$work/$name.train.h5" -o "$work/m.h5" --basis "$fam" \
+        --order "$order" --theta-h-warp "$gamma" --theta-d-order "$pd" --phi-d-order "$qd" --target "$t" \
+        --no-complement ${pl:+"$pl"})
+      j=$work/fit.json
+      echo "| $t | ${pl:-unconstrained} | $(pct "$(score "$work/m.h5" "$work/$name.test.h5")")" \
+        "| $(jq -r 'if .plausible then "\(.plausible.active_nonnegative), \(.plausible.active_albedo)" else "-" end' "$j")" \
+        "| $(jq -r '"\(.checks.min_value) \(.checks.albedo_max)"' "$j" | awk '{ printf "%.3g / %.3g", $1, $2 }')" \
+        "| $(PYTHONPATH=$BUILD_DIR/python "$PY" "$ROOT/tools/model_albedo.py" "$work/m.h5" 89.9 90) | $cpu |"
+    done
   done
 }
 

@@ -4,7 +4,9 @@
     PYTHONPATH=build/python python3 tools/model_albedo.py MODEL.h5 THETA_DEG ...
 
 a(theta_i) = int f(u_i, u_o) cos theta_o d omega_o at phi_i = 0 (channel 0),
-by a 64 (Gauss-Legendre in cos theta_o) x 128 (midpoint in phi_o) rule, on
+by a 64 (Gauss-Legendre in cos theta_o) x 2048 (midpoint in phi_o) rule
+(fine enough where both directions graze and face each other: within ~1e-4
+of 4096 azimuths on a sharp lobe, plausibility_set.cpp), on
 the model as `hshfit eval` evaluates it (the hshfit Python module). Prints
 the values separated by " / ".
 """
@@ -18,7 +20,7 @@ import hshfit
 def albedo(model, theta_i_deg):
     x, w = np.polynomial.legendre.leggauss(64)
     mu, wm = 0.5 * (x + 1), 0.5 * w
-    nphi = 128
+    nphi = 2048
     phi = (np.arange(nphi) + 0.5) * 2 * np.pi / nphi
     MU, PH = np.meshgrid(mu, phi, indexing="ij")
     W = (wm[:, None] * np.full(nphi, 2 * np.pi / nphi)[None, :]).ravel()

@@ -10,6 +10,7 @@
 
 #include "hsh/error.h"
 #include "internal/blas_threads.h"
+#include "internal/huge_pages.h"
 
 namespace hshfit {
 namespace {
@@ -86,6 +87,7 @@ Eigen::MatrixXd BuildDesignMatrix(const hsh::Basis& basis, const hsh::DirectionP
   HSH_CHECK(row_weight.size() == 0 || row_weight.size() == x.size(), "row weights must have S entries");
   const Eigen::Index S = x.size(), P = basis.size();
   Eigen::MatrixXd A(S, P);
+  internal::AdviseHugePages(A);
   const std::vector<const hsh::Basis*> bases{&basis};
   ForEachRowBlock(S, StreamBlockRows(P), [&](Eigen::Index r, Eigen::Index n, int) {
     EvaluateBlock(bases, x, row_weight, r, n, A.middleRows(r, n));

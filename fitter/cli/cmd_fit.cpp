@@ -159,9 +159,10 @@ void CheckFitMemory(const std::string& input, const Measurements& data, const Fi
 
 // Fit(), with a data error from the library named by the input file (e.g.
 // "1 samples for 10 coefficients" -> "in.h5: 1 samples ...").
-FitReport FitNamingInput(const Measurements& data, const FitOptions& f, const std::string& input) {
+FitReport FitNamingInput(const Measurements& data, const FitOptions& f, const std::string& input,
+                         const AutoReport* selection = nullptr) {
   try {
-    return Fit(data, f);
+    return selection ? FitChosen(data, *selection, f) : Fit(data, f);
   } catch (const hsh::PreconditionError&) {
     throw;
   } catch (const hsh::Error& e) {
@@ -212,10 +213,10 @@ int RunFit(const FitCliOptions& o) {
     bar.Update("model selection", 0.0);
     selection = SelectModel(data, ToAutoOptions(o));
     bar.Update("model selection", 1.0);
-    f = ChosenFitOptions(selection, f);
   }
   if (!o.autoselect) CheckFitMemory(o.input, data, f);
-  FitReport r = FitNamingInput(data, f, o.input);
+  // --auto: FitChosen fits ChosenFitOptions(selection, f), reusing the selection's constrained work.
+  FitReport r = FitNamingInput(data, f, o.input, o.autoselect ? &selection : nullptr);
   bar.Clear();
   CheckFiniteResults(r, o.input);
 

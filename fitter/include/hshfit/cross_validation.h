@@ -52,11 +52,15 @@ CvCurve CrossValidate(const hsh::Basis& basis, const hsh::DirectionPairs& x, con
 
 // Held-out predictions at one lambda: sample s predicted by the fit on all
 // folds but its own (target units, unweighted). S x C. `adjust`, when
-// given, replaces each fold's coefficients c (one column per channel) from
+// given, replaces fold k's coefficients c (one column per channel) from
 // that fold's training Gram G and penalty diag(lambda R): e.g. by the
-// constrained solution of a plausible fit (plausible_fit.h).
+// constrained solution of a plausible fit (plausible_fit.h). With `adjust`
+// the folds run on WorkerThreads() threads at once (the adjustment is what
+// costs), so it is called from several threads, one fold each; a result
+// that depends on k alone keeps the predictions independent of the thread
+// count.
 using FoldCoefficientAdjust =
-    std::function<void(const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty, Eigen::MatrixXd* c)>;
+    std::function<void(int k, const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty, Eigen::MatrixXd* c)>;
 Eigen::MatrixXd CrossValidatedPredictions(const hsh::Basis& basis, const hsh::DirectionPairs& x,
                                           const Eigen::MatrixXd& Y, const Eigen::VectorXd& row_weight,
                                           const std::vector<int>& fold, int n_folds, const Eigen::VectorXd& R,

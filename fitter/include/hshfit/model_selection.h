@@ -103,6 +103,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -118,6 +119,10 @@
 #include "hshfit/physical_checks.h"
 
 namespace hshfit {
+
+namespace internal {
+struct OwnedPlausibleSolver;
+}
 
 struct AutoOptions {
   std::vector<hsh::Family> families;  // empty: every family in hsh::AllFamilies()
@@ -214,6 +219,10 @@ struct AutoReport {
   int n_log_link_scored = 0;             // log-linked candidates scored
   double log_link_time_s = 0;            // their cost
   double time_s = 0;
+  // Work FitChosen reuses (not part of the report's content): the
+  // constrained solver of the final model when the selection fitted it under
+  // the constraints (its sets and per-fold warm starts); null otherwise.
+  std::shared_ptr<internal::OwnedPlausibleSolver> work;
 
   // One sentence when no candidate predicts held-out data to better than
   // 25 % rel_rms; "" otherwise.
@@ -241,5 +250,13 @@ FitOptions CandidateFitOptions(const Candidate& c, FitOptions base);
 // above, the functions pruning kept, and held-out validation over the
 // selection's own folds. `hshfit fit --auto` fits exactly this.
 FitOptions ChosenFitOptions(const AutoReport& report, FitOptions base);
+// The final fit of a selection: Fit(data, ChosenFitOptions(report, base)),
+// reusing the selection's constrained solver (report.work) for the
+// plausible fit and its constrained validation folds, which start from the
+// selection's solutions of the same folds. The same model as that Fit to
+// the constrained solve's tolerances (tests/fitter/select/
+// model_selection_test.cpp, FitChosen*). `data` must be the selection's;
+// not for concurrent calls with one report.
+FitReport FitChosen(const Measurements& data, const AutoReport& report, FitOptions base);
 
 }  // namespace hshfit

@@ -10,6 +10,7 @@
 #include "internal/enum_names.h"
 #include "hsh/error.h"
 #include "hshfit/design_matrix.h"
+#include "internal/parallel_for.h"
 
 namespace hshfit {
 namespace {
@@ -161,13 +162,18 @@ Eigen::MatrixXd CrossValidatedPredictions(const hsh::Basis& basis, const hsh::Di
   }
   const NormalEquations total = Sum(per);
   Eigen::MatrixXd pred(x.size(), Y.cols());
-  for (int f = 0; f < n_folds; ++f) {
+  auto fold_fit = [&](int f) {  // writes fold f's rows of pred only
     const RegularisationPath path(total.G - per[f].G, total.B - per[f].B, total.yy - per[f].yy, R,
                                   total.n_samples - per[f].n_samples);
     Eigen::MatrixXd c = path.Solve(lambda);
-    if (adjust) adjust(total.G - per[f].G, lambda * R, &c);
+    if (adjust) adjust(f, total.G - per[f].G, lambda * R, &c);
     const Eigen::MatrixXd p = basis.Evaluate(rows[f].x) * c;
     for (size_t k = 0; k < rows[f].rows.size(); ++k) pred.row(rows[f].rows[k]) = p.row(k);
+  };
+  if (adjust) {
+    internal::ParallelFor(n_folds, WorkerThreads(), fold_fit);
+  } else {
+    for (int f = 0; f < n_folds; ++f) fold_fit(f);
   }
   return pred;
 }

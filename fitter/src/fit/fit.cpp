@@ -16,6 +16,7 @@
 #include "internal/log_link_fit.h"
 #include "internal/nonreciprocal_energy.h"
 #include "internal/noise_model.h"
+#include "internal/fit_with_solver.h"
 #include "internal/plausible_fit.h"
 #include "internal/symmetric_eigen.h"
 #include "internal/text_format.h"
@@ -179,8 +180,10 @@ struct SampleHooks {
   std::function<FitSums()> stream_qr;
   std::function<CvCurve(const Eigen::VectorXd& R, const std::vector<double>& abs_grid, int* n_folds)> cross_validate;
   // The constrained solve (options.plausible) of this basis, kept for the
-  // validation's folds; null: Solve makes its own.
+  // validation's folds; null: Solve makes its own. The solve on all samples
+  // starts from the warm-start slot plausible_from (plausible_fit.h).
   internal::PlausibleSolver* plausible = nullptr;
+  int plausible_from = internal::PlausibleSolver::kLast;
 };
 
 // --- The stages of a solve, in the order Solve runs them ---
@@ -496,7 +499,8 @@ FitReport Solve(const FitSums& sums, const FitOptions& options, const std::vecto
     std::unique_ptr<internal::PlausibleSolver> own;
     internal::PlausibleSolver* solver = hooks.plausible;
     if (!solver) solver = (own = std::make_unique<internal::PlausibleSolver>(*basis, options.target, options.max_albedo)).get();
-    rep.plausible = solver->Constrain(ne.G, penalty, ne.yy.sum(), &sol.coefficients);
+    rep.plausible = solver->Constrain(ne.G, penalty, ne.yy.sum(), &sol.coefficients,
+                                      {hooks.plausible_from, internal::PlausibleSolver::kLast});
     rep.time_solve_s += Seconds(tp);
     progress("plausible constraints", 1.0);
   }
@@ -731,11 +735,14 @@ void ValidateHeldOut(const FitProblem& p, const hsh::Basis& basis, internal::Pla
   }
   const Eigen::VectorXd R = PenaltyWeights(basis.index(), options.regulariser);
   // A plausible fit is validated as it was fitted: each fold's fit
-  // constrained, by the final fit's solver (warm-started from its solution).
+  // constrained, by the final fit's solver, warm-started from the same
+  // fold's earlier solution when the solver has one (a selection's
+  // constrained scores over these folds, FitChosen), else from the fit's
+  // own; the folds run at once (cross_validation.h).
   FoldCoefficientAdjust constrain;
   if (plausible)
-    constrain = [&](const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty, Eigen::MatrixXd* c) {
-      plausible->Constrain(G, penalty, 1.0, c);
+    constrain = [&](int k, const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty, Eigen::MatrixXd* c) {
+      plausible->Constrain(G, penalty, 1.0, c, {plausible->Has(k) ? k : internal::PlausibleSolver::kLast, k});
     };
   Eigen::MatrixXd held = CrossValidatedPredictions(basis, p.data.x, p.Y, p.w, fold, n_folds, R,
                                                    rep->lambda * double(p.data.size()), constrain);
@@ -753,6 +760,11 @@ void ValidateHeldOut(const FitProblem& p, const hsh::Basis& basis, internal::Pla
 }  // namespace
 
 FitReport Fit(const Measurements& data, const FitOptions& options) {
+  return internal::FitWithPlausibleSolver(data, options, nullptr);
+}
+
+FitReport internal::FitWithPlausibleSolver(const Measurements& data, const FitOptions& options,
+                                           PlausibleSolver* shared) {
   const auto t0 = Clock::now();
   if (const std::string why = options.Invalid(); !why.empty()) throw hsh::Error("fit options: " + why);
   data.Validate("Fit: measurements");
@@ -784,10 +796,17 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
   progress("building design", 1.0);
 
   SampleHooks hooks;
-  std::unique_ptr<internal::PlausibleSolver> plausible;
-  if (options.plausible)
-    hooks.plausible =
-        (plausible = std::make_unique<internal::PlausibleSolver>(*basis, options.target, options.max_albedo)).get();
+  std::unique_ptr<internal::PlausibleSolver> own;
+  if (options.plausible) {
+    if (shared && shared->Serves(*basis, options.target, options.max_albedo)) {
+      hooks.plausible = shared;
+      // A selection's solver has solved its folds (slots 0, 1, ...), not yet all samples.
+      if (!shared->Has(internal::PlausibleSolver::kLast) && shared->Has(0)) hooks.plausible_from = 0;
+    } else {
+      hooks.plausible =
+          (own = std::make_unique<internal::PlausibleSolver>(*basis, options.target, options.max_albedo)).get();
+    }
+  }
   hooks.dense_solve = [&](const Eigen::VectorXd& penalty, const SolverOptions& so) {
     return SolveLeastSquares(design.A, problem.Yw, penalty, so);
   };
@@ -813,7 +832,7 @@ FitReport Fit(const Measurements& data, const FitOptions& options) {
 
   if (options.validate) {
     progress("validating", 0.0);
-    ValidateHeldOut(problem, *basis, plausible.get(), &rep);
+    ValidateHeldOut(problem, *basis, hooks.plausible, &rep);
     progress("validating", 1.0);
   }
   PhysicalCheck physics;

@@ -5,6 +5,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <numeric>
 #include <vector>
 
@@ -178,8 +180,8 @@ constexpr Eigen::Index kLowestStarts = 256;
 }  // namespace
 
 // What a solve keeps of the basis and target: the sets, their design (held
-// or in blocks) and the albedo rows; and, per channel, the active
-// constraints of the last solve.
+// or in blocks) and the albedo rows; and, per warm-start slot and channel,
+// the active constraints of the last solve recorded there.
 struct PlausibleSolver::Sets {
   Sets(const hsh::Basis& b, Target t, double max_albedo)
       : basis(b),
@@ -229,7 +231,8 @@ struct PlausibleSolver::Sets {
   std::vector<hsh::Direction> albedo_at;
   Eigen::MatrixXd albedo;
   Eigen::VectorXd albedo_bound, albedo_norms;
-  std::vector<std::vector<Violation>> last_active;  // per channel
+  std::map<int, std::vector<std::vector<Violation>>> active;  // per slot, per channel
+  mutable std::mutex active_mutex;                            // guards `active` only
 };
 
 PlausibleSolver::PlausibleSolver(const hsh::Basis& basis, Target target, double max_albedo)
@@ -240,8 +243,19 @@ PlausibleSolver::PlausibleSolver(const hsh::Basis& basis, Target target, double 
 
 PlausibleSolver::~PlausibleSolver() = default;
 
+bool PlausibleSolver::Has(int slot) const {
+  const std::lock_guard<std::mutex> lock(sets_->active_mutex);
+  return sets_->active.count(slot) > 0;
+}
+
+bool PlausibleSolver::Serves(const hsh::Basis& basis, Target target, double max_albedo) const {
+  const hsh::Basis& b = sets_->basis;
+  return sets_->target == target && max_albedo_ == max_albedo && b.family() == basis.family() &&
+         b.theta_h_warp() == basis.theta_h_warp() && b.index() == basis.index();
+}
+
 PlausibleFit PlausibleSolver::Constrain(const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty, double yy,
-                                        Eigen::MatrixXd* coefficients) {
+                                        Eigen::MatrixXd* coefficients, WarmStart warm) {
   Sets& S = *sets_;
   const Eigen::Index K = G.rows();
   HSH_CHECK(G.cols() == K && penalty.size() == K && coefficients->rows() == K && S.basis.size() == K,
@@ -264,7 +278,13 @@ PlausibleFit PlausibleSolver::Constrain(const Eigen::MatrixXd& G, const Eigen::V
   const Eigen::MatrixXd& albedo = S.albedo;
   const Eigen::VectorXd& albedo_bound = S.albedo_bound;
   const Eigen::VectorXd& albedo_norms = S.albedo_norms;
-  if (S.last_active.size() != static_cast<size_t>(coefficients->cols())) S.last_active.assign(coefficients->cols(), {});
+  std::vector<std::vector<Violation>> carried;  // the warm start, per channel
+  {
+    const std::lock_guard<std::mutex> lock(S.active_mutex);
+    if (const auto it = S.active.find(warm.from); it != S.active.end()) carried = it->second;
+  }
+  if (carried.size() != static_cast<size_t>(coefficients->cols())) carried.assign(coefficients->cols(), {});
+  std::vector<std::vector<Violation>> recorded(coefficients->cols());
 
   // R^T R = N = G + D: N = L L^T, R = L^T. A singular N (no penalty, a
   // rank-deficient design) gets a ridge of 1e-12 of its largest diagonal:
@@ -307,7 +327,7 @@ PlausibleFit PlausibleSolver::Constrain(const Eigen::MatrixXd& G, const Eigen::V
     Eigen::VectorXd multipliers;
     int round = 0;
     std::vector<PairPoint> active_points;  // of the last solution
-    const size_t n_carried = std::min<size_t>(S.last_active[ch].size(), kAddPerRound);
+    const size_t n_carried = std::min<size_t>(carried[ch].size(), kAddPerRound);
     for (; round < kMaxRounds; ++round) {
       const Eigen::VectorXd f = round == 0 ? Eigen::VectorXd(f0.col(ch)) : Eigen::VectorXd(values.Values(c));
       const Eigen::VectorXd a = albedo * c;
@@ -315,7 +335,7 @@ PlausibleFit PlausibleSolver::Constrain(const Eigen::MatrixXd& G, const Eigen::V
       // the same fit, another lambda: the active set changes little), so
       // that the rounds only find what changed. They are constraints of the
       // problem, active or not, so the optimum is the same.
-      std::vector<Violation> v = round == 0 ? S.last_active[ch] : std::vector<Violation>{};
+      std::vector<Violation> v = round == 0 ? carried[ch] : std::vector<Violation>{};
       for (Violation& x : v) {
         x.idle = 0;
         x.amount = std::numeric_limits<double>::infinity();  // before any found now (kAddPerRound)
@@ -457,9 +477,8 @@ PlausibleFit PlausibleSolver::Constrain(const Eigen::MatrixXd& G, const Eigen::V
       rep.converged = false;
     }
     rep.rounds = std::max(rep.rounds, round);
-    S.last_active[ch].clear();
     for (Eigen::Index j = 0; j < multipliers.size(); ++j)
-      if (multipliers[j] > 0) S.last_active[ch].push_back(working[static_cast<size_t>(j)]);
+      if (multipliers[j] > 0) recorded[ch].push_back(working[static_cast<size_t>(j)]);
     for (Eigen::Index j = 0; j < multipliers.size(); ++j)
       if (multipliers[j] > 0) (working[j].kind == Kind::kAlbedo ? rep.active_albedo : rep.active_nonnegative) += 1;
     const Eigen::VectorXd dz = L.transpose() * (c - c0);
@@ -467,6 +486,10 @@ PlausibleFit PlausibleSolver::Constrain(const Eigen::MatrixXd& G, const Eigen::V
     coefficients->col(ch) = c;
   }
   rep.objective_increase = increase / std::max(yy, std::numeric_limits<double>::min());
+  {
+    const std::lock_guard<std::mutex> lock(S.active_mutex);
+    S.active[warm.to] = std::move(recorded);
+  }
   return rep;
 }
 

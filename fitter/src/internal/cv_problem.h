@@ -76,7 +76,8 @@ class CvProblem {
   // Per-fold errors of the fits of the columns `cols` (indices into the
   // basis) at one lambda.
   // `adjust`, when given, replaces each fold's coefficients (e.g. by the
-  // plausible fit's constrained ones; cross_validation.h).
+  // plausible fit's constrained ones; cross_validation.h); here the folds
+  // run one after another, in order, on the calling thread.
   std::vector<double> FoldErrors(const std::vector<int>& cols, double lambda,
                                  const FoldCoefficientAdjust& adjust = {}) const;
   // The fit of the columns `cols` on all samples (|cols| x C coefficients)

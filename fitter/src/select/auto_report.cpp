@@ -4,6 +4,7 @@
 
 #include "hsh/family.h"
 #include "hshfit/model_selection.h"
+#include "internal/fit_with_solver.h"
 
 namespace hshfit {
 namespace {
@@ -128,6 +129,11 @@ FitOptions ChosenFitOptions(const AutoReport& r, FitOptions base) {
   base.plausible = r.plausible && base.link == Link::kIdentity;  // a log-linked model is positive by construction
   if (r.plausible) base.max_albedo = std::max(base.max_albedo, r.max_albedo);
   return base;
+}
+
+FitReport FitChosen(const Measurements& data, const AutoReport& r, FitOptions base) {
+  return internal::FitWithPlausibleSolver(data, ChosenFitOptions(r, std::move(base)),
+                                          r.work ? &r.work->solver : nullptr);
 }
 
 }  // namespace hshfit

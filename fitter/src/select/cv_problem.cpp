@@ -202,7 +202,7 @@ std::vector<double> CvProblem::FoldErrors(const std::vector<int>& cols, double l
     const Eigen::MatrixXd Gt = Gs - Sub(grams_->G[k], cols);
     const Eigen::VectorXd penalty = (lambda * double(n_train)) * R;
     Eigen::MatrixXd c = SolvePenalised(Gt, penalty, Bs - Rows(rhs_.B[k], cols));
-    if (adjust) adjust(Gt, penalty, &c);
+    if (adjust) adjust(k, Gt, penalty, &c);
     err[k] = HeldOutError(k, HeldOutPrediction(k, cols, c));
   }
   return err;

@@ -15,6 +15,7 @@
 #include "internal/blas_threads.h"
 #include "internal/cv_problem.h"
 #include "internal/log_link_cv.h"
+#include "internal/parallel_for.h"
 #include "internal/plausible_fit.h"
 #include "hshfit/subset_basis.h"
 #include "hsh/basis.h"
@@ -72,10 +73,13 @@ std::vector<hsh::DegreeCaps> CapsOf(hsh::Family family, const AutoOptions& optio
 // streamed normal equations (design_matrix.h, both cores, no S x P design
 // held) solved as CvProblem::FitAll solves them, (G + lambda S R) c = B;
 // under the plausibility constraints (albedo <= max_albedo) when
-// `plausible`, as the final fit will be. Log link: LogLinkCv::FitAll (never
-// constrained: positive by construction).
+// `plausible`, as the final fit will be, by `solver` when it serves the
+// basis (warm-started from its fold 0, recorded as its last solve), else by
+// a solver of its own. Log link: LogLinkCv::FitAll (never constrained:
+// positive by construction).
 Model FitCandidate(const Measurements& data, const internal::ScoreSetup& setup, const Candidate& c, bool use_sigma,
-                   bool plausible = false, double max_albedo = 1.0, const std::vector<hsh::BasisIndex>& keep = {}) {
+                   bool plausible = false, double max_albedo = 1.0, const std::vector<hsh::BasisIndex>& keep = {},
+                   internal::PlausibleSolver* solver = nullptr) {
   const auto basis = keep.empty() ? hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp, c.caps)
                                   : MakeSubsetBasis(c.family, c.order, keep, c.theta_h_warp, c.caps);
   Model m;
@@ -97,7 +101,14 @@ Model FitCandidate(const Measurements& data, const internal::ScoreSetup& setup, 
   const Eigen::VectorXd penalty =
       (c.lambda * double(data.size())) * PenaltyWeights(basis->index(), Regulariser::kSmoothness);
   m.coefficients = internal::SolvePenalised(ne.G, penalty, ne.B);
-  if (plausible) internal::ConstrainToPlausible(ne.G, penalty, *basis, c.target, max_albedo, 1.0, &m.coefficients);
+  if (plausible) {
+    using internal::PlausibleSolver;
+    if (solver && solver->Serves(*basis, c.target, max_albedo))
+      solver->Constrain(ne.G, penalty, 1.0, &m.coefficients,
+                        {solver->Has(0) ? 0 : PlausibleSolver::kLast, PlausibleSolver::kLast});
+    else
+      internal::ConstrainToPlausible(ne.G, penalty, *basis, c.target, max_albedo, 1.0, &m.coefficients);
+  }
   return m;
 }
 
@@ -341,13 +352,15 @@ class PhysicsJudge {
   // `fit_albedo` > 0: the models are fitted under the plausibility
   // constraints with that albedo bound, as a plausible final fit is;
   // 0: unconstrained.
+  // `solver`: the constrained fits' solver when it serves their basis.
   PhysicsJudge(const Measurements& data, const internal::ScoreSetup& setup, const AutoOptions& options,
-               double albedo_limit, double fit_albedo = 0)
+               double albedo_limit, double fit_albedo = 0, internal::PlausibleSolver* solver = nullptr)
       : data_(data), setup_(setup), options_(options), fmax_(setup.f.cwiseAbs().maxCoeff()),
-        albedo_limit_(albedo_limit), fit_albedo_(fit_albedo) {}
+        albedo_limit_(albedo_limit), fit_albedo_(fit_albedo), solver_(solver) {}
   // The checks of c (its functions `keep`, empty: all) fitted on all samples.
   PhysicalCheck Check(const Candidate& c, const std::vector<hsh::BasisIndex>& keep = {}) const {
-    return CheckPhysics(FitCandidate(data_, setup_, c, options_.use_sigma, fit_albedo_ > 0, fit_albedo_, keep), data_);
+    return CheckPhysics(
+        FitCandidate(data_, setup_, c, options_.use_sigma, fit_albedo_ > 0, fit_albedo_, keep, solver_), data_);
   }
   bool Passes(const PhysicalCheck& p) const {
     return p.min_value >= -options_.max_negative * fmax_ && p.albedo_max <= albedo_limit_ &&
@@ -373,6 +386,7 @@ class PhysicsJudge {
   const internal::ScoreSetup& setup_;
   const AutoOptions& options_;
   double fmax_, albedo_limit_, fit_albedo_;
+  internal::PlausibleSolver* solver_;
 };
 
 std::string PhysicsText(const PhysicalCheck& p) {
@@ -459,15 +473,30 @@ Stability CheckStability(const Measurements& data, const internal::ScoreSetup& s
   return st;
 }
 
-// The CV score (selection folds) of candidate c's functions `keep` fitted
-// under the plausibility constraints in every fold, as the final fit is.
+// The constrained solver of candidate c's functions `keep` (empty: all, its
+// own basis) under the albedo bound.
+std::shared_ptr<internal::OwnedPlausibleSolver> SolverOf(const Candidate& c, const std::vector<hsh::BasisIndex>& keep,
+                                                         double max_albedo) {
+  return std::make_shared<internal::OwnedPlausibleSolver>(
+      keep.empty() ? hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp, c.caps)
+                   : MakeSubsetBasis(c.family, c.order, keep, c.theta_h_warp, c.caps),
+      c.target, max_albedo);
+}
+
+// The CV score (selection folds) of the functions of `solver`'s basis
+// (candidate c's) fitted under the plausibility constraints in every fold,
+// as the final fit is: the folds in order, each warm-started from the one
+// before and recorded in its own slot (plausible_fit.h), where the final
+// fit's validation of the same folds starts.
 internal::CvScore PlausibleScore(const internal::CvProblem& cv, const internal::ScoreSetup& setup, const Candidate& c,
-                                 const std::vector<hsh::BasisIndex>& keep, int n_channels, double max_albedo) {
-  const auto used = MakeSubsetBasis(c.family, c.order, keep, c.theta_h_warp, c.caps);
-  internal::PlausibleSolver solver(*used, c.target, max_albedo);  // one for the folds, each warm-starting the next
-  const FoldCoefficientAdjust constrain = [&](const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty,
-                                              Eigen::MatrixXd* coef) { solver.Constrain(G, penalty, 1.0, coef); };
-  return internal::ScoreOf(setup, n_channels, cv.FoldErrors(cv.ColumnsOf(keep), c.lambda, constrain));
+                                 internal::OwnedPlausibleSolver* solver, int n_channels) {
+  using internal::PlausibleSolver;
+  const FoldCoefficientAdjust constrain = [&](int k, const Eigen::MatrixXd& G, const Eigen::VectorXd& penalty,
+                                              Eigen::MatrixXd* coef) {
+    solver->solver.Constrain(G, penalty, 1.0, coef, {k == 0 ? PlausibleSolver::kLast : k - 1, k});
+  };
+  return internal::ScoreOf(setup, n_channels,
+                           cv.FoldErrors(cv.ColumnsOf(solver->basis->index()), c.lambda, constrain));
 }
 
 // Undoes a pruning: every function of c.
@@ -499,11 +528,19 @@ void PruneChoice(const Measurements& data, const internal::ScoreSetup& setup, co
     const Stability& st = rep->stability;
     Pruning& p = rep->pruning;
     if (p.n_after == p.n_before) return;
+    std::shared_ptr<internal::OwnedPlausibleSolver> all_solver;  // of every function, when plausible
     if (rep->plausible) {
       const auto full = hsh::MakeBasis(c.family, c.order, hsh::Part::kReciprocal, c.theta_h_warp, c.caps);
       const internal::CvProblem cv(data, *full, c.target, setup, options.use_sigma);  // both scores' folds
-      const internal::CvScore all = PlausibleScore(cv, setup, c, full->index(), data.n_channels(), rep->max_albedo);
-      const internal::CvScore pruned = PlausibleScore(cv, setup, c, p.kept, data.n_channels(), rep->max_albedo);
+      // The two scores are independent: one on each core (each its folds in
+      // order), the same results on any number of threads.
+      all_solver = SolverOf(c, {}, rep->max_albedo);
+      const auto pruned_solver = SolverOf(c, p.kept, rep->max_albedo);
+      internal::CvScore scores_of[2];
+      internal::ParallelFor(2, options.threads > 0 ? options.threads : WorkerThreads(), [&](int i) {
+        scores_of[i] = PlausibleScore(cv, setup, c, (i == 0 ? all_solver : pruned_solver).get(), data.n_channels());
+      });
+      const internal::CvScore all = scores_of[0], pruned = scores_of[1];
       const std::string scores = "constrained CV rel_rms " + internal::Percent(pruned.score) + " +- " +
                                  internal::Percent(pruned.se) + " with " + std::to_string(p.n_after) +
                                  " functions, " + internal::Percent(all.score) + " +- " + internal::Percent(all.se) +
@@ -512,12 +549,15 @@ void PruneChoice(const Measurements& data, const internal::ScoreSetup& setup, co
         rep->pruning_verdict = "the pruned model predicts worse under the plausibility constraints (" + scores +
                                "): kept all " + std::to_string(p.n_before) + " functions of " + Name(c);
         KeepAll(c, &p);
+        rep->work = all_solver;  // FitChosen's
         return;
       }
       rep->pruning_verdict = "pruned under the plausibility constraints too (" + scores + ")";
+      rep->work = pruned_solver;
     }
     if (st.physics_checked && st.physics_pass) {
-      const PhysicsJudge judge(data, setup, options, st.albedo_limit, rep->plausible ? rep->max_albedo : 0.0);
+      const PhysicsJudge judge(data, setup, options, st.albedo_limit, rep->plausible ? rep->max_albedo : 0.0,
+                               rep->work ? &rep->work->solver : nullptr);
       const PhysicalCheck pc = judge.Check(c, p.kept);
       const std::string sep = rep->pruning_verdict.empty() ? "" : "; ";
       if (judge.Passes(pc)) {
@@ -527,6 +567,7 @@ void PruneChoice(const Measurements& data, const internal::ScoreSetup& setup, co
                                 " functions) fails the physical checks (" + PhysicsText(pc) + "): kept all " +
                                 std::to_string(p.n_before) + " functions of " + Name(c);
         KeepAll(c, &p);
+        rep->work = all_solver;
       }
     }
     return;

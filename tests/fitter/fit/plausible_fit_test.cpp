@@ -14,6 +14,7 @@
 #include "hshfit/fit.h"
 #include "hshfit/design_matrix.h"
 #include "hshfit/model_evaluation.h"
+#include "internal/parallel_for.h"
 #include "internal/plausible_fit.h"
 
 namespace hshfit {
@@ -183,6 +184,102 @@ TEST(PlausibleSolver, WarmStartsReachTheColdSolutionsInFewerRounds) {
   // tolerances (violations of 1e-7, dips of 1e-6 of max f): their
   // objectives agree to 1 % of the increase the constraints cost.
   EXPECT_NEAR(fw.objective_increase, fc.objective_increase, 1e-2 * fc.objective_increase);
+}
+
+// Warm-start slots (internal/plausible_fit.h): a solve from a slot starts
+// where the solve recorded there ended, whatever was solved since; a slot
+// nothing recorded under starts cold.
+TEST(PlausibleSolver, SlotsKeepEachProblemsWarmStart) {
+  const Measurements data = CookTorrance(0.458, 0.125, 4000, 5);
+  const auto basis = hsh::MakeBasis(hsh::Family::kHalfDiffHsh, 6, hsh::Part::kReciprocal, 0.5);
+  auto normal = [&](Eigen::Index b, Eigen::Index n) {  // of samples [b, b + n)
+    hsh::DirectionPairs x(n);
+    for (Eigen::Index s = 0; s < n; ++s) x.set(s, data.x.in(b + s), data.x.out(b + s));
+    return AccumulateNormalEquations(*basis, x, data.value.middleRows(b, n), Eigen::VectorXd::Ones(n));
+  };
+  const Eigen::VectorXd penalty = Eigen::VectorXd::Constant(basis->size(), 1e-6);
+  auto unconstrained = [&](const NormalEquations& ne) {
+    Eigen::MatrixXd N = ne.G;
+    N.diagonal() += penalty;
+    return Eigen::MatrixXd(N.llt().solve(ne.B));
+  };
+  const NormalEquations a = normal(0, 3200), b = normal(800, 3200);
+  internal::PlausibleSolver solver(*basis, Target::kBrdf, 1.0);
+  EXPECT_FALSE(solver.Has(0));
+  Eigen::MatrixXd ca = unconstrained(a), cb = unconstrained(b);
+  const PlausibleFit ra = solver.Constrain(a.G, penalty, a.yy.sum(), &ca, {internal::PlausibleSolver::kLast, 0});
+  const PlausibleFit rb = solver.Constrain(b.G, penalty, b.yy.sum(), &cb, {internal::PlausibleSolver::kLast, 1});
+  ASSERT_TRUE(ra.converged && rb.converged);
+  ASSERT_GT(ra.rounds, 2);  // cold solves need rounds (else this test could not fail)
+  ASSERT_GT(rb.rounds, 2);
+  EXPECT_TRUE(solver.Has(0) && solver.Has(1));
+  EXPECT_FALSE(solver.Has(internal::PlausibleSolver::kLast)) << "nothing recorded under kLast";
+  // Problem a again, from slot 0 (b was solved since): its own active set,
+  // so one round to the same solution (the tolerance of
+  // WarmStartsReachTheColdSolutionsInFewerRounds: the LDP's rounding
+  // amplified by the normal matrix's conditioning).
+  Eigen::MatrixXd again = unconstrained(a);
+  const PlausibleFit r2 = solver.Constrain(a.G, penalty, a.yy.sum(), &again, {0, 0});
+  EXPECT_EQ(r2.rounds, 1);
+  EXPECT_EQ(r2.active_nonnegative, ra.active_nonnegative);
+  EXPECT_LT((again - ca).norm(), 1e-8 * ca.norm());
+  // From an empty slot: the cold solve, round for round.
+  Eigen::MatrixXd cold = unconstrained(a);
+  const PlausibleFit r3 = solver.Constrain(a.G, penalty, a.yy.sum(), &cold, {7, 7});
+  EXPECT_EQ(r3.rounds, ra.rounds);
+  EXPECT_EQ((cold - ca).cwiseAbs().maxCoeff(), 0.0);
+  // Serves: this basis, target and bound only.
+  EXPECT_TRUE(solver.Serves(*basis, Target::kBrdf, 1.0));
+  EXPECT_FALSE(solver.Serves(*basis, Target::kBrdfCosCos, 1.0));
+  EXPECT_FALSE(solver.Serves(*basis, Target::kBrdf, 1.5));
+  EXPECT_FALSE(solver.Serves(*hsh::MakeBasis(hsh::Family::kHalfDiffHsh, 6, hsh::Part::kReciprocal, 1.0),
+                             Target::kBrdf, 1.0));
+  EXPECT_FALSE(solver.Serves(*hsh::MakeBasis(hsh::Family::kHalfDiffHsh, 5, hsh::Part::kReciprocal, 0.5),
+                             Target::kBrdf, 1.0));
+}
+
+// Solves that start from one slot and record under their own do not depend
+// on each other: the same coefficients, bit for bit, whether run one after
+// another in either order or at once on two threads (a plausible fit's
+// validation folds, cross_validation.h).
+TEST(PlausibleSolver, SolvesFromOneSlotDoNotDependOnTheirSchedule) {
+  const Measurements data = CookTorrance(0.458, 0.125, 3000, 7);
+  const auto basis = hsh::MakeBasis(hsh::Family::kHalfDiffHsh, 5, hsh::Part::kReciprocal, 0.5);
+  const Eigen::VectorXd penalty = Eigen::VectorXd::Constant(basis->size(), 1e-6);
+  std::vector<NormalEquations> ne;
+  for (Eigen::Index b : {0, 600, 1200}) {
+    hsh::DirectionPairs x(1800);
+    for (Eigen::Index s = 0; s < 1800; ++s) x.set(s, data.x.in(b + s), data.x.out(b + s));
+    ne.push_back(AccumulateNormalEquations(*basis, x, data.value.middleRows(b, 1800), Eigen::VectorXd::Ones(1800)));
+  }
+  auto unconstrained = [&](const NormalEquations& e) {
+    Eigen::MatrixXd N = e.G;
+    N.diagonal() += penalty;
+    return Eigen::MatrixXd(N.llt().solve(e.B));
+  };
+  // Three schedules of problems 1 and 2, each from problem 0's solution (kLast).
+  std::vector<Eigen::MatrixXd> c[3];
+  for (int run = 0; run < 3; ++run) {
+    internal::PlausibleSolver solver(*basis, Target::kBrdf, 1.0);
+    Eigen::MatrixXd c0 = unconstrained(ne[0]);
+    solver.Constrain(ne[0].G, penalty, 1.0, &c0);
+    c[run] = {unconstrained(ne[1]), unconstrained(ne[2])};
+    auto solve = [&](int k) {
+      solver.Constrain(ne[k + 1].G, penalty, 1.0, &c[run][k], {internal::PlausibleSolver::kLast, k});
+    };
+    if (run == 0) {
+      solve(0);
+      solve(1);
+    } else if (run == 1) {
+      solve(1);
+      solve(0);
+    } else {
+      internal::ParallelFor(2, 2, solve);
+    }
+  }
+  ASSERT_GT((c[0][0] - unconstrained(ne[1])).cwiseAbs().maxCoeff(), 0.0) << "the constraints must act";
+  for (int run = 1; run < 3; ++run)
+    for (int k = 0; k < 2; ++k) EXPECT_EQ((c[run][k] - c[0][k]).cwiseAbs().maxCoeff(), 0.0) << "run " << run << " problem " << k;
 }
 
 TEST(PlausibleFit, TheLogLinkIsRefusedWithAReason) {

@@ -14,6 +14,7 @@
 #include "hshfit/corruption.h"
 #include "hshfit/error_measures.h"
 #include "hshfit/fit.h"
+#include "hshfit/fit_target.h"
 #include "hshfit/importers.h"
 #include "hshfit/model_evaluation.h"
 #include "hshfit/sampling.h"
@@ -484,6 +485,64 @@ TEST(ModelSelection, RetroReflectiveTapeStaysSmallAndSaysTheDataCannotSupportAHi
                                         << r.stability.physics.albedo_max << " (limit " << r.stability.albedo_limit
                                         << "), far ratio " << r.stability.physics.far_max_ratio << ": "
                                         << r.stability.verdict;
+}
+
+}  // namespace
+}  // namespace hshfit
+
+namespace hshfit {
+namespace {
+
+// FitChosen (model_selection.h) reuses the selection's constrained solver:
+// its sets, the final fit warm-started from the selection's fold solutions,
+// each validation fold from the selection's solution of the same fold. It
+// fits the model Fit(ChosenFitOptions) fits, in fewer constraint rounds.
+TEST(ModelSelection, FitChosenSharesTheSelectionsConstrainedWorkForTheSameModel) {
+  AutoOptions o = SharpLobeOptions();
+  o.theta_h_warps = {0.5};
+  o.check_stability = true;
+  o.prune = true;  // pruning judged under the constraints: the selection's constrained fold fits
+  const AutoReport r = SelectModel(SharpLobe(), o);
+  ASSERT_TRUE(r.plausible);
+  ASSERT_NE(r.work, nullptr) << "no constrained scores to share: " << r.pruning_verdict;
+  FitOptions base;
+  base.physical_checks = false;
+  base.nonreciprocal_check = false;
+  const FitReport shared = FitChosen(SharpLobe(), r, base);
+  const FitReport alone = Fit(SharpLobe(), ChosenFitOptions(r, base));
+  ASSERT_TRUE(shared.plausible.applied && alone.plausible.applied);
+  ASSERT_TRUE(shared.plausible.converged && alone.plausible.converged);
+  ASSERT_TRUE(alone.plausible.active()) << "the constraints must act (else nothing is shared)";
+  EXPECT_EQ(shared.model.index, alone.model.index);
+  EXPECT_EQ(shared.model.n_coefficients(), r.pruning.n_after);
+  EXPECT_LT(shared.plausible.rounds, alone.plausible.rounds) << "the shared solve starts warm";
+  // Both are the constrained minimum to the generation's tolerances
+  // (violations of 1e-7, dips of 1e-6 of max f): the objectives agree to 1 %
+  // of the increase the constraints cost (as PlausibleSolver's own warm
+  // starts, plausible_fit_test.cpp), and the fitted values at the samples
+  // (in the fitted quantity's units, f cos theta_i cos theta_o, where the
+  // tolerances are stated) to 1 % of what the constraints change in them
+  // (measured: 0.05 %; the constraints move g by 37 % of its largest value
+  // here).
+  EXPECT_NEAR(shared.plausible.objective_increase, alone.plausible.objective_increase,
+              1e-2 * alone.plausible.objective_increase);
+  ASSERT_EQ(r.chosen.target, Target::kBrdfCosCos);
+  const Eigen::VectorXd cc = CosCos(SharpLobe().x);
+  FitOptions free_options = ChosenFitOptions(r, base);
+  free_options.plausible = false;
+  free_options.validate = false;
+  const Eigen::MatrixXd gs = cc.asDiagonal() * PredictBrdf(shared.model, SharpLobe().x),
+                        ga = cc.asDiagonal() * PredictBrdf(alone.model, SharpLobe().x),
+                        gu = cc.asDiagonal() * PredictBrdf(Fit(SharpLobe(), free_options).model, SharpLobe().x);
+  const double effect = (gu - ga).cwiseAbs().maxCoeff();
+  ASSERT_GT(effect, 1e-2 * ga.cwiseAbs().maxCoeff()) << "the constraints must change the model";
+  EXPECT_LT((gs - ga).cwiseAbs().maxCoeff(), 1e-2 * effect);
+  // The validation folds are the same constrained problems: the held-out
+  // rel_rms within 5 % of each other (it is taken over every sample, grazing
+  // included, where a brdf-coscos model divides tolerance-sized differences
+  // of f cos cos by cos -> 0: docs/FITTER.md, "Plausible fits").
+  ASSERT_EQ(shared.validation.size(), 1u);
+  EXPECT_NEAR(shared.validation[0].rel_rms, alone.validation[0].rel_rms, 0.05 * alone.validation[0].rel_rms);
 }
 
 }  // namespace

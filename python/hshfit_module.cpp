@@ -171,11 +171,9 @@ PyModel PyFit(const InArray& ti, const InArray& pi, const InArray& to, const InA
   {
     py::gil_scoped_release release;
     AutoReport selection;
-    if (autoselect) {
-      selection = SelectModel(data, a);
-      f = ChosenFitOptions(selection, f);
-    }
-    FitReport r = Fit(data, f);
+    if (autoselect) selection = SelectModel(data, a);
+    // FitChosen: ChosenFitOptions(selection, f), reusing the selection's constrained work.
+    FitReport r = autoselect ? FitChosen(data, selection, f) : Fit(data, f);
     r.model.strings["software_version"] = "hshfit " HSHFIT_VERSION " (python)";
     out.report = FitReportJson(r);
     if (autoselect) out.report["auto"] = AutoReportJson(selection);

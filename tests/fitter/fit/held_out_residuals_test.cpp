@@ -97,5 +97,21 @@ TEST(HeldOutResiduals, ScatteredPairsGetRandomFoldsAndMatchRefits) {
   }
 }
 
+// A pruned model (some functions of its order dropped: its residuals are
+// computed with the subset basis made once, not the model's per block) and
+// more samples than one design block holds (20 000 > 16 384 rows).
+TEST(HeldOutResiduals, PrunedModelsAndSeveralBlocksMatchRefits) {
+  Measurements m = OnIncidencePlanes(4, 5000, 4);
+  m.x = testing::UniformPairs(m.size(), 5);
+  FitOptions o = Order3(Target::kBrdf);
+  const auto basis = hsh::MakeBasis(hsh::Family::kIsotropicHsh, 3);
+  for (int j = 0; j < basis->size(); ++j)
+    if (j % 3 != 1) o.columns.push_back(basis->index()[j]);  // drop every third function
+  const Model model = Fit(m, o).model;
+  ASSERT_EQ(model.n_coefficients(), static_cast<int>(o.columns.size()));
+  ASSERT_LT(model.n_coefficients(), basis->size());
+  ExpectMatchesRefits(m, o);
+}
+
 }  // namespace
 }  // namespace hshfit::internal

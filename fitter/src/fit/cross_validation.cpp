@@ -167,7 +167,7 @@ Eigen::MatrixXd CrossValidatedPredictions(const hsh::Basis& basis, const hsh::Di
                                   total.n_samples - per[f].n_samples);
     Eigen::MatrixXd c = path.Solve(lambda);
     if (adjust) adjust(f, total.G - per[f].G, lambda * R, &c);
-    const Eigen::MatrixXd p = basis.Evaluate(rows[f].x) * c;
+    const Eigen::MatrixXd p = PredictRows(basis, rows[f].x, c);  // blocked: the fold's design is never held
     for (size_t k = 0; k < rows[f].rows.size(); ++k) pred.row(rows[f].rows[k]) = p.row(k);
   };
   if (adjust) {

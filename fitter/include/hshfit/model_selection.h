@@ -97,7 +97,11 @@
 // one generalised eigendecomposition plus one product with the held-out
 // rows. Families are scored on `threads` workers at once, with BLAS
 // single-threaded inside, and give the same candidates, bit for bit, on
-// any number of threads.
+// any number of threads. Pruning judged under the constraints scores the
+// whole order and the pruned model on one worker each (each its folds in
+// order, warm-started one from the next); the solver of the model kept
+// (AutoReport::work) serves the final fit (FitChosen): its sets, and each
+// of its validation folds starts from the selection's solution of that fold.
 //
 // The JSON of the report is in report_json.h.
 #pragma once

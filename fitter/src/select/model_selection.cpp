@@ -1,18 +1,14 @@
 #include "hshfit/model_selection.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <numeric>
 #include <optional>
 #include <utility>
 #include <sstream>
-#include <thread>
 
-#include "internal/blas_threads.h"
 #include "internal/cv_problem.h"
 #include "internal/log_link_cv.h"
 #include "internal/parallel_for.h"
@@ -264,29 +260,11 @@ std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vect
            hsh::BasisSize(units[b].family, units[b].max_order, hsh::Part::kReciprocal, units[b].caps);
   });
   std::vector<std::vector<Candidate>> per_unit(units.size());
-  std::vector<std::exception_ptr> errors(units.size());
-  std::atomic<size_t> next{0};
-  auto work = [&] {
-    for (size_t i; (i = next.fetch_add(1)) < by_cost.size();) {
-      const size_t u = by_cost[i];
-      try {
-        per_unit[u] = ScoreUnit(data, units[u], setup, options);
-      } catch (...) {
-        errors[u] = std::current_exception();
-      }
-    }
-  };
-  {
-    const internal::SingleThreadedBlas single;
-    const int threads =
-        std::max(1, std::min<int>(options.threads > 0 ? options.threads : WorkerThreads(), static_cast<int>(units.size())));
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-    work();
-    for (auto& th : pool) th.join();
-  }
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  const int threads = options.threads > 0 ? options.threads : WorkerThreads();
+  internal::ParallelFor(static_cast<int>(by_cost.size()), threads, [&](int i) {
+    const size_t u = by_cost[static_cast<size_t>(i)];
+    per_unit[u] = ScoreUnit(data, units[u], setup, options);
+  });
   std::vector<Candidate> out;
   for (auto& c : per_unit) out.insert(out.end(), c.begin(), c.end());
   return out;

@@ -148,7 +148,7 @@ def write_method(rep, missing, load_start, load_end, wall_s):
     w = rep.w
     rep.header("Model selection: `hshfit fit --auto`", "tools/model_selection_study.py", f"{os.cpu_count()} cores")
     w("The method is stated in `fitter/include/hshfit/model_selection.h`: every family "
-      "and both fitted quantities (brdf, brdf-coscos), nested orders up to 600 coefficients (and S/4), the "
+      "and the fitted quantities brdf and brdf-coscos-soft, nested orders up to 600 coefficients (and S/4), the "
       "smoothness penalty at the best of 12 lambdas (0 included), scored by held-out rel_rms over samples "
       "with theta_i, theta_o <= 85 degrees; folds grouped by incidence when the data have <= 30 incidence "
       "directions; the smallest candidate within one standard error of the best wins. Before the scan the data "
@@ -169,9 +169,9 @@ def write_choices(rep, sets, runs):
     w = rep.w
     w("## What it chooses\n")
     w("`hshfit fit DATA -o model.h5 --auto [--channel 532nm]`. `held-out` is the final fit's error over the "
-      "same folds and *all* samples (`fit --validate`), grazing ones included: for brdf-coscos models on uniform "
-      "data it is dominated by the few samples within a few degrees of the horizon, where the fitted "
-      "f cos theta_i cos theta_o is divided by a vanishing factor (the score, over theta <= 85 degrees, is the "
+      "same folds and *all* samples (`fit --validate`), grazing ones included: for the cosine targets on uniform "
+      "data it is dominated by the few samples within a few degrees of the horizon, where the truth grows as "
+      "1 / cos theta and a brdf-coscos-soft model's f stays bounded (the score, over theta <= 85 degrees, is the "
       "comparable number). `auto s` is selection plus the final fit (with its checks), `single fit` one fit of "
       "the chosen model with its checks.\n")
     w("| data | folds | anisotropy | chosen | target | lambda | CV rel_rms (+- se) | kept / of | CV after pruning | supported | held-out rel_rms | held-out nrmse | auto s | single fit s |")
@@ -231,7 +231,7 @@ def write_verdicts(rep, ptfe_1se):
     w("- **physical checks** of the one-SE choice (no negative lobes beyond 1 % of the largest measured value, "
       "albedo <= 1.05 max(1, the albedo of the data's least-squares constant), no more than 10x the largest "
       "measured value far from every sample): a failing choice is replaced by the smallest passing candidate "
-      "within one standard error; brdf-coscos models on uniform data usually fail (negative within a few "
+      "within one standard error; cosine-target models on uniform data usually fail (negative within a few "
       "degrees of the horizon) and then stand, with the verdict saying so.")
     w("- **Pruning** removes blocks of 10 % of the functions with the smallest |c| / se while the CV score does "
       "not rise (the kept set's score is never above the unpruned one's)" +
@@ -250,8 +250,8 @@ def write_score_domains(rep, domains):
         c = j["auto"]["chosen"]
         w(f"| {s.desc} | {t} | {c['basis']} {c['order']} | {c['n_coefficients']} | {c['target']} | {pct(c['cv_rel_rms'])} | {pct(j['validation']['rel_rms'])} |")
     w("\nAt 90 degrees the uniform Cook-Torrance scores are set by the few samples nearest grazing, where the BRDF "
-      "is unbounded and brdf-coscos models divide by a vanishing cos theta_i cos theta_o; at 80 degrees PTFE's "
-      "samples at 80-82 degrees are not scored and a brdf-coscos model that extrapolates badly there can win. "
+      "is unbounded and the cosine targets' fitted quantity vanishes; at 80 degrees PTFE's "
+      "samples at 80-82 degrees are not scored and a model that extrapolates badly there can win. "
       "85 degrees is the default.\n")
 
 

@@ -18,10 +18,11 @@
 // models of f cos t_i cos t_o are divided by a vanishing factor, so a few
 // samples there would decide every comparison, CONVENTIONS 5). All samples
 // are used for training. Measured (docs/MODEL_SELECTION.md): with 90 degrees
-// uniform Cook-Torrance data select a constant (every score ~0.34, set by
-// grazing samples); with 80 degrees NIST PTFE selects a brdf-coscos model
-// that extrapolates badly to its 80-82 degree samples (LOIO 2.1 %); 85
-// degrees gives sensible choices on both.
+// the scores of uniform Cook-Torrance data are set by grazing samples (19 %
+// for the best; with brdf-coscos every score was ~0.34 and a constant won);
+// with 80 degrees NIST PTFE selects a smaller model that extrapolates worse
+// to its 80-82 degree samples (LOIO 1.41 % against 1.20 %); 85 degrees gives
+// sensible choices on both.
 // The chosen model is the smallest (fewest coefficients, then lowest order)
 // whose score is within one standard error of the best (one-SE rule).
 //

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -202,10 +203,13 @@ struct PlausibleSolver::Sets {
     // 90 itself, where the bound 0 with g >= 0 makes every constraint on the
     // horizon active at once, a degenerate LDP).
     albedo_at = incidences;
-    if (target == Target::kBrdfCosCos) {
+    const auto near_horizon = [&](std::initializer_list<double> degrees) {
       const int n_az = iso ? 1 : 12;
-      for (double d : {89.5, 89.8, 89.95})
+      for (double d : degrees)
         for (int a = 0; a < n_az; ++a) albedo_at.push_back({d * hsh::kDegree, 2 * hsh::kPi * a / n_az});
+    };
+    if (target == Target::kBrdfCosCos) {
+      near_horizon({89.5, 89.8, 89.95});
       const DesignRows over_cos_o = [&](const hsh::DirectionPairs& x) {
         return Eigen::MatrixXd(x.theta_o.array().cos().inverse().matrix().asDiagonal() * design(x));
       };
@@ -218,11 +222,7 @@ struct PlausibleSolver::Sets {
       // the albedo row is, too; brdf-coscos-soft's is checked there as well
       // (89.5 degrees on, the fitted y is not tied to the horizon: its bound
       // is that of a(u_i), not of int g d omega_o -> 0 as for brdf-coscos).
-      if (target == Target::kBrdfCosCosSoft) {
-        const int n_az = iso ? 1 : 12;
-        for (double d : {89.5, 89.8, 90.0})
-          for (int a = 0; a < n_az; ++a) albedo_at.push_back({d * hsh::kDegree, 2 * hsh::kPi * a / n_az});
-      }
+      if (target == Target::kBrdfCosCosSoft) near_horizon({89.5, 89.8, 90.0});
       albedo = AlbedoOperator(design, target, albedo_at, iso);
       albedo_bound = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(albedo_at.size()), max_albedo);
     }

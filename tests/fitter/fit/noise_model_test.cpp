@@ -137,6 +137,14 @@ TEST(NoiseModel, HeldOutModelErrorInflatesTheCoefficientVariance) {
 }
 
 // Held-out errors smaller than the stated coefficient variance (d = 0):
+// The noise model given sigmas of constant variance a imply.
+ChannelNoise ConstantSigmaModel(double a) {
+  ChannelNoise sigma;
+  sigma.a = a;
+  sigma.kind = "constant";
+  return sigma;
+}
+
 // phi is never below 1 (the stated uncertainty is kept).
 TEST(NoiseModel, HeldOutFactorIsNeverBelowOne) {
   Eigen::VectorXd z, g, h;
@@ -148,9 +156,7 @@ TEST(NoiseModel, HeldOutFactorIsNeverBelowOne) {
 TEST(NoiseModel, HeldOutWithSigmaKeepsTheSigmaModel) {
   Eigen::VectorXd z, g, h;
   DrawHeldOut(1e-4, 1e-3, 5, &z, &g, &h);
-  ChannelNoise sigma;
-  sigma.a = 1e-4;
-  sigma.kind = "constant";
+  const ChannelNoise sigma = ConstantSigmaModel(1e-4);
   const ChannelNoise n = FitChannelNoiseHeldOut(z, g, h, 1e-4, &sigma);
   EXPECT_EQ(n.a, 1e-4);
   EXPECT_EQ(n.b, 0.0);
@@ -164,9 +170,7 @@ TEST(NoiseModel, HeldOutWithSigmaKeepsTheSigmaModel) {
 TEST(NoiseModel, HeldOutNoiseBeyondTheSigmasIsAdded) {
   Eigen::VectorXd z, g, h;
   DrawHeldOut(3e-4, 1e-4, 6, &z, &g, &h);
-  ChannelNoise sigma;
-  sigma.a = 1e-4;
-  sigma.kind = "constant";
+  const ChannelNoise sigma = ConstantSigmaModel(1e-4);
   const ChannelNoise n = FitChannelNoiseHeldOut(z, g, h, 1e-4, &sigma);
   EXPECT_EQ(n.kind, "constant + excess");
   EXPECT_NEAR(n.a, 3e-4, kRel * 3e-4);

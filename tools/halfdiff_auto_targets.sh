@@ -110,7 +110,7 @@ target() {
   # The same variant with brdf-coscos and brdf-coscos-soft (model.h),
   # unconstrained and plausible: what the constraints cost each target.
   echo
-  echo "The same variant at order $order with either cosine target, unconstrained and \`--plausible\` (docs/FITTER.md, \"The soft cosine target\"); albedo at the horizon by tools/model_albedo.py (64 x 2048 rule at phi_i = 0):"
+  echo "The same variant at order $order with either cosine target, unconstrained and \`--plausible\` (docs/FITTER.md, \"The soft cosine target\"); albedo at the horizon by tools/model_albedo.py (48 x 96 rule graded toward the forward direction, phi_i = 0):"
   echo
   echo "| target | fit | fresh rel_rms (<= 80 deg) | active constraints (f >= 0, albedo) | report: min f / albedo max (<= 89 deg) | albedo at 89.9 / 90 deg | CPU s |"
   echo "| --- | --- | --- | --- | --- | --- | --- |"

@@ -13,6 +13,7 @@ note when ../shared/data is absent.
 """
 import argparse
 import csv
+import math
 import os
 import sys
 import tempfile
@@ -97,12 +98,29 @@ def synth_rows(h, work):
     return rows
 
 
+def offsets_at(pred_csv, max_theta_o_deg=20.0):
+    """Per channel, over the rows of an `eval -o` CSV with theta_o below
+    max_theta_o_deg: the mean of (measured - pred) / pred, the mean pred and
+    the mean se (sr^-1)."""
+    with open(pred_csv, newline="") as fh:
+        rows = [r for r in csv.DictReader(fh) if math.degrees(float(r["theta_o"])) < max_theta_o_deg]
+    channels = [k[:-5] for k in rows[0] if k.endswith("_pred")] if rows else []
+    out = {}
+    for ch in channels:
+        pred = [float(r[ch + "_pred"]) for r in rows]
+        meas = [float(r[ch + "_measured"]) for r in rows]
+        se = [float(r[ch + "_se"]) for r in rows]
+        out[ch] = (sum((m - p) / p for m, p in zip(meas, pred)) / len(rows),
+                   sum(m - p for m, p in zip(meas, pred)) / len(rows), sum(se) / len(rows))
+    return out
+
+
 def ptfe_rows(h, work):
     incidences, counts = split_by_incidence(PTFE_CSV, work)
     for k in incidences:
         for name in ("train", "test"):
             h.run("convert", os.path.join(work, f"{name}_{k}.csv"), "-o", os.path.join(work, f"{name}_{k}.h5"))
-    rows, per_incidence = [], []
+    rows, per_incidence, first = [], [], {}
     for basis, order, extra in PTFE_FITS:
         by_channel = {}
         for k in incidences:
@@ -112,13 +130,64 @@ def ptfe_rows(h, work):
             e = h.json("eval", model, os.path.join(work, f"test_{k}.h5"), "--level", LEVEL)
             for ch, v in e["channels"].items():
                 by_channel.setdefault(ch, {})[k] = v["coverage"]
+            if not first.get("offsets") and k == incidences[-1]:
+                pred = os.path.join(work, f"pred_{k}.csv")
+                h.run("eval", model, os.path.join(work, f"test_{k}.h5"), "--level", LEVEL, "-o", pred)
+                first["offsets"] = offsets_at(pred)
         fit = f"{basis} {order}" + (" " + " ".join(extra) if extra else "")
         for ch, cov in by_channel.items():
             rows.append([fit, ch, fmt_pct_fixed(pooled(cov, counts), 1),
                          fmt_pct_fixed(min(cov.values()), 1), fmt_pct_fixed(max(cov.values()), 1)])
-            if basis == PTFE_FITS[0][0] and order == PTFE_FITS[0][1] and ch == "532nm":
-                per_incidence = [[f"{k}", fmt_pct_fixed(cov[k], 1)] for k in incidences]
-    return rows, per_incidence
+        if not first.get("coverage"):
+            first["coverage"] = by_channel
+            per_incidence = [[f"{k}"] + [fmt_pct_fixed(by_channel[ch][k], 1) for ch in by_channel]
+                             for k in incidences]
+            first["channels"] = list(by_channel)
+    whole = os.path.join(work, "ptfe.h5")
+    h.run("convert", PTFE_CSV, "-o", whole)
+    rj = h.json("reciprocity", whole)
+    first["reciprocity"] = rj["channels"]
+    first["by_incidence"] = [(b["theta_i_deg"], b["channels"]) for b in rj.get("by_incidence", [])]
+    first["incidences"], first["counts"] = incidences, counts
+    return rows, per_incidence, first
+
+
+def ptfe_commentary(first, rows):
+    """The paragraph under the PTFE table, from the first fit's numbers (and
+    the table's rows, for the fits below target)."""
+    cov, incs, counts = first["coverage"], first["incidences"], first["counts"]
+    last = incs[-1]
+    pooled_pct = {ch: 100 * pooled(c, counts) for ch, c in cov.items()}
+    low = sorted(pooled_pct, key=pooled_pct.get)[0]
+    off_rel, off_abs, se = first["offsets"][low]
+    rec = first["reciprocity"][low]
+    short = [ch for ch, v in pooled_pct.items() if v < 90]
+    below = [f"{r[0].split(' --')[0]} at {r[1]} ({r[2]})" for r in rows
+             if float(r[2].rstrip(" %")) < 90 and not r[0].startswith(f"{PTFE_FITS[0][0]} {PTFE_FITS[0][1]}")]
+    by_inc = ", ".join(f"{100 * ch[low]:.2f} % at {t:.0f}" for t, ch in first["by_incidence"])
+    return (
+        f"Each of the six {PTFE_FITS[0][0]} {PTFE_FITS[0][1]} fits found model error in its own held-out "
+        "incidences (phi > 1 on at least one channel; `hshfit info m_K.h5` shows it; the test asserts it). Withholding "
+        f"0 or {last} degrees extrapolates beyond the fitted incidences, and the lowest coverage is at {last} "
+        f"degrees. The weakest channel is {low} (pooled {pooled_pct[low]:.1f} %, {100 * cov[low][last]:.1f} % at "
+        f"{last} degrees): there the measurements sit systematically above the prediction (mean "
+        f"{off_abs:+.4f} sr^-1, {100 * off_rel:+.1f} %, at theta_o < 20 degrees, where the fitted incidences pin the "
+        f"fit: mean se {se:.4f} sr^-1). That offset is the data's own departure from reciprocity, which a reciprocal "
+        f"model cannot follow: it predicts f({last} deg -> near normal) from the measured f(near normal -> {last} "
+        f"deg). `hshfit reciprocity` on the whole file finds {low} the least reciprocal channel (violation_l2 "
+        f"{100 * rec['violation_l2']:.2f} %; swapped pairs differ by {100 * rec['pair_mean_oriented_diff']:+.1f} % "
+        f"on average, theta_i < theta_o minus theta_i > theta_o, p {rec['pair_p_value']:.1g}; docs/RECIPROCITY.md). "
+        f"Its violation is largest at the larger incidences ({by_inc} degrees). The held-out incidences of the five "
+        f"fitted ones show part of it (phi > 1), not the {100 * off_rel:.0f} % at {last} degrees, so the interval "
+        "does not cover that. "
+        + (f"Below the 90 % target with this fit: {', '.join(short)}. " if short else
+           f"With this fit every channel is within 90-99 % pooled, {low} at the edge (the binomial standard error "
+           f"of a coverage over {sum(counts.values())} samples is "
+           f"{100 * (0.9 * 0.1 / sum(counts.values())) ** 0.5:.1f} %). ")
+        + (f"Below it with the smaller fits: {'; '.join(below)}. " if below else "")
+        + "Withheld between two fitted incidences (15-60 degrees) every channel is covered 90-99 % "
+        "(`fitter_tests --gtest_filter='PredictionInterval.Ptfe*'` asserts it, and the pooled 90-99 % for 532, 633 "
+        "and 1064 nm).\n")
 
 
 EXPLANATION = """\
@@ -145,7 +214,17 @@ An interval for **one new measurement** of f at direction pair x (not for the me
   residuals near grazing are dominated by the mean's estimation error divided by k, which `se` counts.
 - `phi >= 1` is the model-error factor on the coefficient variance (below).
 - t is Student's t with nu = n_samples - dof of the fit (the model's attributes; the normal quantile when
-  absent).
+  absent). **Except where phi was estimated from few held-out incidences** (folds by incidence, below): phi is
+  then a variance estimated from G incidences, whose model errors are shared within each, so it has
+  nu_phi = G - 1 degrees of freedom (attribute `se_inflation_dof`), not S - dof. The interval then takes the
+  Welch-Satterthwaite degrees of freedom per sample,
+
+      nu_eff = (v_m + v_n)^2 / (v_m^2 / nu_phi + v_n^2 / nu),   v_m = phi se^2, v_n = var_noise,
+
+  capped at nu (so it only widens) and rounded down to 4 significant digits. Where the noise dominates
+  (samples near the training data) this is the nominal quantile; where the model error dominates (a withheld
+  or extrapolated incidence) it tends to t_{G-1}: 2.78 instead of 1.96 for five fitted incidences. Random folds
+  and phi = 1 keep nu.
 
 **From held-out residuals, not in-sample ones.** A residual at a training sample is small where the fit was
 pulled to it; the question a user asks is how far a measurement the fit has *not* seen falls from the
@@ -260,25 +339,15 @@ def main(argv=None):
                 r.w("hshfit fit train_K.h5 -o m_K.h5 --basis B --order N --no-complement --held-out-noise [FIT_ARGS]")
                 r.w(f"hshfit eval m_K.h5 test_K.h5 --level {LEVEL} --json")
                 r.w("```\n")
-                rows, per_incidence = ptfe_rows(h, work)
+                rows, per_incidence, first = ptfe_rows(h, work)
                 r.w("Coverage pooled over the six withheld incidences (by sample counts), and the range over the "
                     "six; target 90-99 %.\n")
                 r.table(["fit", "channel", "coverage (pooled)", "lowest incidence", "highest incidence"], rows)
                 r.w("")
-                r.w("Each of the six zernike-iso 6 fits found model error in its own held-out incidences (phi > "
-                    "1 on at least one channel, up to 15; `hshfit info m_K.h5` shows it; the test asserts it). Withholding 0 "
-                    "or 75 degrees extrapolates beyond the fitted incidences. The lowest coverage is at 75 "
-                    "degrees. At 351 nm the measurements there sit systematically above the prediction (zernike-iso "
-                    "6: mean +0.0085 sr^-1, about 3 %, at theta_o < 20 degrees, where the other incidences pin the "
-                    "fit: se 0.0004 sr^-1), an offset that none of the held-out incidences 0-60 shows, so no "
-                    "interval estimated from them covers it (46.2 % covered; before held-out residuals 34.8 %); "
-                    "it keeps the pooled 351 nm coverage below the 90 % target (89.4 %, before 85.0 %). Withheld "
-                    "between two fitted incidences (15-60 degrees) every channel is covered 90-99 % "
-                    "(`fitter_tests --gtest_filter='PredictionInterval.Ptfe*'` asserts it, and the pooled 90-99 % "
-                    "for 532, 633 and 1064 nm).\n")
+                r.w(ptfe_commentary(first, rows))
                 if per_incidence:
-                    r.w(f"{PTFE_FITS[0][0]} {PTFE_FITS[0][1]}, 532 nm, per withheld incidence:\n")
-                    r.table(["withheld theta_i (deg)", "coverage"], per_incidence)
+                    r.w(f"{PTFE_FITS[0][0]} {PTFE_FITS[0][1]}, per withheld incidence:\n")
+                    r.table(["withheld theta_i (deg)"] + first["channels"], per_incidence)
                     r.w("")
         print(r.write(args.out))
         return 0

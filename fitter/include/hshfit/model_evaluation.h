@@ -29,7 +29,13 @@ Eigen::MatrixXd PredictionStandardError(const Model& model, const hsh::Direction
 // var_noise,c(x) = (a_c + b_c y_hat_c(x)^2) / k(x)^2 the model's noise model
 // (Model::noise, fitted by Fit, in the fitted target's units: y_hat = k f_hat,
 // k = cos theta_i cos theta_o for brdf-coscos, else 1), t the Student t quantile with nu = n_samples - dof of the fit
-// (the model's attributes; the normal quantile when they are absent). It
+// (the model's attributes; the normal quantile when they are absent). When
+// phi_c > 1 was estimated from G held-out incidences (attribute
+// se_inflation_dof = nu_phi = G - 1), the two variances have different
+// degrees of freedom and t takes the Welch-Satterthwaite nu per sample:
+//   nu_eff = (v_m + v_n)^2 / (v_m^2 / nu_phi + v_n^2 / nu),
+//   v_m = phi_c se_c^2, v_n = var_noise,c
+// (nu_eff rounded down to 4 significant digits; the interval only widens). It
 // covers a new measurement under the fitted noise model and the model error
 // that held-out residuals show, not bias beyond it (docs/INTERVALS.md). A model without Model::noise (files written before it)
 // falls back to constant noise sigma2[c] in the fitted target's units (divided
@@ -38,7 +44,7 @@ struct PredictionInterval {
   Eigen::MatrixXd prediction;      // S x C, PredictBrdf
   Eigen::MatrixXd standard_error;  // S x C, PredictionStandardError
   Eigen::MatrixXd lo, hi;          // S x C
-  double level = 0, quantile = 0;  // t_{(1+level)/2, nu}
+  double level = 0, quantile = 0;  // t_{(1+level)/2, nu}; per sample >= this with se_inflation_dof
   double dof = 0;                  // nu (infinity: the normal quantile)
   std::string note;                // non-empty for the constant-noise fallback
 };

@@ -89,6 +89,7 @@ HeldOutResiduals CrossValidatedResiduals(const Measurements& data, const FitOpti
   const std::vector<int>& fold = out.fold;
   const int F = out.n_folds;
   out.folds = std::to_string(F) + " " + ToString(kind) + " folds";
+  if (kind == FoldKind::kIncidence) out.n_incidences = n_groups;
 
   const Eigen::MatrixXd Y = TargetValues(data, options.target);
   const Eigen::VectorXd w = TargetRowWeights(data, options.target, options.use_sigma, 0);

@@ -296,6 +296,11 @@ void FitNoiseModel(const Measurements& data, const FitOptions& options, FitRepor
       note << ", coefficient variance x " << Format(n.inflation) << " (model error: 2 dLL "
            << Format(2 * (n.ll_inflated - n.ll_nominal)) << ")";
   }
+  // phi is estimated from the held-out incidences: its error is that of a
+  // variance from n_incidences groups, n_incidences - 1 degrees of freedom
+  // (the intervals' Welch-Satterthwaite quantile, model_evaluation.h).
+  m.numbers.erase("se_inflation_dof");
+  if (use_held && held.n_incidences >= 2) m.numbers["se_inflation_dof"] = held.n_incidences - 1;
   if (use_held) note << "; held out: " << held.folds;
   else if (!held.why_not.empty()) note << "; no held-out residuals: " << held.why_not;
   m.strings["noise_model"] = note.str();

@@ -37,6 +37,7 @@ struct HeldOutResiduals {
   Eigen::VectorXd leverage;  // S, h_s of (1)
   std::vector<int> fold;     // S, the fold of each sample
   int n_folds = 0;
+  int n_incidences = 0;      // incidence folds: the distinct incidences held out; 0: random folds
   std::string folds;         // e.g. "5 incidence folds"
   std::string why_not;       // non-empty when not computed
 };

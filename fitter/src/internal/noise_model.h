@@ -45,7 +45,11 @@
 // (LL - k/2 log S) between nothing more, an excess a' + b' y_hat^2 (a', b'
 // >= 0: e.g. bias the sigmas do not carry, k = 2), phi (k = 1) and both
 // (k = 3). No leverage scaling: held-out residuals are new-sample errors. Stored as Model::se_inflation; the interval's variance is then
-// phi se^2 + var_noise.
+// phi se^2 + var_noise. With folds by incidence, phi is a variance estimated
+// from G held-out incidences (the model error is shared within one), so it
+// has G - 1 degrees of freedom, not S - dof: stored as the attribute
+// se_inflation_dof = G - 1 (absent for random folds), which widens the
+// interval's quantile where phi se^2 dominates (PredictInterval).
 #pragma once
 
 #include <Eigen/Core>

@@ -150,6 +150,10 @@ void ReadModelAttributes(const h5::File& f, Model* out) {
         break;  // other kinds (arrays, compounds) carry nothing Model keeps
     }
   }
+  // The degrees of freedom of se_inflation's estimate (noise_model.h).
+  if (const auto it = m.numbers.find("se_inflation_dof");
+      it != m.numbers.end() && !(std::isfinite(it->second) && it->second >= 1))
+    f.Fail("attribute se_inflation_dof", std::to_string(it->second) + " (must be finite and >= 1)");
 }
 
 void ReadModelIndex(const h5::File& f, Model* m) {

@@ -2,8 +2,10 @@
 // and the fitted measurement noise, combined with a Student t quantile.
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "hsh/error.h"
 #include "hshfit/model_evaluation.h"
@@ -23,6 +25,25 @@ double ResidualDof(const Model& model) {
 double Quantile(double p, double nu) {
   if (std::isinf(nu)) return boost::math::quantile(boost::math::normal(), p);
   return boost::math::quantile(boost::math::students_t(nu), p);
+}
+
+// nu_phi: the degrees of freedom of the model-error factor phi (attribute
+// se_inflation_dof), 0 when absent (phi then shares nu).
+double InflationDof(const Model& model) {
+  const auto it = model.numbers.find("se_inflation_dof");
+  if (it == model.numbers.end()) return 0;
+  if (!(std::isfinite(it->second) && it->second >= 1))
+    throw hsh::Error("PredictInterval: attribute se_inflation_dof must be finite and >= 1, got " +
+                     std::to_string(it->second));
+  return it->second;
+}
+
+// nu rounded down to 4 significant digits (so that a few distinct quantiles
+// serve many samples; rounding down only widens the interval).
+double RoundDownDof(double nu) {
+  if (std::isinf(nu)) return nu;
+  const double unit = std::pow(10.0, std::floor(std::log10(nu)) - 3);
+  return std::max(1.0, std::floor(nu / unit) * unit);
 }
 
 bool WeightedBySigma(const Model& model) {
@@ -79,7 +100,24 @@ PredictionInterval PredictInterval(const Model& model, const hsh::DirectionPairs
   // residuals, noise_model.h; 1 when the model records none).
   Eigen::MatrixXd var_mean = out.standard_error.array().square().matrix();
   if (model.se_inflation.size()) var_mean = var_mean * model.se_inflation.asDiagonal();
-  const Eigen::MatrixXd half = out.quantile * (var_mean.array() + var_noise.array()).sqrt().matrix();
+  Eigen::MatrixXd half = out.quantile * (var_mean.array() + var_noise.array()).sqrt().matrix();
+  // Welch-Satterthwaite where phi was estimated from few held-out incidences
+  // (model_evaluation.h): nu_eff per sample, its quantile cached.
+  if (const double nu_phi = InflationDof(model); nu_phi > 0 && model.se_inflation.size()) {
+    std::map<double, double> quantiles;
+    for (int c = 0; c < C; ++c) {
+      if (!(model.se_inflation[c] > 1)) continue;
+      for (Eigen::Index s = 0; s < x.size(); ++s) {
+        const double vm = var_mean(s, c), vn = var_noise(s, c);
+        const double denominator = vm * vm / nu_phi + (std::isinf(out.dof) ? 0.0 : vn * vn / out.dof);
+        if (!(denominator > 0)) continue;
+        const double nu = RoundDownDof(std::min((vm + vn) * (vm + vn) / denominator, out.dof));
+        auto [it, fresh] = quantiles.try_emplace(nu, 0.0);
+        if (fresh) it->second = Quantile(0.5 * (1 + level), nu);
+        half(s, c) = it->second * std::sqrt(vm + vn);
+      }
+    }
+  }
   out.lo = out.prediction - half;
   out.hi = out.prediction + half;
   return out;

@@ -311,6 +311,23 @@ TEST(ModelFile, SoftCosineTargetStatesItsEps) {
   ExpectError([&] { ReadModel(none); }, {none, "attribute coscos_eps", "missing"});
 }
 
+// se_inflation_dof (the degrees of freedom of the model-error factor,
+// noise_model.h) round-trips as a statistic; a value below 1 or not finite
+// would make the interval's t quantile meaningless and is refused by name.
+TEST(ModelFile, ModelErrorDofIsCheckedOnRead) {
+  ScratchDir dir;
+  Model m = SmallModel();
+  m.numbers["se_inflation_dof"] = 4;
+  WriteModel(dir / "ok.h5", m);
+  EXPECT_EQ(ReadModel(dir / "ok.h5").numbers.at("se_inflation_dof"), 4.0);
+  for (double bad : {0.5, -1.0, std::numeric_limits<double>::infinity()}) {
+    const std::string path = WriteConstantModel(dir / "bad.h5", "isotropic-hsh", 1, [&](h5::File& f) {
+      f.WriteDouble("/", "se_inflation_dof", bad);
+    });
+    ExpectError([&] { ReadModel(path); }, {path, "attribute se_inflation_dof", "must be finite and >= 1"});
+  }
+}
+
 TEST(ModelFile, BadWarpOrLinkIsReported) {
   ScratchDir dir;
   auto write = [&](const std::string& name, const std::string& basis, double warp, const std::string& link) {

@@ -206,6 +206,45 @@ TEST(PredictionInterval, IsThePredictionPlusMinusTTimesTheCombinedSd) {
   }
 }
 
+// phi estimated from few held-out incidences (attribute se_inflation_dof =
+// G - 1, noise_model.h): the quantile is Student's at the Welch-Satterthwaite
+// nu_eff of phi se^2 (nu_phi) and the noise (nu), per sample, never below
+// the nominal one; a channel with phi = 1 keeps the nominal quantile.
+// Random folds (this fit) record no se_inflation_dof.
+TEST(PredictionInterval, FewHeldOutIncidencesWidenTheQuantileByWelchSatterthwaite) {
+  const FitReport rep = Fit(Noisy(500, 3, Noise::kRelative, 0.05), Order3());
+  EXPECT_EQ(rep.model.numbers.count("se_inflation_dof"), 0u) << "random folds: phi shares nu";
+  const hsh::DirectionPairs x = testing::UniformPairs(300, 4);
+  Model m = rep.model;
+  m.se_inflation[0] = 1;
+  const PredictionInterval nominal = PredictInterval(m, x, 0.95);
+  m.numbers["se_inflation_dof"] = 4;
+  EXPECT_EQ((PredictInterval(m, x, 0.95).hi - nominal.hi).cwiseAbs().maxCoeff(), 0.0) << "phi = 1: not estimated";
+  m.se_inflation[0] = 25;  // model error dominating near the edges of the data
+  const PredictionInterval iv = PredictInterval(m, x, 0.95);
+  const double nu = m.numbers.at("n_samples") - m.numbers.at("dof");
+  EXPECT_DOUBLE_EQ(iv.quantile, boost::math::quantile(boost::math::students_t(nu), 0.975));
+  const Eigen::ArrayXd f = PredictBrdf(m, x).col(0).array(), se = PredictionStandardError(m, x).col(0).array();
+  const Eigen::ArrayXd vm = 25 * se.square(), vn = m.noise(0, 0) + m.noise(0, 1) * f.square();
+  double widest = 0;
+  for (Eigen::Index s = 0; s < x.size(); ++s) {
+    const double nu_eff = std::min(nu, (vm[s] + vn[s]) * (vm[s] + vn[s]) / (vm[s] * vm[s] / 4 + vn[s] * vn[s] / nu));
+    const double t = boost::math::quantile(boost::math::students_t(nu_eff), 0.975);
+    const double half = iv.hi(s, 0) - f[s], want = t * std::sqrt(vm[s] + vn[s]);
+    // nu_eff is rounded down to 4 significant digits: the quantile grows by
+    // at most |dt/dnu| 1e-3 nu, below 2e-4 relative for nu >= 4 (t_4 = 2.78,
+    // t'_4 ~ -0.14); never smaller than the exact one (up to rounding, 1e-12).
+    EXPECT_NEAR(half / want, 1.0, 2e-4) << s;
+    EXPECT_GE(half, want * (1 - 1e-12)) << s;
+    EXPECT_GE(half, iv.quantile * std::sqrt(vm[s] + vn[s]) * (1 - 1e-12)) << s;
+    widest = std::max(widest, t / iv.quantile);
+  }
+  // Where phi se^2 dominates, nu_eff -> 4: t_4 / t_480 = 2.776 / 1.965.
+  EXPECT_GT(widest, 1.3);
+  m.numbers["se_inflation_dof"] = 0.5;
+  EXPECT_THROW(PredictInterval(m, x, 0.95), hsh::Error);
+}
+
 // A model without Model::noise (a file written before it): constant noise
 // sigma2 of the fitted target, divided by (cos cos)^2 for brdf-coscos, with
 // a note; the normal quantile when the fit's dof is not recorded.
@@ -270,12 +309,15 @@ TEST(PredictionInterval, RefusesBadLevelsAndModelsWithoutWhatItNeeds) {
 // channel pooled over the interpolated incidences (15-60 degrees, withheld
 // between two fitted ones), and 532, 633 and 1064 nm pooled over all six.
 // Each fold's fit finds model error in its own held-out incidences (phi > 1
-// on some channel, noise_model.h). Not asserted: 351 nm over all six,
-// measured 89.4 %: withholding 75 degrees extrapolates beyond the fitted
-// incidences, and at 351 nm the measurements there sit systematically above
-// the prediction (mean +0.0085 sr^-1, ~3 %, at theta_o < 20 deg, where the
-// other incidences pin the fit: se 0.0004), an offset the held-out
-// incidences 0-60 do not show (46.2 % covered; docs/INTERVALS.md).
+// on some channel, noise_model.h), with 4 degrees of freedom (five
+// incidences; the Welch-Satterthwaite quantile). Not asserted: 351 nm over
+// all six, measured 90.0 % (1642 of 1824; 89.4 % before the dof): at the
+// edge of the target, within one binomial se (0.7 %) of it. Withholding 75
+// degrees extrapolates, and at 351 nm the measurements there sit ~3 % above
+// the prediction at theta_o < 20 deg (se 0.0004 sr^-1): the data's own
+// non-reciprocity (pair differences -1.4 %, docs/RECIPROCITY.md), which a
+// reciprocal model cannot follow and the held-out incidences 0-60 show
+// less of (49 % covered; docs/INTERVALS.md).
 // Six fits of 1520 x 30: well under a second.
 TEST(PredictionInterval, PtfeLeaveOneIncidenceOutCoverage) {
   const std::string path = std::string(HSH_SHARED_DATA) + "/ptfe-nist/PTFE.data.csv";
@@ -301,6 +343,8 @@ TEST(PredictionInterval, PtfeLeaveOneIncidenceOutCoverage) {
     const Measurements held = m.Rows(test);
     ASSERT_EQ(rep.model.se_inflation.size(), C);
     EXPECT_GT(rep.model.se_inflation.maxCoeff(), 1.0) << rep.model.strings.at("noise_model");
+    // phi from the five training incidences: 4 degrees of freedom.
+    EXPECT_EQ(rep.model.numbers.at("se_inflation_dof"), 4.0);
     const PredictionInterval iv = PredictInterval(rep.model, held.x, 0.95);
     const bool interior = k > 0 && k < 5;
     if (interior) n_interior += double(test.size());

@@ -229,7 +229,7 @@ def write_verdicts(rep, ptfe_1se):
       "(for the retro-reflective tape a constant: bounded and positive, but it cannot describe the peak; "
       "the data cannot support more).")
     w("- **physical checks** of the one-SE choice (no negative lobes beyond 1 % of the largest measured value, "
-      "albedo <= 1.05 max(1, the albedo of the data's least-squares constant), no more than 10x the largest "
+      "albedo <= 1.05 max(1, the albedo of the data's least-squares constant of f cos theta_i cos theta_o), no more than 10x the largest "
       "measured value far from every sample): a failing choice is replaced by the smallest passing candidate "
       "within one standard error; cosine-target models on uniform data usually fail (negative within a few "
       "degrees of the horizon) and then stand, with the verdict saying so.")

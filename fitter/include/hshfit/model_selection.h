@@ -198,7 +198,7 @@ struct Stability {
   bool physics_checked = false;
   bool physics_pass = true;   // of the chosen model
   PhysicalCheck physics;      // of the chosen model (fitted on all samples, before pruning)
-  double data_albedo = 0;     // albedo of the data's least-squares constant
+  double data_albedo = 0;     // albedo of the data's least-squares constant (of f cos cos)
   double albedo_limit = 0;    // max_albedo * max(1, data_albedo)
   bool fallback = false;      // the choice is not the one-SE rule's
   std::string verdict;        // one sentence; "" when nothing to say

@@ -379,6 +379,32 @@ std::string PhysicsText(const PhysicalCheck& p) {
 // is higher (uncalibrated or retro-reflective data are not forced below it).
 double PlausibleAlbedo(const Stability& st) { return std::max(1.0, st.data_albedo); }
 
+// The albedo the data's own level implies, max over channels of pi c with c
+// the least-squares constant of the cos-weighted quantity g = f cos theta_i
+// cos theta_o (model g = c cos theta_i cos theta_o):
+//   c = sum_s w_s f_s / sum_s w_s,   w_s = (cos theta_i cos theta_o)^2
+// (a constant f = rho / pi gives rho at every incidence); with sigmas
+// weighting the fit, w_s = 1 / sigma_s^2 (sigma of g is sigma cos cos).
+// Not the plain mean of f: one grazing sample near a sharp lobe's peak
+// (f 3340 sr^-1 among 3e4 whose mean is 0.2) set that to 1.08 where the
+// lobe's albedo stays below 0.9, and the plausible fit's bound with it.
+double DataAlbedo(const Measurements& data, bool use_sigma) {
+  const bool by_sigma = use_sigma && data.sigma.size() > 0;
+  double albedo = 0;
+  for (int ch = 0; ch < data.n_channels(); ++ch) {
+    double sw = 0, swf = 0;
+    for (Eigen::Index s = 0; s < data.size(); ++s) {
+      const double cc = std::cos(data.x.theta_i[s]) * std::cos(data.x.theta_o[s]);
+      const double sigma = by_sigma ? data.sigma(s, data.sigma.cols() == 1 ? 0 : ch) : 0;
+      const double w = by_sigma ? 1 / (sigma * sigma) : cc * cc;
+      sw += w;
+      swf += w * data.value(s, ch);
+    }
+    if (sw > 0) albedo = std::max(albedo, hsh::kPi * swf / sw);
+  }
+  return albedo;
+}
+
 // Stability (model_selection.h): is anything supported, and is the choice
 // physically plausible? Returns the verdict and sets *chosen to the choice
 // that the checks lead to.
@@ -394,10 +420,7 @@ Stability CheckStability(const Measurements& data, const internal::ScoreSetup& s
     for (int ch = 0; ch < C; ++ch) z += std::pow(setup.f(s, ch) * setup.inv_d(s, ch), 2);
   st.zero_score = std::sqrt(z / (double(setup.n_scored) * C));
   st.supported = rep.best.score + rep.best.score_se < st.zero_score;
-  // The albedo the data's own level implies: that of their least-squares
-  // constant (brdf target).
-  const Candidate c0{hsh::Family::kIsotropicHsh, Target::kBrdf, 0, 1, 0, 0, 0};
-  st.data_albedo = CheckPhysics(FitCandidate(data, setup, c0, options.use_sigma), data).albedo_max;
+  st.data_albedo = DataAlbedo(data, options.use_sigma);
   st.albedo_limit = std::max(options.max_albedo, options.max_albedo * st.data_albedo);
   // The order is judged unconstrained, also for a plausible fit: a model
   // that is plausible only when constrained has too few functions for the

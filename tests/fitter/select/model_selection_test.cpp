@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numeric>
 #include <filesystem>
 #include <sstream>
 
@@ -299,6 +300,31 @@ TEST(ModelSelection, LambertianDataGetsOneCoefficient) {
   EXPECT_TRUE(r.stability.supported) << r.stability.verdict;
   EXPECT_TRUE(r.stability.physics_pass) << "min f " << r.stability.physics.min_value << ", albedo "
                                         << r.stability.physics.albedo_max << " (limit " << r.stability.albedo_limit << ")";
+}
+
+// The data's own albedo level (Stability::data_albedo, which lifts the
+// plausible fit's albedo bound above 1 when the data are brighter) is that
+// of the least-squares constant of f cos theta_i cos theta_o: one grazing
+// sample far above the rest (a sharp lobe's peak at cos theta_o = 1e-3)
+// does not move it. Lambertian data: pi f = the albedo.
+TEST(ModelSelection, OneGrazingSampleDoesNotLiftTheDataAlbedo) {
+  Measurements m = Synth("oren-nayar", {{"sigma", 0.0}}, 2000, 1, 0.01);
+  const double rho = hsh::kPi * m.value.col(0).mean();  // the albedo, up to the 1 % noise / sqrt(2000)
+  std::vector<Eigen::Index> rows(m.size());
+  std::iota(rows.begin(), rows.end(), 0);
+  rows.push_back(0);
+  m = m.Rows(rows);
+  m.x.theta_o[m.size() - 1] = std::acos(1e-3);
+  m.value(m.size() - 1, 0) = 1e4;  // the plain mean of f rises by 5 sr^-1: pi mean f ~ 16
+  AutoOptions o;
+  o.max_coefficients = 20;
+  const AutoReport r = SelectModel(m, o);
+  // The cos-cos weighted mean of the same noisy values: 1 % noise over an
+  // effective ~1000 samples is 0.03 %; 0.5 % also allows the outlier's
+  // weight (1e-6 of the total, times 1e4 / 0.16).
+  EXPECT_NEAR(r.stability.data_albedo, rho, 5e-3 * rho);
+  EXPECT_LT(r.stability.data_albedo, 1.0);
+  EXPECT_EQ(r.max_albedo, 1.0);  // the plausible bound stays 1
 }
 
 // Issue 6 target on synthetic isotropic data with known noise: an isotropic

@@ -41,6 +41,16 @@ SYNTH_CASES = [
      ["--order", "8", "--link", "log"]),
 ]
 
+# The default path: `fit --auto` (held-out noise always on) on the same kinds
+# of data, with 1 % and 5 % noise and with sigmas given.
+AUTO_CASES = [
+    ("Cook-Torrance, 1 % noise", ["--model", "cook-torrance", "--noise", "0.01"]),
+    ("Cook-Torrance, 5 % noise", ["--model", "cook-torrance", "--noise", "0.05"]),
+    ("Cook-Torrance, 5 % noise, sigma given", ["--model", "cook-torrance", "--noise", "0.05", "--with-sigma"]),
+    ("Oren-Nayar, 5 % noise", ["--model", "oren-nayar", "--noise", "0.05"]),
+    ("Oren-Nayar, 5 % noise, sigma given", ["--model", "oren-nayar", "--noise", "0.05", "--with-sigma"]),
+]
+
 # PTFE fits of docs/FITTER.md's table (full rank on the six incidences).
 PTFE_FITS = [
     ("zernike-iso", 6, []),
@@ -113,6 +123,23 @@ def offsets_at(pred_csv, max_theta_o_deg=20.0):
         out[ch] = (sum((m - p) / p for m, p in zip(meas, pred)) / len(rows),
                    sum(m - p for m, p in zip(meas, pred)) / len(rows), sum(se) / len(rows))
     return out
+
+
+def auto_rows(h, work):
+    rows = []
+    for label, synth in AUTO_CASES:
+        train, fresh, model = (os.path.join(work, n) for n in ("train.h5", "fresh.h5", "m.h5"))
+        h.run("synth", "-o", train, "--samples", TRAIN_SAMPLES, "--seed", 1, *synth)
+        h.run("synth", "-o", fresh, "--samples", FRESH_SAMPLES, "--seed", 2, *[a for a in synth if a != "--with-sigma"])
+        h.run("fit", train, "-o", model, "--auto", "-q")
+        info = h.json("info", model)
+        chosen = f"{info['basis']} {info['order']}, {info['target']}"
+        e_all = h.json("eval", model, fresh, "--level", LEVEL)
+        e_80 = h.json("eval", model, fresh, "--level", LEVEL, "--max-theta-deg", SCORE_MAX_THETA_DEG)
+        rows.append([label, chosen, info["n_coefficients"], fmt_pct_fixed(e_all["coverage"], 1),
+                     fmt_pct_fixed(e_80["coverage"], 1), f"{e_80['rel_rms']:.3g}",
+                     info.get("strings", {}).get("noise_model", "") or "(see info)"])
+    return rows
 
 
 def ptfe_rows(h, work):
@@ -311,6 +338,11 @@ def main(argv=None):
                 r.table(["data", "fit", "coefficients", "coverage (all)", "coverage (<= 80 deg)",
                          "fresh rel_rms (<= 80 deg)", "noise model"], synth_rows(h, work))
                 r.w("")
+                r.w("**The default path.** The same kinds of data fitted by `hshfit fit train.h5 -o m.h5 --auto` "
+                    "(the selection's choice of family, order, target and size; held-out noise always on):\n")
+                r.table(["data", "chosen", "coefficients", "coverage (all)", "coverage (<= 80 deg)",
+                         "fresh rel_rms (<= 80 deg)", "noise model"], auto_rows(h, work))
+                r.w("")
                 r.w("Additive (constant) noise, which synth cannot make, and the solvers qr, tsqr, cod, llt, the "
                     "brdf-coscos target, the log link and given sigmas are checked on bias-free data (built from "
                     "chosen coefficients) by `tests/fitter/model/prediction_interval_test.cpp` (Calibration.*): "
@@ -318,7 +350,7 @@ def main(argv=None):
                     "noise estimate; the unweighted brdf-coscos case, whose residuals are heteroscedastic in "
                     "the fitted target, 93-97 %); `fitter_tests --gtest_filter='*Calibration*'` prints each "
                     "coverage.\n")
-                r.w("Reading the table: on analytic BRDFs an order-8 fit is biased near grazing (CONVENTIONS 5). "
+                r.w("Reading the first table: on analytic BRDFs an order-8 fit is biased near grazing (CONVENTIONS 5). "
                     "Held out by random folds, that bias shows in the held-out residuals as it does in-sample, "
                     "and the noise model takes part of it for noise: its variance grows with f_hat, not with the "
                     "angle, so away from grazing the intervals stay too wide (coverage at <= 80 degrees near "
@@ -328,7 +360,9 @@ def main(argv=None):
                     "noise model is kept and all of the grazing bias goes onto phi (x 395): the bias is covered, "
                     "but the intervals are too wide everywhere the leverage is large, 99.2 % overall (before: "
                     "92.5 %, the bias not covered). Neither is calibrated for a biased fit; an angle-dependent "
-                    "bias term would be needed for that.\n")
+                    "bias term would be needed for that. The models `--auto` chooses are far less biased (the second "
+                    "table's rel_rms at <= 80 degrees is the noise level), and their intervals are calibrated on "
+                    "every row, sigmas given or not.\n")
             r.w("## NIST PTFE, leave one incidence out\n")
             if not os.path.exists(PTFE_CSV):
                 r.w(f"Skipped: {PTFE_CSV} is absent.\n")

@@ -50,7 +50,7 @@ band_scores() {
 
 # The numpy family against hshfit's on the same data (today's skin choice, lambda 0).
 "$HSHFIT" fit "$work/train.h5" -o "$work/m.h5" --basis halfdiff-hsh --order 7 --theta-h-warp 0.35 \
-  --theta-d-order 6 --phi-d-order 4 --target brdf-coscos-soft --no-complement --no-checks -q
+  --theta-d-order 6 --phi-d-order 4 --target brdf-coscos-soft --no-complement --no-checks -q >/dev/null
 cpp=$(band_scores "$work/m.h5" "$work/test.h5" | awk '{ print $1 }')
 np_=$("$PY" "$ROOT/tools/skin_bias_probe.py" --check "$work/train.h5" "$work/test.h5" 7 6 4 0.35)
 

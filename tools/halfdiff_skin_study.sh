@@ -45,6 +45,39 @@ band_scores() {
     END { printf "%.6g %.6g\n", sqrt(a / n), sqrt(b / nb) }' "$work/pred.csv"
 }
 
+# weighted_auto NAME SYNTH_ARGS...: part 2's table rows of one BRDF.
+weighted_auto() {
+  local name=$1
+  shift
+  "$HSHFIT" synth -o "$work/$name.test.h5" --samples 29400 --seed 2 "$@" >/dev/null
+  local wt seed in label local_chosen s80s bands cpu mins s80 sband w_out t_deg
+  for wt in "none" "0.3 85" "0.1 85" "0.3 80" "0.1 80"; do
+    local_chosen="" s80s="" bands="" cpu=0 mins=""
+    for seed in 1 3 4; do
+      "$HSHFIT" synth -o "$work/$name.train.$seed.h5" --samples 30000 --seed "$seed" --noise 0.01 "$@" >/dev/null
+      if [ "$wt" = none ]; then
+        in=$work/$name.train.$seed.h5
+        label="none (today)"
+      else
+        read -r w_out t_deg <<<"$wt"
+        in=$work/train.w.h5
+        rm -f "$in"
+        "$PY" "$ROOT/tools/horizon_sigma.py" "$work/$name.train.$seed.h5" "$in" "$w_out" "$t_deg"
+        label="W = $w_out past T = $t_deg deg"
+      fi
+      /usr/bin/time -f "%U %S" -o "$work/time.txt" "$HSHFIT" fit "$in" -o "$work/m.h5" --auto \
+        --max-coefficients 120 --json -q >"$work/fit.json"
+      read -r s80 sband < <(band_scores "$work/m.h5" "$work/$name.test.h5")
+      [ -n "$local_chosen" ] || local_chosen=$(jq -r '.auto.chosen | "\(.basis) order \(.order), warp \(.theta_h_warp), caps \(if .theta_d_order < 0 and .phi_d_order < 0 then "none" else "\(.theta_d_order):\(.phi_d_order)" end), \(.link) link, \(.target), \(.n_kept) coefficients"' "$work/fit.json")
+      s80s="$s80s${s80s:+ / }$(pct "$s80")"
+      bands="$bands${bands:+ / }$(pct "$sband")"
+      mins="$mins${mins:+; }$(jq -r '"\(.checks.min_value) \(.checks.albedo_max)"' "$work/fit.json" | awk '{ printf "%.3g / %.3g", $1, $2 }')"
+      cpu=$(awk -v c="$cpu" '{ printf "%.1f", c + $1 + $2 }' "$work/time.txt")
+    done
+    echo "| $name | $label | $local_chosen | $s80s | $bands | $mins | $(awk -v c="$cpu" 'BEGIN { printf "%.1f", c / 3 }') |"
+  done
+}
+
 "$HSHFIT" synth -o "$work/train.h5" --samples 30000 --seed 1 --noise 0.01 --model cook-torrance >/dev/null
 "$HSHFIT" synth -o "$work/test.h5" --samples 29400 --seed 2 --model cook-torrance >/dev/null
 
@@ -77,7 +110,9 @@ EOF
   cat <<'EOF'
 ## Part 2: the real `fit --auto --max-coefficients 120` with horizon weights
 
-The issue's data (tools/halfdiff_auto_targets.sh's: training seed 1, fresh
+The skin means and, to see what the weights do to the other target, the
+sharp lobe (rho_s 0.458, m 0.125; issue 17's target <= 2 %, today 1.43 %,
+docs/HALFDIFF_AUTO.md). The issue's data (tools/halfdiff_auto_targets.sh's: training seed 1, fresh
 scoring pairs seed 2), and two more training draws (seeds 3 and 4): each cell
 lists seeds 1 / 3 / 4, "chosen" is seed 1's. The row
 weights of part 1, section 5 (row factor W for pairs with max(theta_i,
@@ -87,34 +122,11 @@ cap, the one-SE rule, pruning, the plausible final fit) then sees them. "band"
 is the rel_rms at the fresh pairs with 80 < max(theta_i, theta_o) <= 89
 degrees, outside the score; min f and albedo max are the fit report's checks.
 
-| weights | chosen (seed 1) | fresh rel_rms (<= 80 deg) | band (80-89 deg) | report: min f / albedo max | CPU s (mean) |
-| --- | --- | --- | --- | --- | --- |
+| BRDF | weights | chosen (seed 1) | fresh rel_rms (<= 80 deg) | band (80-89 deg) | report: min f / albedo max | CPU s (mean) |
+| --- | --- | --- | --- | --- | --- | --- |
 EOF
-  for wt in "none" "0.3 85" "0.1 85" "0.3 80" "0.1 80"; do
-    local_chosen="" s80s="" bands="" cpu=0 mins=""
-    for seed in 1 3 4; do
-      "$HSHFIT" synth -o "$work/train.$seed.h5" --samples 30000 --seed "$seed" --noise 0.01 --model cook-torrance >/dev/null
-      if [ "$wt" = none ]; then
-        in=$work/train.$seed.h5
-        label="none (today)"
-      else
-        set -- $wt
-        in=$work/train.w.h5
-        rm -f "$in"
-        "$PY" "$ROOT/tools/horizon_sigma.py" "$work/train.$seed.h5" "$in" "$1" "$2"
-        label="W = $1 past T = $2 deg"
-      fi
-      /usr/bin/time -f "%U %S" -o "$work/time.txt" "$HSHFIT" fit "$in" -o "$work/m.h5" --auto \
-        --max-coefficients 120 --json -q >"$work/fit.json"
-      read -r s80 sband < <(band_scores "$work/m.h5" "$work/test.h5")
-      [ -n "$local_chosen" ] || local_chosen=$(jq -r '.auto.chosen | "\(.basis) order \(.order), warp \(.theta_h_warp), caps \(if .theta_d_order < 0 and .phi_d_order < 0 then "none" else "\(.theta_d_order):\(.phi_d_order)" end), \(.link) link, \(.target), \(.n_kept) coefficients"' "$work/fit.json")
-      s80s="$s80s${s80s:+ / }$(pct "$s80")"
-      bands="$bands${bands:+ / }$(pct "$sband")"
-      mins="$mins${mins:+; }$(jq -r '"\(.checks.min_value) \(.checks.albedo_max)"' "$work/fit.json" | awk '{ printf "%.3g / %.3g", $1, $2 }')"
-      cpu=$(awk -v c="$cpu" '{ printf "%.1f", c + $1 + $2 }' "$work/time.txt")
-    done
-    echo "| $label | $local_chosen | $s80s | $bands | $mins | $(awk -v c="$cpu" 'BEGIN { printf "%.1f", c / 3 }') |"
-  done
+  weighted_auto skin --model cook-torrance
+  weighted_auto sharp --model cook-torrance --rho-s 0.458 --m 0.125
 } >"$work/out.md"
 if [ -f "$OUT" ] && grep -q '^## Discussion' "$OUT"; then
   { echo; sed -n '/^## Discussion/,$p' "$OUT"; } >>"$work/out.md"

@@ -73,6 +73,17 @@ class CvProblem {
   // RegularisationPath, and one product of the held-out rows with every
   // lambda's coefficients): result[l][k].
   std::vector<std::vector<double>> PrefixFoldErrors(int n, const std::vector<double>& lambdas) const;
+  // PrefixFoldErrors of several problems at once (result[t][l][k] for
+  // problems[t]). Problems of one basis whose Grams are shared
+  // (SharesGramsWith: ForTargets without row weights) share each fold's
+  // regularisation path: its generalised eigendecomposition depends on G_k
+  // and R only, so the targets' right-hand sides ride on one factorisation
+  // (the order scan's bulk at S ~ 1e4); the others get paths of their own.
+  // The same errors as problem by problem, to rounding.
+  static std::vector<std::vector<std::vector<double>>> PrefixFoldErrors(const std::vector<const CvProblem*>& problems,
+                                                                        int n, const std::vector<double>& lambdas);
+  // Whether this problem and `other` have the same folds and Grams.
+  bool SharesGramsWith(const CvProblem& other) const { return grams_ == other.grams_ && A_ == other.A_; }
   // Per-fold errors of the fits of the columns `cols` (indices into the
   // basis) at one lambda.
   // `adjust`, when given, replaces each fold's coefficients (e.g. by the

@@ -172,19 +172,53 @@ double CvProblem::HeldOutError(int k, const Eigen::MatrixXd& pred) const {
 }
 
 std::vector<std::vector<double>> CvProblem::PrefixFoldErrors(int n, const std::vector<double>& lambdas) const {
-  const int K = setup_->n_folds;
-  const Eigen::VectorXd R = R_.head(n);
-  const Eigen::Index C = rhs_.B_total.cols(), L = static_cast<Eigen::Index>(lambdas.size());
-  std::vector<std::vector<double>> err(lambdas.size(), std::vector<double>(K, 0.0));
-  Eigen::MatrixXd coef(n, L * C);
-  for (int k = 0; k < K; ++k) {
-    const Eigen::Index n_train = S_ - static_cast<Eigen::Index>(setup_->rows[k].size());
-    const RegularisationPath path(G().topLeftCorner(n, n) - grams_->G[k].topLeftCorner(n, n),
-                                  rhs_.B_total.topRows(n) - rhs_.B[k].topRows(n), rhs_.yy_total - rhs_.yy[k], R,
-                                  n_train);
-    for (Eigen::Index l = 0; l < L; ++l) coef.middleCols(l * C, C) = path.Solve(lambdas[l] * double(n_train));
-    const Eigen::MatrixXd pred = (*A_)[k].leftCols(n) * coef;  // every lambda at once
-    for (Eigen::Index l = 0; l < L; ++l) err[l][k] = HeldOutError(k, pred.middleCols(l * C, C));
+  return std::move(PrefixFoldErrors({this}, n, lambdas).front());
+}
+
+std::vector<std::vector<std::vector<double>>> CvProblem::PrefixFoldErrors(
+    const std::vector<const CvProblem*>& problems, int n, const std::vector<double>& lambdas) {
+  const size_t T = problems.size();
+  std::vector<std::vector<std::vector<double>>> err(T);
+  // Groups of problems that share one path per fold, in the problems' order.
+  std::vector<std::vector<size_t>> groups;
+  for (size_t t = 0; t < T; ++t) {
+    auto g = std::find_if(groups.begin(), groups.end(),
+                          [&](const std::vector<size_t>& x) { return problems[x.front()]->SharesGramsWith(*problems[t]); });
+    if (g == groups.end()) groups.push_back({t});
+    else g->push_back(t);
+  }
+  for (const std::vector<size_t>& group : groups) {
+    const CvProblem& p0 = *problems[group.front()];
+    const int K = p0.setup_->n_folds;
+    const Eigen::VectorXd R = p0.R_.head(n);
+    const Eigen::Index C = p0.rhs_.B_total.cols(), L = static_cast<Eigen::Index>(lambdas.size());
+    const Eigen::Index Tg = static_cast<Eigen::Index>(group.size());
+    for (size_t t : group) err[t].assign(lambdas.size(), std::vector<double>(K, 0.0));
+    // Right-hand sides of the group side by side (problem j: columns j C ..),
+    // the coefficients of every problem and lambda side by side (problem j,
+    // lambda l: columns (j L + l) C ..).
+    Eigen::MatrixXd B(n, Tg * C), coef(n, Tg * L * C);
+    Eigen::VectorXd yy(Tg * C);
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Index n_train = p0.S_ - static_cast<Eigen::Index>(p0.setup_->rows[k].size());
+      for (Eigen::Index j = 0; j < Tg; ++j) {
+        const CvProblem& p = *problems[group[static_cast<size_t>(j)]];
+        B.middleCols(j * C, C) = p.rhs_.B_total.topRows(n) - p.rhs_.B[k].topRows(n);
+        yy.segment(j * C, C) = p.rhs_.yy_total - p.rhs_.yy[k];
+      }
+      const RegularisationPath path(p0.G().topLeftCorner(n, n) - p0.grams_->G[k].topLeftCorner(n, n), B, yy, R,
+                                    n_train);
+      for (Eigen::Index l = 0; l < L; ++l) {
+        const Eigen::MatrixXd c = path.Solve(lambdas[l] * double(n_train));
+        for (Eigen::Index j = 0; j < Tg; ++j) coef.middleCols((j * L + l) * C, C) = c.middleCols(j * C, C);
+      }
+      const Eigen::MatrixXd pred = (*p0.A_)[k].leftCols(n) * coef;  // every problem and lambda at once
+      for (Eigen::Index j = 0; j < Tg; ++j) {
+        const size_t t = group[static_cast<size_t>(j)];
+        for (Eigen::Index l = 0; l < L; ++l)
+          err[t][l][k] = problems[t]->HeldOutError(k, pred.middleCols((j * L + l) * C, C));
+      }
+    }
   }
   return err;
 }

@@ -163,24 +163,45 @@ void ChooseFolds(const Measurements& data, const AutoOptions& options, AutoRepor
   }
 }
 
-// The best lambda of the relative grid for the first Pn functions of `cv`
-// (order 0 has nothing to penalise: lambda 0 only).
-Candidate BestLambda(const internal::CvProblem& cv, const internal::ScoreSetup& setup, int C, hsh::Family family,
-                     Target target, int order, int Pn) {
-  const double base = cv.LambdaScale(Pn);
+// The best lambda of the relative grid for the first Pn functions of each
+// problem problems[t], t in `active` (order 0 has nothing to penalise:
+// lambda 0 only); result[i] for active[i]. Problems with the same lambda
+// grid (those sharing one Gram have the same scale) are swept together, on
+// one regularisation path per fold (CvProblem::PrefixFoldErrors).
+std::vector<Candidate> BestLambdas(const std::vector<internal::CvProblem>& problems, const std::vector<size_t>& active,
+                                   const internal::ScoreSetup& setup, int C, hsh::Family family,
+                                   const std::vector<Target>& targets, int order, int Pn) {
   const auto& rel = RelativeLambdas();
-  const bool penalised = cv.penalty_weights().head(Pn).sum() > 0;
-  const size_t L = penalised ? rel.size() : 1;
-  std::vector<double> lambdas(L);
-  for (size_t l = 0; l < L; ++l) lambdas[l] = rel[l] * base;
-  const auto err = cv.PrefixFoldErrors(Pn, lambdas);
-  Candidate best{family, target, order, Pn, 0.0, std::numeric_limits<double>::infinity(), 0.0};
-  for (size_t l = 0; l < L; ++l) {
-    const internal::CvScore s = internal::ScoreOf(setup, C, err[l]);
-    if (!(s.score < best.score)) continue;
-    best = {family, target, order, Pn, lambdas[l], s.score, s.se};
+  std::vector<Candidate> out(active.size());
+  std::vector<bool> done(active.size(), false);
+  for (size_t i = 0; i < active.size(); ++i) {
+    if (done[i]) continue;
+    const internal::CvProblem& cv = problems[active[i]];
+    const double base = cv.LambdaScale(Pn);
+    const bool penalised = cv.penalty_weights().head(Pn).sum() > 0;
+    const size_t L = penalised ? rel.size() : 1;
+    std::vector<double> lambdas(L);
+    for (size_t l = 0; l < L; ++l) lambdas[l] = rel[l] * base;
+    std::vector<size_t> same;  // positions in `active` on this grid
+    for (size_t j = i; j < active.size(); ++j)
+      if (!done[j] && problems[active[j]].LambdaScale(Pn) == base) same.push_back(j);
+    std::vector<const internal::CvProblem*> ps;
+    for (size_t j : same) ps.push_back(&problems[active[j]]);
+    const auto err = internal::CvProblem::PrefixFoldErrors(ps, Pn, lambdas);
+    for (size_t g = 0; g < same.size(); ++g) {
+      const size_t j = same[g];
+      const Target target = targets[active[j]];
+      Candidate best{family, target, order, Pn, 0.0, std::numeric_limits<double>::infinity(), 0.0};
+      for (size_t l = 0; l < L; ++l) {
+        const internal::CvScore s = internal::ScoreOf(setup, C, err[g][l]);
+        if (!(s.score < best.score)) continue;
+        best = {family, target, order, Pn, lambdas[l], s.score, s.se};
+      }
+      out[j] = best;
+      done[j] = true;
+    }
   }
-  return best;
+  return out;
 }
 
 // One unit of the order scan, scored on one thread: a basis variant
@@ -223,25 +244,37 @@ std::vector<Candidate> ScoreUnit(const Measurements& data, const ScoringUnit& un
   const auto basis = hsh::MakeBasis(unit.family, unit.max_order, hsh::Part::kReciprocal, unit.theta_h_warp, unit.caps);
   const std::vector<internal::CvProblem> problems =
       internal::CvProblem::ForTargets(data, *basis, options.targets, setup, options.use_sigma);
-  for (size_t t = 0; t < options.targets.size(); ++t) {
-    double family_best = std::numeric_limits<double>::infinity();
-    int misses = 0;
-    for (int order = 0; order <= unit.max_order && misses < kPatience; ++order) {
-      // Orders where the caps remove nothing are the uncapped variant's.
-      if (unit.caps.any() && !hsh::NormalizedCaps(order, unit.caps).any()) continue;
-      Candidate best = BestLambda(problems[t], setup, data.n_channels(), unit.family, options.targets[t], order,
-                                  basis->size_at_order(order));
-      best.theta_h_warp = unit.theta_h_warp;
-      best.caps = hsh::NormalizedCaps(order, unit.caps);
-      out.push_back(best);
-      if (best.score < family_best) {
-        family_best = best.score;
-        misses = 0;
+  // The targets' scans side by side, order by order (so that they share
+  // each order's paths), each stopping on its own; the candidates are
+  // returned target by target.
+  const size_t T = options.targets.size();
+  std::vector<std::vector<Candidate>> per_target(T);
+  std::vector<double> family_best(T, std::numeric_limits<double>::infinity());
+  std::vector<int> misses(T, 0);
+  for (int order = 0; order <= unit.max_order; ++order) {
+    std::vector<size_t> active;
+    for (size_t t = 0; t < T; ++t)
+      if (misses[t] < kPatience) active.push_back(t);
+    if (active.empty()) break;
+    // Orders where the caps remove nothing are the uncapped variant's.
+    if (unit.caps.any() && !hsh::NormalizedCaps(order, unit.caps).any()) continue;
+    const std::vector<Candidate> best = BestLambdas(problems, active, setup, data.n_channels(), unit.family,
+                                                    options.targets, order, basis->size_at_order(order));
+    for (size_t i = 0; i < active.size(); ++i) {
+      const size_t t = active[i];
+      Candidate c = best[i];
+      c.theta_h_warp = unit.theta_h_warp;
+      c.caps = hsh::NormalizedCaps(order, unit.caps);
+      per_target[t].push_back(c);
+      if (c.score < family_best[t]) {
+        family_best[t] = c.score;
+        misses[t] = 0;
       } else {
-        ++misses;
+        ++misses[t];
       }
     }
   }
+  for (auto& c : per_target) out.insert(out.end(), c.begin(), c.end());
   return out;
 }
 

@@ -112,6 +112,48 @@ void ExpectFoldErrorsMatchTheDirectComputation(bool with_sigma) {
   for (int k = 0; k < n_folds; ++k) EXPECT_EQ(a[0][k], b[0][k]) << "fold " << k;
 }
 
+// The targets' sweeps on one factorisation per fold (the order scan's path)
+// against each problem's own sweep: the same errors for problems that share
+// their Grams (unweighted) and for those that do not (weighted: a path each).
+void ExpectTheJointSweepMatchesTheSingleOnes(bool with_sigma) {
+  const Measurements m = CookTorrance(1200, with_sigma);
+  int n_folds = 0;
+  const std::vector<int> fold = MakeFolds(m.x, FoldKind::kRandom, 4, false, 3, &n_folds);
+  const ScoreSetup setup = MakeScoreSetup(m, fold, n_folds, 85 * hsh::kPi / 180);
+  const auto basis = hsh::MakeBasis(hsh::Family::kHalfDiffHsh, 5);
+  const std::vector<Target> targets = {Target::kBrdf, Target::kBrdfCosCos, Target::kBrdfCosCosSoft};
+  const std::vector<CvProblem> problems = CvProblem::ForTargets(m, *basis, targets, setup, true);
+  EXPECT_EQ(problems[0].SharesGramsWith(problems[2]), !with_sigma);
+  for (int n : {basis->size_at_order(2), basis->size()}) {
+    const double scale = problems[0].LambdaScale(n);
+    const std::vector<double> lambdas = {0.0, 1e-6 * scale, 1e-2 * scale};
+    const auto joint = CvProblem::PrefixFoldErrors({&problems[0], &problems[1], &problems[2]}, n, lambdas);
+    ASSERT_EQ(joint.size(), targets.size());
+    for (size_t t = 0; t < targets.size(); ++t) {
+      const auto single = problems[t].PrefixFoldErrors(n, lambdas);
+      for (size_t l = 0; l < lambdas.size(); ++l)
+        for (int k = 0; k < n_folds; ++k) {
+          // One factorisation, so the two differ only in the rounding of
+          // the products with more right-hand sides (~1e-16 relative in the
+          // coefficients, amplified at lambda = 0 by G's condition number,
+          // below (5e2)^2 on uniform samples: ~1e-11); a wrong column
+          // block (another target's or lambda's coefficients) changes
+          // the errors by O(1).
+          EXPECT_NEAR(joint[t][l][k], single[l][k], 1e-9 * single[l][k])
+              << ToString(targets[t]) << " n " << n << " lambda " << lambdas[l] << " fold " << k;
+        }
+    }
+  }
+}
+
+TEST(CvProblem, JointSweepOfUnweightedTargetsMatchesEachTargetsOwn) {
+  EXPECT_NO_FATAL_FAILURE(ExpectTheJointSweepMatchesTheSingleOnes(false));
+}
+
+TEST(CvProblem, JointSweepOfWeightedTargetsMatchesEachTargetsOwn) {
+  EXPECT_NO_FATAL_FAILURE(ExpectTheJointSweepMatchesTheSingleOnes(true));
+}
+
 TEST(CvProblem, FoldErrorsOfUnweightedDataMatchADirectComputation) {
   EXPECT_NO_FATAL_FAILURE(ExpectFoldErrorsMatchTheDirectComputation(false));
 }

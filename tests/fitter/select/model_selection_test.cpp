@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -400,6 +402,42 @@ TEST(ModelSelection, ScoringOnTwoThreadsGivesTheSerialCandidatesBitForBit) {
   EXPECT_EQ(parallel.chosen.order, serial.chosen.order);
   o.threads = -1;
   EXPECT_THROW(SelectModel(m, o), hsh::Error);
+}
+
+TEST(ModelSelection, TargetsScoredTogetherGiveEachTargetsOwnCandidates) {
+  // Unweighted data: the targets share one Gram, so the order scan sweeps
+  // them on one regularisation path per fold and order (ScoreUnit), each
+  // target stopping on its own; scored alone, each target has paths of its
+  // own. The same candidates (orders, lambdas) and scores.
+  const Measurements m = Synth("cook-torrance", {}, 1500, 6, 0.01);
+  AutoOptions o;
+  o.max_coefficients = 90;
+  o.prune = false;
+  o.check_stability = false;
+  const AutoReport both = SelectModel(m, o);
+  ASSERT_EQ(o.targets.size(), 2u);
+  size_t n_alone = 0;
+  for (Target t : o.targets) {
+    AutoOptions one = o;
+    one.targets = {t};
+    const AutoReport alone = SelectModel(m, one);
+    n_alone += alone.candidates.size();
+    for (const Candidate& a : alone.candidates) {
+      const auto b = std::find_if(both.candidates.begin(), both.candidates.end(), [&](const Candidate& c) {
+        return c.family == a.family && c.target == a.target && c.order == a.order && c.theta_h_warp == a.theta_h_warp &&
+               c.caps == a.caps && c.link == a.link;
+      });
+      ASSERT_NE(b, both.candidates.end()) << hsh::ToString(a.family) << " order " << a.order;
+      EXPECT_EQ(b->lambda, a.lambda) << hsh::ToString(a.family) << " order " << a.order;
+      // One factorisation either way; only products with more right-hand
+      // sides round differently (1e-16 relative, amplified at lambda = 0 by
+      // the Gram's condition, < (5e2)^2 here): far below the 1e-3 relative
+      // gaps between neighbouring candidates' scores.
+      EXPECT_NEAR(b->score, a.score, 1e-9 * a.score) << hsh::ToString(a.family) << " order " << a.order;
+      EXPECT_NEAR(b->score_se, a.score_se, 1e-7 * a.score_se) << hsh::ToString(a.family) << " order " << a.order;
+    }
+  }
+  EXPECT_EQ(n_alone, both.candidates.size());
 }
 
 TEST(ModelSelection, PruningShrinksTheModelWithinOneStandardError) {

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <utility>
 
 namespace hshfit::internal {
 
@@ -25,6 +26,14 @@ RankRevealingFit SolveCod(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y, do
 // minimum-norm solution (to rounding) at a fraction of the cost when A is
 // tall (S >> P).
 RankRevealingFit SolveCodOfTall(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y, double rank_tolerance);
+// SolveCodOfTall of the first P_small columns of A and of all of A (nested
+// models), from one R factor of [A, Y]: Householder QR's first P_small steps
+// see only those columns, so the R factor of [A_small, Y] is R's leading
+// P_small x P_small block with the leading P_small entries of Y's columns
+// (||A_small c - Y||^2 = ||R11_small c - z_small||^2 + the rest of z's
+// squares, a constant).
+std::pair<RankRevealingFit, RankRevealingFit> SolveNestedCodsOfTall(const Eigen::MatrixXd& A, Eigen::Index P_small,
+                                                                    const Eigen::MatrixXd& Y, double rank_tolerance);
 
 // P(F(d1, d2) > f): 1 for f <= 0 (or NaN), 0 for f = inf and where it underflows.
 double FisherUpperTail(double f, double d1, double d2);

@@ -49,19 +49,26 @@ double IncidenceAzimuthSpread(const hsh::DirectionPairs& x) {
   return spread;
 }
 
-// Held-out weighted squared errors, per sample, of the least-squares fit
-// of Aw to yw (pseudo-inverse of the training normal equations), added
-// into *err (S).
-void HeldOutErrors(const Eigen::MatrixXd& Aw, const Eigen::VectorXd& yw, const std::vector<int>& fold, int n_folds,
-                   Eigen::VectorXd* err) {
-  const Eigen::Index S = Aw.rows(), P = Aw.cols();
+// Held-out weighted squared errors, per sample, of the least-squares fits
+// (pseudo-inverse of the training normal equations) of the first P_small
+// columns of Aw and of all its columns to yw, added into *err_small and
+// *err_all (S). One split into folds serves both: the small model's fold
+// systems are the leading blocks of the large one's.
+void NestedHeldOutErrors(const Eigen::MatrixXd& Aw, Eigen::Index P_small, const Eigen::VectorXd& yw,
+                         const std::vector<int>& fold, int n_folds, Eigen::VectorXd* err_small,
+                         Eigen::VectorXd* err_all) {
+  const Eigen::Index S = Aw.rows();
   std::vector<std::vector<Eigen::Index>> rows(n_folds);
   for (Eigen::Index s = 0; s < S; ++s) rows[fold[s]].push_back(s);
   const internal::FoldSystems f = internal::SplitIntoFolds(Aw, yw, rows);
   for (int k = 0; k < n_folds; ++k) {
-    const Eigen::MatrixXd c = internal::SolvePenalised(f.G_total - f.G[k], Eigen::VectorXd::Zero(P), f.B_total - f.B[k]);
-    const Eigen::VectorXd e = f.Y[k] - f.A[k] * c;
-    for (size_t r = 0; r < rows[k].size(); ++r) (*err)[rows[k][r]] += e[r] * e[r];
+    const Eigen::MatrixXd G = f.G_total - f.G[k], B = f.B_total - f.B[k];
+    for (const auto& [P, err] : {std::pair{P_small, err_small}, std::pair{Aw.cols(), err_all}}) {
+      const Eigen::MatrixXd c =
+          internal::SolvePenalised(G.topLeftCorner(P, P), Eigen::VectorXd::Zero(P), B.topRows(P));
+      const Eigen::VectorXd e = f.Y[k] - f.A[k].leftCols(P) * c;
+      for (size_t r = 0; r < rows[k].size(); ++r) (*err)[rows[k][r]] += e[r] * e[r];
+    }
   }
 }
 
@@ -136,10 +143,12 @@ AnisotropyTest TestAnisotropy(const Measurements& data, const AnisotropyOptions&
     const Eigen::VectorXd w =
         weighted ? TargetRowWeights(data, Target::kBrdfCosCos, true, c) : Eigen::VectorXd::Ones(S).eval();
     const Eigen::VectorXd yw = w.cwiseProduct(y.col(c));
-    HeldOutErrors(w.asDiagonal() * I, yw, fold, n_folds, &e_i);
-    HeldOutErrors(w.asDiagonal() * H, yw, fold, n_folds, &e_h);
-    const internal::RankRevealingFit ci = internal::SolveCodOfTall(w.asDiagonal() * I, yw, options.rank_tolerance);
-    const internal::RankRevealingFit ch = internal::SolveCodOfTall(w.asDiagonal() * H, yw, options.rank_tolerance);
+    // I is H's first P columns: both models' held-out errors from one split
+    // into folds, both fits from one R factor (nested_models.h).
+    const Eigen::MatrixXd Hw_own = weighted ? Eigen::MatrixXd(w.asDiagonal() * H) : Eigen::MatrixXd();
+    const Eigen::MatrixXd& Hw = weighted ? Hw_own : H;
+    NestedHeldOutErrors(Hw, P, yw, fold, n_folds, &e_i, &e_h);
+    const auto [ci, ch] = internal::SolveNestedCodsOfTall(Hw, P, yw, options.rank_tolerance);
     const Eigen::VectorXd fit_i = I * ci.coefficients, fit_h = H * ch.coefficients;
     t.rank_isotropic = std::max(t.rank_isotropic, ci.rank);
     t.rank_anisotropic = std::max(t.rank_anisotropic, ch.rank);

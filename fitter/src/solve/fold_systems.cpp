@@ -49,10 +49,12 @@ FoldSystems SplitIntoFolds(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Y,
     Eigen::MatrixXd& y = f.Y[k];
     a.resize(n, P);
     y.resize(n, C);
-    for (Eigen::Index r = 0; r < n; ++r) {
-      a.row(r) = A.row(rows[k][r]);
-      y.row(r) = Y.row(rows[k][r]);
-    }
+    // Column by column (A is column major): each column's gather reads one
+    // column of A in order, where row by row strides across all of them.
+    for (Eigen::Index j = 0; j < P; ++j)
+      for (Eigen::Index r = 0; r < n; ++r) a(r, j) = A(rows[k][r], j);
+    for (Eigen::Index j = 0; j < C; ++j)
+      for (Eigen::Index r = 0; r < n; ++r) y(r, j) = Y(rows[k][r], j);
     f.G[k] = GramOf(a);
     f.B[k] = a.transpose() * y;
     f.yy[k] = y.colwise().squaredNorm().transpose();

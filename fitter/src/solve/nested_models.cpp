@@ -25,6 +25,20 @@ RankRevealingFit SolveCodOfTall(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
   return SolveCod(R11, f.R.topRightCorner(P, C), rank_tolerance);
 }
 
+std::pair<RankRevealingFit, RankRevealingFit> SolveNestedCodsOfTall(const Eigen::MatrixXd& A, Eigen::Index P_small,
+                                                                    const Eigen::MatrixXd& Y, double rank_tolerance) {
+  HSH_CHECK(A.rows() == Y.rows(), "design and values must have the same rows");
+  HSH_CHECK(P_small >= 0 && P_small <= A.cols(), "the small model's columns are a prefix of the large one's");
+  const Eigen::Index P = A.cols(), C = Y.cols();
+  if (A.rows() <= P + C)
+    return {SolveCod(A.leftCols(P_small), Y, rank_tolerance), SolveCod(A, Y, rank_tolerance)};
+  const TsqrFactor f = TsqrFactorise(A, Y);
+  const Eigen::MatrixXd R11 = f.R.topLeftCorner(P, P).triangularView<Eigen::Upper>();
+  const Eigen::MatrixXd z = f.R.topRightCorner(P, C);
+  return {SolveCod(R11.topLeftCorner(P_small, P_small), z.topRows(P_small), rank_tolerance),
+          SolveCod(R11, z, rank_tolerance)};
+}
+
 double FisherUpperTail(double f, double d1, double d2) {
   if (!(f > 0)) return 1.0;
   if (!std::isfinite(f)) return 0.0;

@@ -59,6 +59,23 @@ TEST(FoldSystems, FoldDesignsGramsAndRhsAreThoseOfEachFoldsRows) {
     }
     EXPECT_EQ(g.total, G_total);
   }
+  // SplitIntoFolds of the held design (the anisotropy test's): the same fold
+  // rows, bit for bit, and the same Grams and right-hand sides.
+  const FoldSystems f = SplitIntoFolds(A, Y, rows);
+  ASSERT_EQ(f.A.size(), rows.size());
+  Eigen::MatrixXd G_total = Eigen::MatrixXd::Zero(P, P);
+  for (size_t k = 0; k < rows.size(); ++k) {
+    EXPECT_EQ(f.A[k], Ak[k]) << "fold " << k;
+    Eigen::MatrixXd y(rows[k].size(), 2);
+    for (size_t r = 0; r < rows[k].size(); ++r) y.row(Eigen::Index(r)) = Y.row(rows[k][r]);
+    EXPECT_EQ(f.Y[k], y) << "fold " << k;
+    // As above: rounding ~1e-14 of the largest entry.
+    const double tol = 1e-12 * std::max(1.0, (Ak[k].transpose() * Ak[k]).cwiseAbs().maxCoeff());
+    EXPECT_LE((f.G[k] - Ak[k].transpose() * Ak[k]).cwiseAbs().maxCoeff(), tol) << "fold " << k;
+    EXPECT_LE((f.B[k] - Ak[k].transpose() * y).cwiseAbs().maxCoeff(), tol) << "fold " << k;
+    G_total += f.G[k];
+  }
+  EXPECT_EQ(f.G_total, G_total);
 }
 
 }  // namespace

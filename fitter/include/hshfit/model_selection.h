@@ -101,7 +101,8 @@
 // blocks of the fold Grams G_k (order-n models are prefixes), fold k
 // trains on G - G_k, and the whole lambda grid of one fold and order costs
 // one generalised eigendecomposition plus one product with the held-out
-// rows. Families are scored on `threads` workers at once, with BLAS
+// rows; targets that share the Grams share it too (their scans run side by
+// side, order by order, each stopping on its own). Families are scored on `threads` workers at once, with BLAS
 // single-threaded inside, and give the same candidates, bit for bit, on
 // any number of threads. Pruning judged under the constraints scores the
 // whole order and the pruned model on one worker each (each its folds in

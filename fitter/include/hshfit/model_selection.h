@@ -102,7 +102,23 @@
 // trains on G - G_k, and the whole lambda grid of one fold and order costs
 // one generalised eigendecomposition plus one product with the held-out
 // rows; targets that share the Grams share it too (their scans run side by
-// side, order by order, each stopping on its own). Families are scored on `threads` workers at once, with BLAS
+// side, order by order, each stopping on its own). Screening (screen_ratio
+// > 0): every variant is first scored on its orders of at most 100
+// functions (its probe: cheap designs and paths); a variant whose probe
+// scan already stopped or covers every order keeps those candidates, and
+// so does one whose best probe score is worse than screen_ratio (3) times
+// the best probe score of all: only the others are scored up to the size
+// cap. More functions lower a variant's score by what the probe's orders
+// cannot resolve; a variant 3 x worse at <= 100 functions (on the
+// Cook-Torrance bench files the isotropic families are 10-11 x worse than
+// halfdiff-hsh's, docs/PERFORMANCE.md) would have to gain 3 x more than the
+// best one to come within one standard error (~1 % of the score) of it;
+// on docs/MODEL_SELECTION.md's cases the choices are the same with and
+// without screening, and the largest gain beyond its probe of a variant
+// screened there was 2.0 x (helmholtz-hsh on Oren-Nayar sigma 0.5: 5.15 %
+// at order 2, 2.53 % at order 4, against the choice's 1.24 %).
+// The low orders of a screened variant stay candidates, so the one-SE rule
+// and the stability fallback still see its small models. Families are scored on `threads` workers at once, with BLAS
 // single-threaded inside, and give the same candidates, bit for bit, on
 // any number of threads. Pruning judged under the constraints scores the
 // whole order and the pruned model on one worker each (each its folds in
@@ -169,6 +185,10 @@ struct AutoOptions {
   // on a sharp lobe (docs/HALFDIFF_AUTO.md), against its 3.83 % -> 3.18 %.
   std::vector<Link> links = {Link::kIdentity};
   int log_link_candidates = 1;
+  // Screening of the basis variants (header comment, "Cost"): 0 (none) or
+  // >= 1, the ratio to the best probe score above which a variant is not
+  // scored beyond its probe.
+  double screen_ratio = 3.0;
 
   // Empty if valid, else why not (naming the field).
   std::string Invalid() const;
@@ -219,6 +239,9 @@ struct AutoReport {
   AnisotropyTest anisotropy;
   std::string anisotropy_note;           // why not tested, when not
   std::vector<RejectedFamily> rejected;  // families not scored, with the reason
+  // Variants (family, warp, caps) screened out: scored only on their probe's
+  // orders (header comment, "Cost"), e.g. "zernike-iso (probe 10.6 x the best)".
+  std::vector<std::string> screened;
   Stability stability;
   bool pruned = false;                   // pruning ran (it may keep everything)
   Pruning pruning;                       // pruning.kept: the final model's functions

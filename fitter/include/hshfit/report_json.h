@@ -20,6 +20,7 @@
 // n_scored, time_s, anisotropy {tested, order, cv_gain, cv_z, cv_p_value,
 // anisotropy_l2, f_statistic, p_value, df1, df2, azimuth_spread_deg,
 // determined, anisotropic, reason, note}, rejected[] {basis, reason},
+// screened[] (text: the variants scored only on their probe, model_selection.h),
 // stability {supported, zero_score, verdict, physics_pass, min_value,
 // albedo_max, fallback}, pruning {ran, n_before, n_after, n_dropped,
 // cv_rel_rms_before, cv_rel_rms_se_before, cv_rel_rms_after,

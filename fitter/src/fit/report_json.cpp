@@ -113,6 +113,7 @@ nlohmann::json AutoReportJson(const AutoReport& ar) {
   if (!ar.anisotropy_note.empty()) jauto["anisotropy"]["note"] = ar.anisotropy_note;
   jauto["rejected"] = nlohmann::json::array();
   for (const auto& rj : ar.rejected) jauto["rejected"].push_back({{"basis", hsh::ToString(rj.family)}, {"reason", rj.reason}});
+  jauto["screened"] = ar.screened;
   const Stability& st = ar.stability;
   if (st.checked)
     jauto["stability"] = {{"supported", st.supported}, {"zero_score", st.zero_score}, {"verdict", st.verdict},

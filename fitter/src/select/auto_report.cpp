@@ -38,6 +38,11 @@ std::string AutoReport::FullReport() const {
   if (anisotropy_tested && !anisotropy_note.empty()) h << " (" << anisotropy_note << ")";
   h << "\n";
   for (const auto& rj : rejected) h << "  rejected " << hsh::ToString(rj.family) << ": " << rj.reason << "\n";
+  if (!screened.empty()) {
+    h << "  screened (not scored beyond their orders of <= 100 functions):";
+    for (size_t i = 0; i < screened.size(); ++i) h << (i ? ", " : " ") << screened[i];
+    h << "\n";
+  }
   if (!theta_h_warps.empty()) {
     h << "  variants: half/difference families at theta_h warps";
     for (size_t k = 0; k < theta_h_warps.size(); ++k) h << (k ? ", " : " ") << theta_h_warps[k];

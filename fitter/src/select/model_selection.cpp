@@ -238,8 +238,10 @@ std::vector<ScoringUnit> ScoringUnits(const std::vector<hsh::Family>& families, 
 // A unit's candidates: every target x order, each at its best lambda; a
 // target's scan stops after kPatience orders that do not beat its best
 // score.
+// *stopped (when given): whether every target's scan stopped by the
+// patience rule before unit.max_order.
 std::vector<Candidate> ScoreUnit(const Measurements& data, const ScoringUnit& unit, const internal::ScoreSetup& setup,
-                                 const AutoOptions& options) {
+                                 const AutoOptions& options, bool* stopped = nullptr) {
   std::vector<Candidate> out;
   const auto basis = hsh::MakeBasis(unit.family, unit.max_order, hsh::Part::kReciprocal, unit.theta_h_warp, unit.caps);
   const std::vector<internal::CvProblem> problems =
@@ -275,7 +277,22 @@ std::vector<Candidate> ScoreUnit(const Measurements& data, const ScoringUnit& un
     }
   }
   for (auto& c : per_target) out.insert(out.end(), c.begin(), c.end());
+  if (stopped) *stopped = std::all_of(misses.begin(), misses.end(), [](int m) { return m >= kPatience; });
   return out;
+}
+
+// The probe of a unit (ScoreCandidates): its orders of at most
+// kProbeFunctions functions; none when its smallest order is larger.
+constexpr int kProbeFunctions = 100;
+std::optional<ScoringUnit> ProbeOf(const ScoringUnit& unit) {
+  ScoringUnit probe = unit;
+  probe.max_order = -1;
+  for (int n = 0; n <= unit.max_order; ++n) {
+    if (hsh::BasisSize(unit.family, n, hsh::Part::kReciprocal, unit.caps) > kProbeFunctions) break;
+    probe.max_order = n;
+  }
+  if (probe.max_order < 0) return std::nullopt;
+  return probe;
 }
 
 // Every basis variant x target x order up to the size cap (ScoreUnit), the
@@ -284,7 +301,8 @@ std::vector<Candidate> ScoreUnit(const Measurements& data, const ScoringUnit& un
 // joined in the units' order: the candidates are the same, bit for bit,
 // for any number of threads.
 std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vector<hsh::Family>& families,
-                                       const internal::ScoreSetup& setup, const AutoOptions& options, int cap) {
+                                       const internal::ScoreSetup& setup, const AutoOptions& options, int cap,
+                                       AutoReport* rep) {
   const std::vector<ScoringUnit> units = ScoringUnits(families, options, cap);
   std::vector<size_t> by_cost(units.size());
   std::iota(by_cost.begin(), by_cost.end(), size_t{0});
@@ -294,9 +312,44 @@ std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vect
   });
   std::vector<std::vector<Candidate>> per_unit(units.size());
   const int threads = options.threads > 0 ? options.threads : WorkerThreads();
+  // Screening (options.screen_ratio > 0, model_selection.h): every unit's
+  // probe first; the units whose probe is complete (the scan stopped, or
+  // no larger order) or scores worse than screen_ratio x the best probe
+  // keep the probe's candidates; the others are scored in full.
+  std::vector<bool> full(units.size(), true);
+  if (options.screen_ratio > 0) {
+    std::vector<std::optional<ScoringUnit>> probes(units.size());
+    std::vector<char> complete(units.size(), 0);
+    for (size_t u = 0; u < units.size(); ++u) probes[u] = ProbeOf(units[u]);
+    internal::ParallelFor(static_cast<int>(by_cost.size()), threads, [&](int i) {
+      const size_t u = by_cost[static_cast<size_t>(i)];
+      if (!probes[u]) return;
+      bool stopped = false;
+      per_unit[u] = ScoreUnit(data, *probes[u], setup, options, &stopped);
+      complete[u] = stopped || probes[u]->max_order == units[u].max_order;
+    });
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& cs : per_unit)
+      for (const Candidate& c : cs) best = std::min(best, c.score);
+    for (size_t u = 0; u < units.size(); ++u) {
+      if (!probes[u] || per_unit[u].empty()) continue;  // no evidence: scored in full
+      double unit_best = std::numeric_limits<double>::infinity();
+      for (const Candidate& c : per_unit[u]) unit_best = std::min(unit_best, c.score);
+      full[u] = !complete[u] && !(unit_best > options.screen_ratio * best);
+      if (!complete[u] && !full[u]) {
+        Candidate v = per_unit[u].front();
+        v.caps = units[u].caps;
+        std::ostringstream os;
+        os.precision(3);
+        os << hsh::ToString(v.family) << VariantText(v) << " (probe to order " << probes[u]->max_order << ", "
+           << unit_best / best << " x the best probe)";
+        rep->screened.push_back(os.str());
+      }
+    }
+  }
   internal::ParallelFor(static_cast<int>(by_cost.size()), threads, [&](int i) {
     const size_t u = by_cost[static_cast<size_t>(i)];
-    per_unit[u] = ScoreUnit(data, units[u], setup, options);
+    if (full[u]) per_unit[u] = ScoreUnit(data, units[u], setup, options);
   });
   std::vector<Candidate> out;
   for (auto& c : per_unit) out.insert(out.end(), c.begin(), c.end());
@@ -610,6 +663,7 @@ std::string AutoOptions::Invalid() const {
   if (std::find(links.begin(), links.end(), Link::kIdentity) == links.end())
     return "links must include identity (the log-linked candidates are the best identity ones)";
   if (log_link_candidates < 0) return "log_link_candidates must be >= 0";
+  if (!(screen_ratio == 0 || screen_ratio >= 1)) return "screen_ratio must be 0 (no screening) or >= 1";
   return "";
 }
 
@@ -627,7 +681,7 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
 
   if (std::any_of(families.begin(), families.end(), [](hsh::Family f) { return hsh::IsHalfDiff(f); }))
     rep.theta_h_warps = options.theta_h_warps;
-  rep.candidates = ScoreCandidates(data, families, setup, options, cap);
+  rep.candidates = ScoreCandidates(data, families, setup, options, cap, &rep);
   if (rep.candidates.empty())
     throw hsh::Error("model selection: no candidate fits in " + std::to_string(cap) + " coefficients (" +
                      std::to_string(S) + " samples)");

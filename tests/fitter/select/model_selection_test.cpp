@@ -440,6 +440,53 @@ TEST(ModelSelection, TargetsScoredTogetherGiveEachTargetsOwnCandidates) {
   EXPECT_EQ(n_alone, both.candidates.size());
 }
 
+TEST(ModelSelection, ScreeningDropsOnlyVariantsThatCannotBeChosen) {
+  // Cook-Torrance: the families whose probes (orders of <= 100 functions)
+  // score over 3 x worse than the best probe (the isotropic ones, at ~10 x,
+  // against halfdiff-hsh) are not scored beyond them. The screened
+  // selection's candidates are a subset of the full one's, with the same
+  // scores; every candidate it leaves out scores above the full run's
+  // one-SE threshold (so none could have been chosen); the choice is the
+  // same.
+  const Measurements m = Synth("cook-torrance", {}, 2500, 6, 0.01);
+  AutoOptions o;
+  o.max_coefficients = 200;
+  o.prune = false;
+  o.check_stability = false;
+  o.theta_h_warps = {1.0};
+  o.halfdiff_caps = {{}};
+  const AutoReport screened = SelectModel(m, o);
+  o.screen_ratio = 0;
+  const AutoReport all = SelectModel(m, o);
+  ASSERT_LT(screened.candidates.size(), all.candidates.size());
+  ASSERT_FALSE(screened.screened.empty());  // the report names them
+  EXPECT_NE(screened.FullReport().find("screened"), std::string::npos);
+  EXPECT_TRUE(all.screened.empty());
+  const auto same = [](const Candidate& a, const Candidate& b) {
+    return a.family == b.family && a.target == b.target && a.order == b.order && a.theta_h_warp == b.theta_h_warp &&
+           a.caps == b.caps && a.link == b.link;
+  };
+  for (const Candidate& c : screened.candidates) {
+    const auto f = std::find_if(all.candidates.begin(), all.candidates.end(), [&](const Candidate& x) { return same(x, c); });
+    ASSERT_NE(f, all.candidates.end()) << hsh::ToString(c.family) << " order " << c.order;
+    // A probe scores the same folds on a basis of fewer functions: the
+    // Grams' leading blocks round differently (~1e-16), amplified at
+    // lambda = 0 by their condition (< (5e2)^2 here); see the joint-sweep
+    // test above.
+    EXPECT_NEAR(c.score, f->score, 1e-9 * f->score) << hsh::ToString(c.family) << " order " << c.order;
+  }
+  const double threshold = all.best.score + all.best.score_se;
+  for (const Candidate& c : all.candidates) {
+    const bool kept = std::any_of(screened.candidates.begin(), screened.candidates.end(),
+                                  [&](const Candidate& x) { return same(x, c); });
+    if (!kept) EXPECT_GT(c.score, threshold) << hsh::ToString(c.family) << " order " << c.order;
+  }
+  EXPECT_TRUE(same(screened.chosen, all.chosen));
+  EXPECT_EQ(screened.chosen.lambda, all.chosen.lambda);
+  o.screen_ratio = 0.5;
+  EXPECT_THROW(SelectModel(m, o), hsh::Error);
+}
+
 TEST(ModelSelection, PruningShrinksTheModelWithinOneStandardError) {
   const Measurements m = Synth("cook-torrance", {}, 3000, 4, 0.01);
   int n_folds = 0;

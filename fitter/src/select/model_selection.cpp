@@ -163,24 +163,45 @@ void ChooseFolds(const Measurements& data, const AutoOptions& options, AutoRepor
   }
 }
 
-// The best lambda of the relative grid for the first Pn functions of `cv`
-// (order 0 has nothing to penalise: lambda 0 only).
-Candidate BestLambda(const internal::CvProblem& cv, const internal::ScoreSetup& setup, int C, hsh::Family family,
-                     Target target, int order, int Pn) {
-  const double base = cv.LambdaScale(Pn);
+// The best lambda of the relative grid for the first Pn functions of each
+// problem problems[t], t in `active` (order 0 has nothing to penalise:
+// lambda 0 only); result[i] for active[i]. Problems with the same lambda
+// grid (those sharing one Gram have the same scale) are swept together, on
+// one regularisation path per fold (CvProblem::PrefixFoldErrors).
+std::vector<Candidate> BestLambdas(const std::vector<internal::CvProblem>& problems, const std::vector<size_t>& active,
+                                   const internal::ScoreSetup& setup, int C, hsh::Family family,
+                                   const std::vector<Target>& targets, int order, int Pn) {
   const auto& rel = RelativeLambdas();
-  const bool penalised = cv.penalty_weights().head(Pn).sum() > 0;
-  const size_t L = penalised ? rel.size() : 1;
-  std::vector<double> lambdas(L);
-  for (size_t l = 0; l < L; ++l) lambdas[l] = rel[l] * base;
-  const auto err = cv.PrefixFoldErrors(Pn, lambdas);
-  Candidate best{family, target, order, Pn, 0.0, std::numeric_limits<double>::infinity(), 0.0};
-  for (size_t l = 0; l < L; ++l) {
-    const internal::CvScore s = internal::ScoreOf(setup, C, err[l]);
-    if (!(s.score < best.score)) continue;
-    best = {family, target, order, Pn, lambdas[l], s.score, s.se};
+  std::vector<Candidate> out(active.size());
+  std::vector<bool> done(active.size(), false);
+  for (size_t i = 0; i < active.size(); ++i) {
+    if (done[i]) continue;
+    const internal::CvProblem& cv = problems[active[i]];
+    const double base = cv.LambdaScale(Pn);
+    const bool penalised = cv.penalty_weights().head(Pn).sum() > 0;
+    const size_t L = penalised ? rel.size() : 1;
+    std::vector<double> lambdas(L);
+    for (size_t l = 0; l < L; ++l) lambdas[l] = rel[l] * base;
+    std::vector<size_t> same;  // positions in `active` on this grid
+    for (size_t j = i; j < active.size(); ++j)
+      if (!done[j] && problems[active[j]].LambdaScale(Pn) == base) same.push_back(j);
+    std::vector<const internal::CvProblem*> ps;
+    for (size_t j : same) ps.push_back(&problems[active[j]]);
+    const auto err = internal::CvProblem::PrefixFoldErrors(ps, Pn, lambdas);
+    for (size_t g = 0; g < same.size(); ++g) {
+      const size_t j = same[g];
+      const Target target = targets[active[j]];
+      Candidate best{family, target, order, Pn, 0.0, std::numeric_limits<double>::infinity(), 0.0};
+      for (size_t l = 0; l < L; ++l) {
+        const internal::CvScore s = internal::ScoreOf(setup, C, err[g][l]);
+        if (!(s.score < best.score)) continue;
+        best = {family, target, order, Pn, lambdas[l], s.score, s.se};
+      }
+      out[j] = best;
+      done[j] = true;
+    }
   }
-  return best;
+  return out;
 }
 
 // One unit of the order scan, scored on one thread: a basis variant
@@ -217,32 +238,61 @@ std::vector<ScoringUnit> ScoringUnits(const std::vector<hsh::Family>& families, 
 // A unit's candidates: every target x order, each at its best lambda; a
 // target's scan stops after kPatience orders that do not beat its best
 // score.
+// *stopped (when given): whether every target's scan stopped by the
+// patience rule before unit.max_order.
 std::vector<Candidate> ScoreUnit(const Measurements& data, const ScoringUnit& unit, const internal::ScoreSetup& setup,
-                                 const AutoOptions& options) {
+                                 const AutoOptions& options, bool* stopped = nullptr) {
   std::vector<Candidate> out;
   const auto basis = hsh::MakeBasis(unit.family, unit.max_order, hsh::Part::kReciprocal, unit.theta_h_warp, unit.caps);
   const std::vector<internal::CvProblem> problems =
       internal::CvProblem::ForTargets(data, *basis, options.targets, setup, options.use_sigma);
-  for (size_t t = 0; t < options.targets.size(); ++t) {
-    double family_best = std::numeric_limits<double>::infinity();
-    int misses = 0;
-    for (int order = 0; order <= unit.max_order && misses < kPatience; ++order) {
-      // Orders where the caps remove nothing are the uncapped variant's.
-      if (unit.caps.any() && !hsh::NormalizedCaps(order, unit.caps).any()) continue;
-      Candidate best = BestLambda(problems[t], setup, data.n_channels(), unit.family, options.targets[t], order,
-                                  basis->size_at_order(order));
-      best.theta_h_warp = unit.theta_h_warp;
-      best.caps = hsh::NormalizedCaps(order, unit.caps);
-      out.push_back(best);
-      if (best.score < family_best) {
-        family_best = best.score;
-        misses = 0;
+  // The targets' scans side by side, order by order (so that they share
+  // each order's paths), each stopping on its own; the candidates are
+  // returned target by target.
+  const size_t T = options.targets.size();
+  std::vector<std::vector<Candidate>> per_target(T);
+  std::vector<double> family_best(T, std::numeric_limits<double>::infinity());
+  std::vector<int> misses(T, 0);
+  for (int order = 0; order <= unit.max_order; ++order) {
+    std::vector<size_t> active;
+    for (size_t t = 0; t < T; ++t)
+      if (misses[t] < kPatience) active.push_back(t);
+    if (active.empty()) break;
+    // Orders where the caps remove nothing are the uncapped variant's.
+    if (unit.caps.any() && !hsh::NormalizedCaps(order, unit.caps).any()) continue;
+    const std::vector<Candidate> best = BestLambdas(problems, active, setup, data.n_channels(), unit.family,
+                                                    options.targets, order, basis->size_at_order(order));
+    for (size_t i = 0; i < active.size(); ++i) {
+      const size_t t = active[i];
+      Candidate c = best[i];
+      c.theta_h_warp = unit.theta_h_warp;
+      c.caps = hsh::NormalizedCaps(order, unit.caps);
+      per_target[t].push_back(c);
+      if (c.score < family_best[t]) {
+        family_best[t] = c.score;
+        misses[t] = 0;
       } else {
-        ++misses;
+        ++misses[t];
       }
     }
   }
+  for (auto& c : per_target) out.insert(out.end(), c.begin(), c.end());
+  if (stopped) *stopped = std::all_of(misses.begin(), misses.end(), [](int m) { return m >= kPatience; });
   return out;
+}
+
+// The probe of a unit (ScoreCandidates): its orders of at most
+// kProbeFunctions functions; none when its smallest order is larger.
+constexpr int kProbeFunctions = 100;
+std::optional<ScoringUnit> ProbeOf(const ScoringUnit& unit) {
+  ScoringUnit probe = unit;
+  probe.max_order = -1;
+  for (int n = 0; n <= unit.max_order; ++n) {
+    if (hsh::BasisSize(unit.family, n, hsh::Part::kReciprocal, unit.caps) > kProbeFunctions) break;
+    probe.max_order = n;
+  }
+  if (probe.max_order < 0) return std::nullopt;
+  return probe;
 }
 
 // Every basis variant x target x order up to the size cap (ScoreUnit), the
@@ -251,7 +301,8 @@ std::vector<Candidate> ScoreUnit(const Measurements& data, const ScoringUnit& un
 // joined in the units' order: the candidates are the same, bit for bit,
 // for any number of threads.
 std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vector<hsh::Family>& families,
-                                       const internal::ScoreSetup& setup, const AutoOptions& options, int cap) {
+                                       const internal::ScoreSetup& setup, const AutoOptions& options, int cap,
+                                       AutoReport* rep) {
   const std::vector<ScoringUnit> units = ScoringUnits(families, options, cap);
   std::vector<size_t> by_cost(units.size());
   std::iota(by_cost.begin(), by_cost.end(), size_t{0});
@@ -261,9 +312,44 @@ std::vector<Candidate> ScoreCandidates(const Measurements& data, const std::vect
   });
   std::vector<std::vector<Candidate>> per_unit(units.size());
   const int threads = options.threads > 0 ? options.threads : WorkerThreads();
+  // Screening (options.screen_ratio > 0, model_selection.h): every unit's
+  // probe first; the units whose probe is complete (the scan stopped, or
+  // no larger order) or scores worse than screen_ratio x the best probe
+  // keep the probe's candidates; the others are scored in full.
+  std::vector<bool> full(units.size(), true);
+  if (options.screen_ratio > 0) {
+    std::vector<std::optional<ScoringUnit>> probes(units.size());
+    std::vector<char> complete(units.size(), 0);
+    for (size_t u = 0; u < units.size(); ++u) probes[u] = ProbeOf(units[u]);
+    internal::ParallelFor(static_cast<int>(by_cost.size()), threads, [&](int i) {
+      const size_t u = by_cost[static_cast<size_t>(i)];
+      if (!probes[u]) return;
+      bool stopped = false;
+      per_unit[u] = ScoreUnit(data, *probes[u], setup, options, &stopped);
+      complete[u] = stopped || probes[u]->max_order == units[u].max_order;
+    });
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& cs : per_unit)
+      for (const Candidate& c : cs) best = std::min(best, c.score);
+    for (size_t u = 0; u < units.size(); ++u) {
+      if (!probes[u] || per_unit[u].empty()) continue;  // no evidence: scored in full
+      double unit_best = std::numeric_limits<double>::infinity();
+      for (const Candidate& c : per_unit[u]) unit_best = std::min(unit_best, c.score);
+      full[u] = !complete[u] && !(unit_best > options.screen_ratio * best);
+      if (!complete[u] && !full[u]) {
+        Candidate v = per_unit[u].front();
+        v.caps = units[u].caps;
+        std::ostringstream os;
+        os.precision(3);
+        os << hsh::ToString(v.family) << VariantText(v) << " (probe to order " << probes[u]->max_order << ", "
+           << unit_best / best << " x the best probe)";
+        rep->screened.push_back(os.str());
+      }
+    }
+  }
   internal::ParallelFor(static_cast<int>(by_cost.size()), threads, [&](int i) {
     const size_t u = by_cost[static_cast<size_t>(i)];
-    per_unit[u] = ScoreUnit(data, units[u], setup, options);
+    if (full[u]) per_unit[u] = ScoreUnit(data, units[u], setup, options);
   });
   std::vector<Candidate> out;
   for (auto& c : per_unit) out.insert(out.end(), c.begin(), c.end());
@@ -600,6 +686,7 @@ std::string AutoOptions::Invalid() const {
   if (std::find(links.begin(), links.end(), Link::kIdentity) == links.end())
     return "links must include identity (the log-linked candidates are the best identity ones)";
   if (log_link_candidates < 0) return "log_link_candidates must be >= 0";
+  if (!(screen_ratio == 0 || screen_ratio >= 1)) return "screen_ratio must be 0 (no screening) or >= 1";
   return "";
 }
 
@@ -617,7 +704,7 @@ AutoReport SelectModel(const Measurements& data, const AutoOptions& options) {
 
   if (std::any_of(families.begin(), families.end(), [](hsh::Family f) { return hsh::IsHalfDiff(f); }))
     rep.theta_h_warps = options.theta_h_warps;
-  rep.candidates = ScoreCandidates(data, families, setup, options, cap);
+  rep.candidates = ScoreCandidates(data, families, setup, options, cap, &rep);
   if (rep.candidates.empty())
     throw hsh::Error("model selection: no candidate fits in " + std::to_string(cap) + " coefficients (" +
                      std::to_string(S) + " samples)");

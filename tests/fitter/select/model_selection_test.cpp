@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <numeric>
 #include <filesystem>
@@ -425,6 +427,89 @@ TEST(ModelSelection, ScoringOnTwoThreadsGivesTheSerialCandidatesBitForBit) {
   EXPECT_EQ(parallel.chosen.family, serial.chosen.family);
   EXPECT_EQ(parallel.chosen.order, serial.chosen.order);
   o.threads = -1;
+  EXPECT_THROW(SelectModel(m, o), hsh::Error);
+}
+
+TEST(ModelSelection, TargetsScoredTogetherGiveEachTargetsOwnCandidates) {
+  // Unweighted data: the targets share one Gram, so the order scan sweeps
+  // them on one regularisation path per fold and order (ScoreUnit), each
+  // target stopping on its own; scored alone, each target has paths of its
+  // own. The same candidates (orders, lambdas) and scores.
+  const Measurements m = Synth("cook-torrance", {}, 1500, 6, 0.01);
+  AutoOptions o;
+  o.max_coefficients = 90;
+  o.prune = false;
+  o.check_stability = false;
+  const AutoReport both = SelectModel(m, o);
+  ASSERT_EQ(o.targets.size(), 2u);
+  size_t n_alone = 0;
+  for (Target t : o.targets) {
+    AutoOptions one = o;
+    one.targets = {t};
+    const AutoReport alone = SelectModel(m, one);
+    n_alone += alone.candidates.size();
+    for (const Candidate& a : alone.candidates) {
+      const auto b = std::find_if(both.candidates.begin(), both.candidates.end(), [&](const Candidate& c) {
+        return c.family == a.family && c.target == a.target && c.order == a.order && c.theta_h_warp == a.theta_h_warp &&
+               c.caps == a.caps && c.link == a.link;
+      });
+      ASSERT_NE(b, both.candidates.end()) << hsh::ToString(a.family) << " order " << a.order;
+      EXPECT_EQ(b->lambda, a.lambda) << hsh::ToString(a.family) << " order " << a.order;
+      // One factorisation either way; only products with more right-hand
+      // sides round differently (1e-16 relative, amplified at lambda = 0 by
+      // the Gram's condition, < (5e2)^2 here): far below the 1e-3 relative
+      // gaps between neighbouring candidates' scores.
+      EXPECT_NEAR(b->score, a.score, 1e-9 * a.score) << hsh::ToString(a.family) << " order " << a.order;
+      EXPECT_NEAR(b->score_se, a.score_se, 1e-7 * a.score_se) << hsh::ToString(a.family) << " order " << a.order;
+    }
+  }
+  EXPECT_EQ(n_alone, both.candidates.size());
+}
+
+TEST(ModelSelection, ScreeningDropsOnlyVariantsThatCannotBeChosen) {
+  // Cook-Torrance: the families whose probes (orders of <= 100 functions)
+  // score over 3 x worse than the best probe (the isotropic ones, at ~10 x,
+  // against halfdiff-hsh) are not scored beyond them. The screened
+  // selection's candidates are a subset of the full one's, with the same
+  // scores; every candidate it leaves out scores above the full run's
+  // one-SE threshold (so none could have been chosen); the choice is the
+  // same.
+  const Measurements m = Synth("cook-torrance", {}, 2500, 6, 0.01);
+  AutoOptions o;
+  o.max_coefficients = 200;
+  o.prune = false;
+  o.check_stability = false;
+  o.theta_h_warps = {1.0};
+  o.halfdiff_caps = {{}};
+  const AutoReport screened = SelectModel(m, o);
+  o.screen_ratio = 0;
+  const AutoReport all = SelectModel(m, o);
+  ASSERT_LT(screened.candidates.size(), all.candidates.size());
+  ASSERT_FALSE(screened.screened.empty());  // the report names them
+  EXPECT_NE(screened.FullReport().find("screened"), std::string::npos);
+  EXPECT_TRUE(all.screened.empty());
+  const auto same = [](const Candidate& a, const Candidate& b) {
+    return a.family == b.family && a.target == b.target && a.order == b.order && a.theta_h_warp == b.theta_h_warp &&
+           a.caps == b.caps && a.link == b.link;
+  };
+  for (const Candidate& c : screened.candidates) {
+    const auto f = std::find_if(all.candidates.begin(), all.candidates.end(), [&](const Candidate& x) { return same(x, c); });
+    ASSERT_NE(f, all.candidates.end()) << hsh::ToString(c.family) << " order " << c.order;
+    // A probe scores the same folds on a basis of fewer functions: the
+    // Grams' leading blocks round differently (~1e-16), amplified at
+    // lambda = 0 by their condition (< (5e2)^2 here); see the joint-sweep
+    // test above.
+    EXPECT_NEAR(c.score, f->score, 1e-9 * f->score) << hsh::ToString(c.family) << " order " << c.order;
+  }
+  const double threshold = all.best.score + all.best.score_se;
+  for (const Candidate& c : all.candidates) {
+    const bool kept = std::any_of(screened.candidates.begin(), screened.candidates.end(),
+                                  [&](const Candidate& x) { return same(x, c); });
+    if (!kept) EXPECT_GT(c.score, threshold) << hsh::ToString(c.family) << " order " << c.order;
+  }
+  EXPECT_TRUE(same(screened.chosen, all.chosen));
+  EXPECT_EQ(screened.chosen.lambda, all.chosen.lambda);
+  o.screen_ratio = 0.5;
   EXPECT_THROW(SelectModel(m, o), hsh::Error);
 }
 

@@ -56,6 +56,7 @@ PTFE_FITS = [
     ("zernike-iso", 6, []),
     ("zernike-iso", 4, []),
     ("isotropic-hsh", 4, ["--regulariser", "smoothness", "--lambda-rule", "cv", "--fold-kind", "incidence"]),
+    (None, None, ["--auto"]),  # the default path: each fold's own choice
 ]
 
 
@@ -152,7 +153,8 @@ def ptfe_rows(h, work):
         by_channel = {}
         for k in incidences:
             model = os.path.join(work, f"m_{k}.h5")
-            h.run("fit", os.path.join(work, f"train_{k}.h5"), "-o", model, "--basis", basis, "--order", order,
+            chosen = ["--basis", basis, "--order", order] if basis else []
+            h.run("fit", os.path.join(work, f"train_{k}.h5"), "-o", model, *chosen,
                   "--no-complement", "--held-out-noise", "-q", *extra)
             e = h.json("eval", model, os.path.join(work, f"test_{k}.h5"), "--level", LEVEL)
             for ch, v in e["channels"].items():
@@ -161,7 +163,7 @@ def ptfe_rows(h, work):
                 pred = os.path.join(work, f"pred_{k}.csv")
                 h.run("eval", model, os.path.join(work, f"test_{k}.h5"), "--level", LEVEL, "-o", pred)
                 first["offsets"] = offsets_at(pred)
-        fit = f"{basis} {order}" + (" " + " ".join(extra) if extra else "")
+        fit = (f"{basis} {order}" + (" " + " ".join(extra) if extra else "")) if basis else "fit " + " ".join(extra)
         for ch, cov in by_channel.items():
             rows.append([fit, ch, fmt_pct_fixed(pooled(cov, counts), 1),
                          fmt_pct_fixed(min(cov.values()), 1), fmt_pct_fixed(max(cov.values()), 1)])
@@ -189,7 +191,7 @@ def ptfe_commentary(first, rows):
     off_rel, off_abs, se = first["offsets"][low]
     rec = first["reciprocity"][low]
     short = [ch for ch, v in pooled_pct.items() if v < 90]
-    below = [f"{r[0].split(' --')[0]} at {r[1]} ({r[2]})" for r in rows
+    below = [f"{r[0].split(' --')[0] if not r[0].startswith('fit ') else r[0]} at {r[1]} ({r[2]})" for r in rows
              if float(r[2].rstrip(" %")) < 90 and not r[0].startswith(f"{PTFE_FITS[0][0]} {PTFE_FITS[0][1]}")]
     by_inc = ", ".join(f"{100 * ch[low]:.2f} % at {t:.0f}" for t, ch in first["by_incidence"])
     return (
@@ -211,7 +213,7 @@ def ptfe_commentary(first, rows):
            f"With this fit every channel is within 90-99 % pooled, {low} at the edge (the binomial standard error "
            f"of a coverage over {sum(counts.values())} samples is "
            f"{100 * (0.9 * 0.1 / sum(counts.values())) ** 0.5:.1f} %). ")
-        + (f"Below it with the smaller fits: {'; '.join(below)}. " if below else "")
+        + (f"Below it with the other fits: {'; '.join(below)}. " if below else "")
         + "Withheld between two fitted incidences (15-60 degrees) every channel is covered 90-99 % "
         "(`fitter_tests --gtest_filter='PredictionInterval.Ptfe*'` asserts it, and the pooled 90-99 % for 532, 633 "
         "and 1064 nm).\n")
@@ -371,6 +373,7 @@ def main(argv=None):
                 r.w("# PTFE.data.csv split by |thetai| into train_K.csv (five incidences) and test_K.csv (incidence K)")
                 r.w("hshfit convert train_K.csv -o train_K.h5; hshfit convert test_K.csv -o test_K.h5")
                 r.w("hshfit fit train_K.h5 -o m_K.h5 --basis B --order N --no-complement --held-out-noise [FIT_ARGS]")
+                r.w("hshfit fit train_K.h5 -o m_K.h5 --no-complement --held-out-noise --auto   # the fit --auto rows")
                 r.w(f"hshfit eval m_K.h5 test_K.h5 --level {LEVEL} --json")
                 r.w("```\n")
                 rows, per_incidence, first = ptfe_rows(h, work)

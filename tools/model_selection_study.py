@@ -211,6 +211,10 @@ def write_details(rep, s, j):
     w("\nBest candidate of each family: " + "; ".join(
         f"{f} order {c['order']} {c['target']} ({c['n_coefficients']} coefficients) {pct(c['cv_rel_rms'])}"
         for f, c in best_by_family(a["candidates"]).items()) + ".\n")
+    if a.get("screened"):
+        w("Screened (`AutoOptions::screen_ratio`: a variant whose best score on its orders of <= 100 functions is "
+          "over 3x the best such score is not scored beyond them, so its best candidate above is a small one): "
+          + "; ".join(a["screened"]) + ".\n")
 
 
 def write_verdicts(rep, ptfe_1se):

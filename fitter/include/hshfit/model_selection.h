@@ -118,7 +118,13 @@
 // screened there was 2.0 x (helmholtz-hsh on Oren-Nayar sigma 0.5: 5.15 %
 // at order 2, 2.53 % at order 4, against the choice's 1.24 %).
 // The low orders of a screened variant stay candidates, so the one-SE rule
-// and the stability fallback still see its small models. Families are scored on `threads` workers at once, with BLAS
+// and the stability fallback still see its small models. Off by default
+// (screen_ratio 0): on 1e4 sharp-lobe samples (tools/plausibility_study.sh)
+// uncapped halfdiff-hsh warp 0.5 scored 6.1 x the best probe at <= 100
+// functions, and 1.51 % CV at order 11 (504 functions), the best of all;
+// screened, the choice was a 136-function capped model at 1.93 % (fresh
+// rel_rms 1.08 % against 0.71 %). A variant's gain beyond its probe is not
+// bounded by anything the probe measures. Families are scored on `threads` workers at once, with BLAS
 // single-threaded inside, and give the same candidates, bit for bit, on
 // any number of threads. Pruning judged under the constraints scores the
 // whole order and the pruned model on one worker each (each its folds in
@@ -188,7 +194,7 @@ struct AutoOptions {
   // Screening of the basis variants (header comment, "Cost"): 0 (none) or
   // >= 1, the ratio to the best probe score above which a variant is not
   // scored beyond its probe.
-  double screen_ratio = 3.0;
+  double screen_ratio = 0.0;  // off (see "Cost" above); 3 was measured
 
   // Empty if valid, else why not (naming the field).
   std::string Invalid() const;

@@ -467,8 +467,9 @@ TEST(ModelSelection, TargetsScoredTogetherGiveEachTargetsOwnCandidates) {
 }
 
 TEST(ModelSelection, ScreeningDropsOnlyVariantsThatCannotBeChosen) {
-  // Cook-Torrance: the families whose probes (orders of <= 100 functions)
-  // score over 3 x worse than the best probe (the isotropic ones, at ~10 x,
+  // Screening is off by default (model_selection.h: a screened variant can
+  // still win). With screen_ratio 3 on Cook-Torrance: the families whose
+  // probes (orders of <= 100 functions) score over 3 x worse than the best probe (the isotropic ones, at ~10 x,
   // against halfdiff-hsh) are not scored beyond them. The screened
   // selection's candidates are a subset of the full one's, with the same
   // scores; every candidate it leaves out scores above the full run's
@@ -481,9 +482,9 @@ TEST(ModelSelection, ScreeningDropsOnlyVariantsThatCannotBeChosen) {
   o.check_stability = false;
   o.theta_h_warps = {1.0};
   o.halfdiff_caps = {{}};
+  const AutoReport all = SelectModel(m, o);  // the default: no screening
+  o.screen_ratio = 3;
   const AutoReport screened = SelectModel(m, o);
-  o.screen_ratio = 0;
-  const AutoReport all = SelectModel(m, o);
   ASSERT_LT(screened.candidates.size(), all.candidates.size());
   ASSERT_FALSE(screened.screened.empty());  // the report names them
   EXPECT_NE(screened.FullReport().find("screened"), std::string::npos);

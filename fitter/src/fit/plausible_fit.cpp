@@ -14,6 +14,7 @@
 #include "hsh/angles.h"
 #include "hsh/error.h"
 #include "hshfit/design_matrix.h"
+#include "internal/basis_values.h"
 #include "internal/least_distance.h"
 #include "internal/plausibility_set.h"
 
@@ -44,15 +45,10 @@ constexpr Eigen::Index kBlockRows = 8192;
 // design held, or built a block at a time.
 class PairValues {
  public:
-  // The design is held when `hold` and at most kMaxHeldPairDesign doubles;
-  // norms() only when `hold`.
-  PairValues(const DesignRows& design, const hsh::DirectionPairs& pairs, int K, bool hold)
-      : design_(design), pairs_(pairs) {
-    if (hold && double(pairs.size()) * K <= kMaxHeldPairDesign) held_ = design(pairs);
-    // Row norms normalise the constraints taken from this set; the
-    // verification set (hold = false) adds its points as rows of their own,
-    // so it skips this pass over its 200k rows.
-    if (!hold) return;
+  // The design is held when at most kMaxHeldPairDesign doubles. The row
+  // norms normalise the constraints taken from this set.
+  PairValues(const DesignRows& design, const hsh::DirectionPairs& pairs, int K) : design_(design), pairs_(pairs) {
+    if (double(pairs.size()) * K <= kMaxHeldPairDesign) held_ = design(pairs);
     norms_.resize(pairs.size());
     ForBlocks([&](Eigen::Index b, const Eigen::MatrixXd& D) { norms_.segment(b, D.rows()) = D.rowwise().norm(); });
   }
@@ -117,7 +113,7 @@ constexpr int kMaxIdle = 3;
 // below 0.03 degrees (the set's nodes are ~3 degrees apart: a dip between
 // them is found to a small fraction of its width). All starts' trial
 // points are evaluated in one batch per step.
-std::vector<std::pair<PairPoint, double>> LocalMinima(const DesignRows& design, const Eigen::VectorXd& c,
+std::vector<std::pair<PairPoint, double>> LocalMinima(const hsh::Basis& basis, const Eigen::VectorXd& c,
                                                       std::vector<PairPoint> starts, bool iso) {
   const int dims[4] = {0, 1, 2, 3};
   std::vector<int> axes = iso ? std::vector<int>{0, 2, 3} : std::vector<int>(dims, dims + 4);
@@ -129,7 +125,7 @@ std::vector<std::pair<PairPoint, double>> LocalMinima(const DesignRows& design, 
     return x;
   };
   {
-    const Eigen::VectorXd g0 = design(to_pairs(starts)) * c;
+    const Eigen::VectorXd g0 = BasisValues(basis, to_pairs(starts), c);
     for (size_t k = 0; k < n; ++k) g[k] = g0[static_cast<Eigen::Index>(k)];
   }
   auto clamp = [&](PairPoint p, int axis) {
@@ -151,7 +147,7 @@ std::vector<std::pair<PairPoint, double>> LocalMinima(const DesignRows& design, 
         }
     }
     if (trial.empty()) break;
-    const Eigen::VectorXd gt = design(to_pairs(trial)) * c;
+    const Eigen::VectorXd gt = BasisValues(basis, to_pairs(trial), c);
     std::vector<double> best = g;
     std::vector<long> arg(n, -1);
     for (size_t t = 0; t < trial.size(); ++t)
@@ -191,9 +187,8 @@ struct PlausibleSolver::Sets {
         design([this](const hsh::DirectionPairs& x) { return BuildDesignMatrix(basis, x); }),
         pairs(PlausibilityPairs(iso, kConstraintTopDeg)),
         incidences(AlbedoIncidences(iso)),
-        values(design, pairs, static_cast<int>(b.size()), true),
-        vpairs(VerificationPairs(iso)),
-        verify(design, vpairs, static_cast<int>(b.size()), false) {  // evaluated in blocks
+        values(design, pairs, static_cast<int>(b.size())),
+        vpairs(VerificationPairs(iso)) {
     // Albedo rows r_b and bounds: a(u_i) <= max_albedo. For the cos-cos
     // target the row is cos theta_i a(u_i) = sum_q w_q g(u_i, u_q) with bound
     // cos theta_i max_albedo, which stays finite up to theta_i = 90 degrees:
@@ -235,8 +230,7 @@ struct PlausibleSolver::Sets {
   const hsh::DirectionPairs pairs;
   const std::vector<hsh::Direction> incidences;
   const PairValues values;
-  const hsh::DirectionPairs vpairs;
-  const PairValues verify;
+  const hsh::DirectionPairs vpairs;  // evaluated a cache-sized block at a time (BasisValues)
   std::vector<hsh::Direction> albedo_at;
   Eigen::MatrixXd albedo;
   Eigen::VectorXd albedo_bound, albedo_norms;
@@ -281,7 +275,6 @@ PlausibleFit PlausibleSolver::Constrain(const Eigen::MatrixXd& G, const Eigen::V
   rep.n_incidences = static_cast<int>(incidences.size());
   const PairValues& values = S.values;
   const hsh::DirectionPairs& vpairs = S.vpairs;
-  const PairValues& verify = S.verify;
   const Target target = S.target;
   const std::vector<hsh::Direction>& albedo_at = S.albedo_at;
   const Eigen::MatrixXd& albedo = S.albedo;
@@ -383,10 +376,10 @@ PlausibleFit PlausibleSolver::Constrain(const Eigen::MatrixXd& G, const Eigen::V
             if (norm > 0) v.push_back({-g / norm, -1, Kind::kLocal, row, p});
           }
         };
-        add_local(LocalMinima(design, c, starts, iso));
+        add_local(LocalMinima(S.basis, c, starts, iso));
         if (v.empty()) {
           // Last, the verification set, and local searches from its lowest pairs.
-          const Eigen::VectorXd fv_all = verify.Values(c);
+          const Eigen::VectorXd fv_all = BasisValues(S.basis, vpairs, c);
           std::vector<Eigen::Index> vo(static_cast<size_t>(fv_all.size()));
           std::iota(vo.begin(), vo.end(), 0);
           const Eigen::Index n_low_v = std::min<Eigen::Index>(kLowestStarts, fv_all.size());
@@ -401,7 +394,7 @@ PlausibleFit PlausibleSolver::Constrain(const Eigen::MatrixXd& G, const Eigen::V
             vstarts.push_back(p);
           }
           add_local(low);
-          add_local(LocalMinima(design, c, vstarts, iso));
+          add_local(LocalMinima(S.basis, c, vstarts, iso));
         }
         if (v.empty()) break;
       }

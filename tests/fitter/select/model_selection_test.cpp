@@ -50,6 +50,16 @@ double FreshRelRms(const Model& model, const AnalyticBrdf& truth, const hsh::Dir
 }
 
 // The fit of candidate c as the library maps it (cod, no checks: quick).
+// The scoring only: no pruning, no stability check (the tests that compare
+// two selections' candidates).
+AutoOptions ScoringOnly(int max_coefficients) {
+  AutoOptions o;
+  o.max_coefficients = max_coefficients;
+  o.prune = false;
+  o.check_stability = false;
+  return o;
+}
+
 FitOptions Fixed(const Candidate& c) {
   FitOptions o;
   o.solver.solver = Solver::kCod;
@@ -405,10 +415,7 @@ TEST(ModelSelection, ScoringOnTwoThreadsGivesTheSerialCandidatesBitForBit) {
   // family, a cap that keeps the run short.
   Measurements m = Synth("cook-torrance", {}, 1500, 6, 0.01);
   m.sigma = 0.01 * m.value.cwiseAbs().cwiseMax(1e-3);
-  AutoOptions o;
-  o.max_coefficients = 90;
-  o.prune = false;
-  o.check_stability = false;
+  AutoOptions o = ScoringOnly(90);
   o.threads = 1;
   const AutoReport serial = SelectModel(m, o);
   o.threads = 2;
@@ -436,10 +443,7 @@ TEST(ModelSelection, TargetsScoredTogetherGiveEachTargetsOwnCandidates) {
   // target stopping on its own; scored alone, each target has paths of its
   // own. The same candidates (orders, lambdas) and scores.
   const Measurements m = Synth("cook-torrance", {}, 1500, 6, 0.01);
-  AutoOptions o;
-  o.max_coefficients = 90;
-  o.prune = false;
-  o.check_stability = false;
+  AutoOptions o = ScoringOnly(90);
   const AutoReport both = SelectModel(m, o);
   ASSERT_EQ(o.targets.size(), 2u);
   size_t n_alone = 0;
@@ -476,10 +480,7 @@ TEST(ModelSelection, ScreeningDropsOnlyVariantsThatCannotBeChosen) {
   // one-SE threshold (so none could have been chosen); the choice is the
   // same.
   const Measurements m = Synth("cook-torrance", {}, 2500, 6, 0.01);
-  AutoOptions o;
-  o.max_coefficients = 200;
-  o.prune = false;
-  o.check_stability = false;
+  AutoOptions o = ScoringOnly(200);
   o.theta_h_warps = {1.0};
   o.halfdiff_caps = {{}};
   const AutoReport all = SelectModel(m, o);  // the default: no screening
